@@ -1,0 +1,31 @@
+cmake_minimum_required(VERSION 3.20)
+project(osdg2 VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the stencil tables and evaluators are numerical code.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/third_party/cmake)
+
+option(OSDG2_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OSDG2_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-deprecated-copy)
+if(OSDG2_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_subdirectory(plugin)
+
+if(OSDG2_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

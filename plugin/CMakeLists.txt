@@ -1,0 +1,19 @@
+# Stencil math: no OpenSubdiv, no Vulkan.
+add_library(osdg2_stencil STATIC
+  src/stencil/bernstein.cpp
+  src/stencil/cap_stencil.cpp
+  src/stencil/continuity.cpp
+)
+target_include_directories(osdg2_stencil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(osdg2_stencil PUBLIC Eigen3::Eigen)
+find_package(Threads REQUIRED)
+target_link_libraries(osdg2_stencil PUBLIC Threads::Threads)
+
+# Command-line tool.
+add_executable(osdg2
+  cli/main.cpp
+  cli/stencil_command.cpp
+  cli/bench_command.cpp
+)
+target_include_directories(osdg2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(osdg2 PRIVATE osdg2_stencil)

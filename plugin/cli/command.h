@@ -1,0 +1,33 @@
+// Shared pieces of the osdg2 command-line tool: argument errors, number
+// parsing, atomic output files.
+#pragma once
+
+#include <functional>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace osdg2::cli {
+
+// A bad argument: main() prints "osdg2 <command>: <message>" and exits 2.
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// Parses a whole decimal integer or throws UsageError naming `option`.
+int parseInteger(const std::string& option, const std::string& text);
+
+// The value after option `args[index]`; throws UsageError when missing.
+const std::string& optionValue(const std::vector<std::string>& args, std::size_t& index);
+
+// Writes through a temporary file in the same directory and renames it over
+// `path`, so that a failure never leaves a half-written output. `path` "-"
+// writes to standard output. Throws std::runtime_error naming the path.
+void writeOutput(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+int runStencil(const std::vector<std::string>& args);
+int runBench(const std::vector<std::string>& args);
+
+}  // namespace osdg2::cli

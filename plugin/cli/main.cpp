@@ -1,0 +1,96 @@
+// osdg2: command-line front end. Each subcommand lives in its own file.
+#include "command.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <unistd.h>
+
+namespace osdg2::cli {
+
+int parseInteger(const std::string& option, const std::string& text) {
+    errno = 0;
+    char* end = nullptr;
+    const long value = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || errno == ERANGE || value < -2147483647L || value > 2147483647L)
+        throw UsageError(option + ": expected an integer, got '" + text + "'");
+    return static_cast<int>(value);
+}
+
+const std::string& optionValue(const std::vector<std::string>& args, std::size_t& index) {
+    if (index + 1 >= args.size()) throw UsageError(args[index] + ": missing value");
+    return args[++index];
+}
+
+void writeOutput(const std::string& path, const std::function<void(std::ostream&)>& write) {
+    if (path == "-") {
+        write(std::cout);
+        std::cout.flush();
+        if (!std::cout) throw std::runtime_error("<stdout>: write failed");
+        return;
+    }
+    const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+    {
+        std::ofstream out(temporary, std::ios::binary);
+        if (!out) throw std::runtime_error(path + ": cannot create output file");
+        try {
+            write(out);
+        } catch (...) {
+            out.close();
+            std::remove(temporary.c_str());
+            throw;
+        }
+        out.close();
+        if (!out) {
+            std::remove(temporary.c_str());
+            throw std::runtime_error(path + ": write failed");
+        }
+    }
+    if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+        std::remove(temporary.c_str());
+        throw std::runtime_error(path + ": cannot rename temporary output into place");
+    }
+}
+
+}  // namespace osdg2::cli
+
+namespace {
+
+const char* kUsage =
+    "usage: osdg2 <command> [options]\n"
+    "commands:\n"
+    "  stencil --valence N [--variant loop04|fair|fair-limit|proxy] [--format json|text]\n"
+    "          [--diagnostics] [--out FILE]     per-valence cap stencil table\n"
+    "  bench stencil [--max-valence N]          time to build the stencil tables\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace osdg2::cli;
+    const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
+        {"stencil", runStencil},
+        {"bench", runBench},
+    };
+    if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+        std::cout << kUsage;
+        return argc < 2 ? 2 : 0;
+    }
+    const std::string name = argv[1];
+    const auto command = commands.find(name);
+    if (command == commands.end()) {
+        std::cerr << "osdg2: unknown command '" << name << "' (try osdg2 --help)\n";
+        return 2;
+    }
+    try {
+        return command->second(std::vector<std::string>(argv + 2, argv + argc));
+    } catch (const UsageError& error) {
+        std::cerr << "osdg2 " << name << ": " << error.what() << "\n";
+        return 2;
+    } catch (const std::exception& error) {
+        std::cerr << "osdg2 " << name << ": " << error.what() << "\n";
+        return 1;
+    }
+}

@@ -1,0 +1,94 @@
+#include "osdg2/stencil/bernstein.h"
+
+#include <cassert>
+
+namespace osdg2::stencil {
+
+double binomial(int n, int k) {
+    if (k < 0 || k > n || n < 0) return 0.0;
+    double result = 1.0;
+    for (int i = 1; i <= k; ++i) result = result * (n - k + i) / i;
+    return result;
+}
+
+BernsteinValues evaluateBernstein(int degree, double t) {
+    // Power table + binomial formulation: a straight evaluation without
+    // in-place recurrences (the shaders use the same form, see TOOLCHAIN.md).
+    BernsteinValues values;
+    values.value = Eigen::VectorXd::Zero(degree + 1);
+    values.first = Eigen::VectorXd::Zero(degree + 1);
+    values.second = Eigen::VectorXd::Zero(degree + 1);
+    auto basis = [](int d, int i, double s) {
+        if (i < 0 || i > d) return 0.0;
+        double term = binomial(d, i);
+        for (int k = 0; k < i; ++k) term *= s;
+        for (int k = 0; k < d - i; ++k) term *= (1.0 - s);
+        return term;
+    };
+    for (int i = 0; i <= degree; ++i) {
+        values.value[i] = basis(degree, i, t);
+        if (degree >= 1)
+            values.first[i] = degree * (basis(degree - 1, i - 1, t) - basis(degree - 1, i, t));
+        if (degree >= 2)
+            values.second[i] = degree * (degree - 1) *
+                               (basis(degree - 2, i - 2, t) - 2.0 * basis(degree - 2, i - 1, t) +
+                                basis(degree - 2, i, t));
+    }
+    return values;
+}
+
+Eigen::MatrixXd bernsteinToPower(int degree) {
+    // B_i^d(t) = sum_k C(d,i) C(d-i,k-i) (-1)^(k-i) t^k.
+    Eigen::MatrixXd matrix = Eigen::MatrixXd::Zero(degree + 1, degree + 1);
+    for (int i = 0; i <= degree; ++i)
+        for (int k = i; k <= degree; ++k)
+            matrix(k, i) = binomial(degree, i) * binomial(degree - i, k - i) *
+                           (((k - i) % 2 == 0) ? 1.0 : -1.0);
+    return matrix;
+}
+
+Eigen::MatrixXd powerToBernstein(int degree) {
+    // t^k = sum_{i>=k} C(i,k)/C(d,k) B_i^d(t).
+    Eigen::MatrixXd matrix = Eigen::MatrixXd::Zero(degree + 1, degree + 1);
+    for (int k = 0; k <= degree; ++k)
+        for (int i = k; i <= degree; ++i) matrix(i, k) = binomial(i, k) / binomial(degree, k);
+    return matrix;
+}
+
+SurfaceDerivatives evaluateBezierPatch(const std::vector<Eigen::Vector3d>& points, int degreeU,
+                                       int degreeV, double u, double v) {
+    assert(static_cast<int>(points.size()) == (degreeU + 1) * (degreeV + 1));
+    const BernsteinValues bu = evaluateBernstein(degreeU, u);
+    const BernsteinValues bv = evaluateBernstein(degreeV, v);
+    SurfaceDerivatives result;
+    result.position.setZero();
+    result.du.setZero();
+    result.dv.setZero();
+    result.duu.setZero();
+    result.duv.setZero();
+    result.dvv.setZero();
+    for (int i = 0; i <= degreeU; ++i) {
+        for (int j = 0; j <= degreeV; ++j) {
+            const Eigen::Vector3d& p = points[i * (degreeV + 1) + j];
+            result.position += bu.value[i] * bv.value[j] * p;
+            result.du += bu.first[i] * bv.value[j] * p;
+            result.dv += bu.value[i] * bv.first[j] * p;
+            result.duu += bu.second[i] * bv.value[j] * p;
+            result.duv += bu.first[i] * bv.first[j] * p;
+            result.dvv += bu.value[i] * bv.second[j] * p;
+        }
+    }
+    return result;
+}
+
+const Eigen::Matrix4d& bsplineToBezier() {
+    static const Eigen::Matrix4d q = (Eigen::Matrix4d() << 1, 4, 1, 0,  //
+                                      0, 4, 2, 0,                        //
+                                      0, 2, 4, 0,                        //
+                                      0, 1, 4, 1)
+                                         .finished() /
+                                     6.0;
+    return q;
+}
+
+}  // namespace osdg2::stencil

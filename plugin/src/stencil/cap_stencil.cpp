@@ -1,0 +1,797 @@
+// Biseptic G2 caps: Charles Loop, "Second Order Smoothness over Extraordinary
+// Vertices", Eurographics SGP 2004, with the corrections recorded in
+// shared/paper/NOTES.md; and the fair variants of issue 6.
+//
+// Everything is built numerically from the definitions. Per frequency mode l
+// (Section 3) the mode patch is a complex biseptic net c_ij whose entries are
+// linear forms over 21 unknowns and the 7 mode components of the 2-ring. The
+// three outer rows and columns come from the boundary nets b-hat (Section 4)
+// reparameterized by psi (Section 8); the G1/G2 conditions of Section 5 with
+// the bilinear phi of Section 6 are expanded by exact polynomial algebra; the
+// leftover freedom is removed by the degree rules of Section 9 (Loop04) or by
+// minimizing a fourth-derivative energy (Fair, FairLimit). The mode solutions
+// are combined by the inverse DFT into the spatial stencil of sector 0.
+#include "osdg2/stencil/cap_stencil.h"
+
+#include "osdg2/stencil/bernstein.h"
+
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+namespace osdg2::stencil {
+
+namespace {
+
+using Complex = std::complex<double>;
+
+// === Linear forms over [unknowns | mode data]
+
+// Mode data: the mode-l components of the 2-ring labels.
+enum DataIndex { kA00 = 0, kA10, kA20, kA11, kA12, kA21, kA22, kDataCount };
+// Unknown control points of a mode patch (Section 9): 17 solved by the
+// constraint system, then the four centre points.
+constexpr std::array<std::array<int, 2>, 21> kUnknownPoints = {{
+    {0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0},  //
+    {1, 1}, {2, 1}, {3, 1}, {4, 1},          //
+    {1, 2}, {2, 2}, {3, 2}, {4, 2},          //
+    {1, 3}, {1, 4}, {2, 3}, {2, 4},          //
+    {3, 3}, {4, 3}, {3, 4}, {4, 4},          //
+}};
+constexpr int kCoreUnknowns = 17;
+constexpr int kUnknowns = 21;
+constexpr int kFormSize = kUnknowns + kDataCount;
+
+using Form = Eigen::Matrix<Complex, 1, kFormSize>;
+using FormPolynomial = std::vector<Form>;  // power-basis coefficients, index = exponent
+using ScalarPolynomial = std::vector<double>;
+
+Form zeroForm() { return Form::Zero(); }
+Form unknownForm(int index) {
+    Form form = Form::Zero();
+    form[index] = 1.0;
+    return form;
+}
+Form dataForm(int index, Complex scale = 1.0) {
+    Form form = Form::Zero();
+    form[kUnknowns + index] = scale;
+    return form;
+}
+
+FormPolynomial toPower(const std::vector<Form>& bernstein) {
+    const int degree = static_cast<int>(bernstein.size()) - 1;
+    const Eigen::MatrixXd matrix = bernsteinToPower(degree);
+    FormPolynomial power(bernstein.size(), zeroForm());
+    for (int k = 0; k <= degree; ++k)
+        for (int i = 0; i <= degree; ++i) power[k] += matrix(k, i) * bernstein[i];
+    return power;
+}
+
+ScalarPolynomial toPower(const std::vector<double>& bernstein) {
+    const int degree = static_cast<int>(bernstein.size()) - 1;
+    const Eigen::VectorXd power =
+        bernsteinToPower(degree) * Eigen::Map<const Eigen::VectorXd>(bernstein.data(), degree + 1);
+    return ScalarPolynomial(power.data(), power.data() + power.size());
+}
+
+// Bernstein coefficients of degree `degree`; the caller guarantees that the
+// power coefficients above `degree` vanish (see truncationError()).
+std::vector<Form> toBernstein(const FormPolynomial& power, int degree) {
+    const Eigen::MatrixXd matrix = powerToBernstein(degree);
+    std::vector<Form> bernstein(degree + 1, zeroForm());
+    for (int i = 0; i <= degree; ++i)
+        for (int k = 0; k <= degree && k < static_cast<int>(power.size()); ++k)
+            bernstein[i] += matrix(i, k) * power[k];
+    return bernstein;
+}
+
+double truncationError(const FormPolynomial& power, int degree) {
+    double error = 0.0;
+    for (int k = degree + 1; k < static_cast<int>(power.size()); ++k)
+        error = std::max(error, power[k].cwiseAbs().maxCoeff());
+    return error;
+}
+
+FormPolynomial operator*(const ScalarPolynomial& scalar, const FormPolynomial& form) {
+    FormPolynomial product(scalar.size() + form.size() - 1, zeroForm());
+    for (std::size_t i = 0; i < scalar.size(); ++i)
+        for (std::size_t j = 0; j < form.size(); ++j) product[i + j] += scalar[i] * form[j];
+    return product;
+}
+
+ScalarPolynomial operator*(const ScalarPolynomial& a, const ScalarPolynomial& b) {
+    ScalarPolynomial product(a.size() + b.size() - 1, 0.0);
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (std::size_t j = 0; j < b.size(); ++j) product[i + j] += a[i] * b[j];
+    return product;
+}
+
+FormPolynomial operator+(FormPolynomial a, const FormPolynomial& b) {
+    if (a.size() < b.size()) a.resize(b.size(), zeroForm());
+    for (std::size_t i = 0; i < b.size(); ++i) a[i] += b[i];
+    return a;
+}
+
+FormPolynomial operator*(Complex scale, FormPolynomial a) {
+    for (Form& form : a) form *= scale;
+    return a;
+}
+
+FormPolynomial operator-(const FormPolynomial& a, const FormPolynomial& b) {
+    return a + Complex(-1.0) * b;
+}
+
+// === Geometry of the construction
+
+struct Valence {
+    int n;
+    double c, s, t;  // C_n = cos(2 pi/n), S_n = sin(2 pi/n), T_n = tan(pi/n)  (Section 6)
+    explicit Valence(int valence)
+        : n(valence),
+          c(std::cos(2.0 * M_PI / valence)),
+          s(std::sin(2.0 * M_PI / valence)),
+          t(std::tan(M_PI / valence)) {}
+};
+
+// Psi of Section 8: 5 x 4 (degree 4 in u, 3 in v), last row all ones.
+Eigen::Matrix<double, 5, 4> psiNet(const Valence& valence) {
+    const double c = valence.c;
+    Eigen::Matrix<double, 5, 4> psi;
+    psi << 0, 0, 0, 0,                                                      //
+        0.25, (5 * c * c * c - 3 * c * c - 15 * c + 18) / (12 * (c - 2) * (2 * c - 3)),
+        (c * c + 2 * c - 6) / (12 * (c - 2)), 0.25,                        //
+        0.5, (c + 3) / 6, (c * c + 3 * c - 9) / (9 * (c - 2)), 0.5,        //
+        0.75, (c + 9) / 12, (c + 9) / 12, 0.75,                             //
+        1, 1, 1, 1;
+    return psi;
+}
+
+// One entry of the B-spline grid P^k of the missing bicubic patch (NOTES.md,
+// equation (2) restored): rows u = -1..2, columns v = -1..2. `sectorOffset` is
+// relative to k; `label` a DataIndex; the corner (-1,-1) does not matter.
+struct GridEntry {
+    bool present;
+    int sectorOffset;
+    int label;
+};
+GridEntry bsplineGridEntry(int row, int column) {
+    static const GridEntry grid[4][4] = {
+        {{false, 0, 0}, {true, -2, kA10}, {true, -1, kA11}, {true, -1, kA21}},
+        {{true, 1, kA10}, {true, 0, kA00}, {true, -1, kA10}, {true, -1, kA20}},
+        {{true, 1, kA11}, {true, 0, kA10}, {true, 0, kA11}, {true, 0, kA12}},
+        {{true, 1, kA12}, {true, 0, kA20}, {true, 0, kA21}, {true, 0, kA22}},
+    };
+    return grid[row + 1][column + 1];
+}
+
+using BoundaryNet = std::array<std::array<Form, 4>, 4>;
+
+// b-hat^l = Q P-hat^l Q^T: a^(k+s) becomes E^(s l) times the mode component.
+BoundaryNet modeBoundaryNet(Complex rotation, bool modeZero) {
+    std::array<std::array<Form, 4>, 4> grid;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) {
+            const GridEntry entry = bsplineGridEntry(r - 1, c - 1);
+            // a00 has a mode-0 component only.
+            const bool vanishes = !entry.present || (entry.label == kA00 && !modeZero);
+            grid[r][c] = vanishes ? zeroForm() : dataForm(entry.label, std::pow(rotation, entry.sectorOffset));
+        }
+    const Eigen::Matrix4d& q = bsplineToBezier();
+    BoundaryNet net;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) {
+            Form sum = zeroForm();
+            for (int r = 0; r < 4; ++r)
+                for (int c = 0; c < 4; ++c) sum += q(i, r) * q(j, c) * grid[r][c];
+            net[i][j] = sum;
+        }
+    return net;
+}
+
+// The three rows c_i7, c_i6, c_i5 (i = 0..7) along the external edge v = 1,
+// from C = B o psi (Section 8, equations (5)-(8), with (6) as corrected in
+// NOTES.md). `net[i][j]` is the bicubic boundary net, i the x index.
+struct EdgeRows {
+    std::array<std::array<Form, 8>, 3> rows;  // rows[d][i] = c_{i, 7-d}
+    double truncation = 0.0;                  // power coefficients above degree 7
+};
+EdgeRows externalEdgeRows(const BoundaryNet& net, const Eigen::Matrix<double, 5, 4>& psi) {
+    auto edge = [&](auto&& coefficient, int count) {
+        std::vector<Form> bernstein;
+        for (int i = 0; i < count; ++i) bernstein.push_back(coefficient(i));
+        return toPower(bernstein);
+    };
+    const FormPolynomial b = edge([&](int i) { return net[i][3]; }, 4);
+    const FormPolynomial bx = edge([&](int i) { return 3.0 * (net[i + 1][3] - net[i][3]); }, 3);
+    const FormPolynomial by = edge([&](int i) { return 3.0 * (net[i][3] - net[i][2]); }, 4);
+    const FormPolynomial bxx =
+        edge([&](int i) { return 6.0 * (net[i + 2][3] - 2.0 * net[i + 1][3] + net[i][3]); }, 2);
+    const FormPolynomial bxy = edge(
+        [&](int i) { return 9.0 * (net[i + 1][3] - net[i][3] - net[i + 1][2] + net[i][2]); }, 3);
+    const FormPolynomial byy =
+        edge([&](int i) { return 6.0 * (net[i][3] - 2.0 * net[i][2] + net[i][1]); }, 4);
+
+    std::vector<double> psixv(5), psixvv(5), psiyv(4), psiyvv(4);
+    for (int i = 0; i < 5; ++i) {
+        psixv[i] = 3.0 * (psi(i, 3) - psi(i, 2));
+        psixvv[i] = 6.0 * (psi(i, 3) - 2.0 * psi(i, 2) + psi(i, 1));
+    }
+    for (int j = 0; j < 4; ++j) {
+        // psi_y(u, v) = psi_x(v, u): its v derivatives at v = 1 run over psi's rows.
+        psiyv[j] = 4.0 * (psi(4, j) - psi(3, j));
+        psiyvv[j] = 12.0 * (psi(4, j) - 2.0 * psi(3, j) + psi(2, j));
+    }
+    const ScalarPolynomial xv = toPower(psixv), xvv = toPower(psixvv);
+    const ScalarPolynomial yv = toPower(psiyv), yvv = toPower(psiyvv);
+
+    const FormPolynomial cv = xv * bx + yv * by;
+    const FormPolynomial cvv = xvv * bx + yvv * by + (xv * xv) * bxx +
+                               Complex(2.0) * ((xv * yv) * bxy) + (yv * yv) * byy;
+    EdgeRows result;
+    result.truncation = std::max(truncationError(cv, 7), truncationError(cvv, 7));
+    const std::vector<Form> c0 = toBernstein(b, 7), c1 = toBernstein(cv, 7), c2 = toBernstein(cvv, 7);
+    for (int i = 0; i < 8; ++i) {
+        result.rows[0][i] = c0[i];
+        result.rows[1][i] = c0[i] - c1[i] / 7.0;                           // (7)
+        result.rows[2][i] = c0[i] - (12.0 / 42.0) * c1[i] + c2[i] / 42.0;  // (8)
+    }
+    return result;
+}
+
+// === The mode patch and its constraints
+
+struct ModePatch {
+    std::array<std::array<Form, 8>, 8> c;  // c[i][j], i the u index
+    double boundaryMismatch = 0.0;         // the two external edges' shared corner block
+    double boundaryTruncation = 0.0;
+};
+
+ModePatch buildModePatch(const Valence& valence, int l) {
+    const Complex rotation = std::polar(1.0, 2.0 * M_PI * l / valence.n);
+    ModePatch patch;
+    for (int u = 0; u < kUnknowns; ++u) {
+        const auto [i, j] = kUnknownPoints[u];
+        patch.c[i][j] = unknownForm(u);
+    }
+    // C0 across the internal edge: C(u,0) = E^l C(0,u), so c_0i = conj(E^l) c_i0.
+    for (int i = 1; i <= 4; ++i) patch.c[0][i] = std::conj(rotation) * patch.c[i][0];
+
+    const BoundaryNet net = modeBoundaryNet(rotation, l == 0);
+    BoundaryNet transposed;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) transposed[i][j] = net[j][i];
+    const auto psi = psiNet(valence);
+    const EdgeRows edgeV = externalEdgeRows(net, psi);         // c_{i,7-d}
+    const EdgeRows edgeU = externalEdgeRows(transposed, psi);  // c_{7-d,i} by symmetry of psi
+    patch.boundaryTruncation = std::max(edgeV.truncation, edgeU.truncation);
+    for (int d = 0; d < 3; ++d)
+        for (int i = 0; i < 8; ++i) {
+            patch.c[i][7 - d] = edgeV.rows[d][i];
+            if (i < 5) patch.c[7 - d][i] = edgeU.rows[d][i];
+        }
+    for (int d = 0; d < 3; ++d)
+        for (int i = 5; i < 8; ++i)
+            patch.boundaryMismatch = std::max(
+                patch.boundaryMismatch, (edgeU.rows[d][i] - patch.c[7 - d][i]).cwiseAbs().maxCoeff());
+    return patch;
+}
+
+// Named constraint rows of a mode patch: g1_i, g2_i (Bezier coefficients of the
+// G1 and G2 conditions, Section 5), h0_i, h1_i, h2_i (power coefficients of
+// G, G^v - H^v, G^vv + H^vv, Section 9), and single points.
+struct Constraints {
+    std::map<std::string, Form> rows;
+};
+
+Constraints buildConstraints(const ModePatch& patch, const Valence& valence, Complex rotation) {
+    const auto& c = patch.c;
+    auto curve = [](auto&& coefficient, int count) {
+        std::vector<Form> bernstein;
+        for (int i = 0; i < count; ++i) bernstein.push_back(coefficient(i));
+        return toPower(bernstein);
+    };
+    const Complex e = rotation;
+    // G(u,v) = C(u,v), H(u,v) = E^l C(v,u) along v = 0 (NOTES.md conventions).
+    const FormPolynomial gu = curve([&](int i) { return 7.0 * (c[i + 1][0] - c[i][0]); }, 7);
+    const FormPolynomial gv = curve([&](int i) { return 7.0 * (c[i][1] - c[i][0]); }, 8);
+    const FormPolynomial hv = curve([&](int j) { return (7.0 * e) * (c[1][j] - c[0][j]); }, 8);
+    const FormPolynomial guv = curve(
+        [&](int i) { return 49.0 * (c[i + 1][1] - c[i][1] - c[i + 1][0] + c[i][0]); }, 7);
+    const FormPolynomial huv = curve(
+        [&](int j) { return (49.0 * e) * (c[1][j + 1] - c[0][j + 1] - c[1][j] + c[0][j]); }, 7);
+    const FormPolynomial gvv =
+        curve([&](int i) { return 42.0 * (c[i][2] - 2.0 * c[i][1] + c[i][0]); }, 8);
+    const FormPolynomial hvv =
+        curve([&](int j) { return (42.0 * e) * (c[2][j] - 2.0 * c[1][j] + c[0][j]); }, 8);
+
+    // Bilinear phi of Section 6 along v = 0: phi_x^u = 1, phi_x^v = C (1-u),
+    // phi_y^v = S (1-u) + T u, phi_y^uv = T - S, phi_y^vv = 0.
+    const ScalarPolynomial phixv = {valence.c, -valence.c};
+    const ScalarPolynomial phiyv = {valence.s, valence.t - valence.s};
+    const double phiyuv = valence.t - valence.s;
+
+    // (G1): 2 phi_x^v G^u = phi_x^u (G^v + H^v).
+    const FormPolynomial g1 = Complex(2.0) * (phixv * gu) - (gv + hv);
+    // (G2): 2 phi_x^v phi_y^v (G^uv - H^uv)
+    //       = (2 phi_x^v phi_y^uv - phi_x^u phi_y^vv)(G^v - H^v) + phi_x^u phi_y^v (G^vv - H^vv).
+    const FormPolynomial g2 = Complex(2.0) * ((phixv * phiyv) * (guv - huv)) -
+                              Complex(2.0 * phiyuv) * (phixv * (gv - hv)) - phiyv * (gvv - hvv);
+    const FormPolynomial h0 = curve([&](int i) { return c[i][0]; }, 8);
+    const FormPolynomial h1 = gv - hv;
+    const FormPolynomial h2 = gvv + hvv;
+
+    Constraints constraints;
+    const std::vector<Form> g1Bezier = toBernstein(g1, 7), g2Bezier = toBernstein(g2, 8);
+    for (int i = 0; i <= 7; ++i) constraints.rows["g1_" + std::to_string(i)] = g1Bezier[i];
+    for (int i = 0; i <= 8; ++i) constraints.rows["g2_" + std::to_string(i)] = g2Bezier[i];
+    for (int i = 0; i <= 7; ++i) {
+        constraints.rows["h0_" + std::to_string(i)] = h0[i];
+        constraints.rows["h1_" + std::to_string(i)] = h1[i];
+        constraints.rows["h2_" + std::to_string(i)] = h2[i];
+    }
+    constraints.rows["c00"] = c[0][0];
+    constraints.rows["c10"] = c[1][0];
+    constraints.rows["c20"] = c[2][0];
+    // C(0,0) = E^l C(0,0): the common point lives in mode 0 only.
+    constraints.rows["C0"] = (1.0 - e) * c[0][0];
+    return constraints;
+}
+
+const std::vector<std::string>& continuityRowNames() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> list = {"C0"};
+        for (int i = 0; i <= 7; ++i) list.push_back("g1_" + std::to_string(i));
+        for (int i = 0; i <= 8; ++i) list.push_back("g2_" + std::to_string(i));
+        return list;
+    }();
+    return names;
+}
+
+// Section 9's constraint table with the corrections of NOTES.md.
+std::vector<std::string> loopConstraintSet(int n, int l) {
+    std::vector<std::string> set = {"C0"};
+    const bool halfTurn = (n % 2 == 0) && (2 * l == n) && n >= 6;
+    for (int i = 0; i <= 4; ++i) {
+        std::string g1 = "g1_" + std::to_string(i);
+        if (i == 1 && halfTurn) g1 = (n == 6) ? "h1_6" : "g2_0";  // 7(1+E^l) c11 vanishes
+        set.push_back(g1);
+        std::string g2 = "g2_" + std::to_string(i + 1);
+        // n = 3, l = 0: g2_1 is a multiple of (1 + 2 C_n) and vanishes identically.
+        if (i == 0 && n == 3 && l == 0) g2 = "h1_7";
+        set.push_back(g2);
+    }
+    for (const char* name : {"h0_6", "h0_7", "h2_6", "h2_7"}) set.push_back(name);
+    if (l == 0) {
+        for (const char* name : {"h0_4", "h0_5", "h2_5"}) set.push_back(name);
+    } else if (l == 1) {
+        set.push_back(n == 3 ? "h0_4" : "g2_0");  // n = 3: g2_0 depends on g1_0, g1_1
+        for (const char* name : {"h0_5", "h2_5"}) set.push_back(name);
+    } else if (l == 2) {
+        for (const char* name : {"h0_5", "h1_7", "c00"}) set.push_back(name);
+    } else {
+        for (const char* name : {"h1_7", "c10", "c20"}) set.push_back(name);
+    }
+    if (n == 4) {  // G2 reduces to C2: two more rows pick the bicubic patch
+        if (l <= 1) {
+            set.push_back("h1_7");
+            set.push_back("h1_6");
+        } else {
+            set.push_back("h1_6");
+            set.push_back("h1_5");
+        }
+    }
+    return set;
+}
+
+std::string joinNames(const std::vector<std::string>& names) {
+    std::string joined;
+    for (const std::string& name : names) joined += (joined.empty() ? "" : " ") + name;
+    return joined;
+}
+
+// === Linear algebra
+
+using RowMatrix = Eigen::Matrix<Complex, Eigen::Dynamic, kFormSize>;
+
+RowMatrix stackRows(const Constraints& constraints, const std::vector<std::string>& names,
+                    const std::vector<Form>& extraRows = {}) {
+    RowMatrix rows(names.size() + extraRows.size(), kFormSize);
+    int r = 0;
+    for (const std::string& name : names) rows.row(r++) = constraints.rows.at(name);
+    for (const Form& extra : extraRows) rows.row(r++) = extra;
+    return rows;
+}
+
+// Rows that vanish up to rounding are dropped before the rest are scaled to
+// unit length (NOTES.md: otherwise the tangent plane at the centre collapses).
+struct CleanRows {
+    Eigen::MatrixXcd unknownPart, dataPart;
+    double inconsistency = 0.0;  // largest data part of a row with no unknowns
+};
+CleanRows cleanRows(const RowMatrix& rows, int unknownCount) {
+    const double scale = rows.cwiseAbs().maxCoeff();
+    std::vector<int> kept;
+    CleanRows clean;
+    for (int r = 0; r < rows.rows(); ++r) {
+        const double unknownNorm = rows.row(r).head(unknownCount).norm();
+        const double dataNorm = rows.row(r).tail(kDataCount).norm();
+        if (unknownNorm <= 1e-11 * scale) {
+            clean.inconsistency = std::max(clean.inconsistency, dataNorm / scale);
+            continue;
+        }
+        kept.push_back(r);
+    }
+    clean.unknownPart.resize(kept.size(), unknownCount);
+    clean.dataPart.resize(kept.size(), kDataCount);
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+        const double norm = rows.row(kept[k]).head(unknownCount).norm();
+        clean.unknownPart.row(k) = rows.row(kept[k]).head(unknownCount) / norm;
+        clean.dataPart.row(k) = rows.row(kept[k]).tail(kDataCount) / norm;
+    }
+    return clean;
+}
+
+double relativeResidual(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& solution,
+                        const Eigen::MatrixXcd& data) {
+    const double scale = std::max(1.0, data.norm());
+    return (a * solution + data).norm() / scale;
+}
+
+// 64 x 64 Gram matrix of E = int |d^4P/du^4|^2 + |d^4P/dv^4|^2 over the unit
+// square for a biseptic net indexed i*8+j (issue 6).
+const Eigen::MatrixXd& fourthDerivativeEnergy() {
+    static const Eigen::MatrixXd energy = [] {
+        auto gram = [](int d) {
+            Eigen::MatrixXd g(d + 1, d + 1);
+            for (int i = 0; i <= d; ++i)
+                for (int k = 0; k <= d; ++k)
+                    g(i, k) = binomial(d, i) * binomial(d, k) / ((2 * d + 1) * binomial(2 * d, i + k));
+            return g;
+        };
+        // d^4/dt^4 of a degree-7 Bezier curve: 840 * fourth differences, degree 3.
+        Eigen::MatrixXd difference = Eigen::MatrixXd::Zero(4, 8);
+        for (int i = 0; i < 4; ++i)
+            for (int r = 0; r <= 4; ++r)
+                difference(i, i + r) = 840.0 * binomial(4, r) * (((4 - r) % 2 == 0) ? 1.0 : -1.0);
+        const Eigen::MatrixXd along = difference.transpose() * gram(3) * difference;
+        const Eigen::MatrixXd across = gram(7);
+        Eigen::MatrixXd k = Eigen::MatrixXd::Zero(64, 64);
+        for (int p = 0; p < 8; ++p)
+            for (int q = 0; q < 8; ++q)
+                for (int j = 0; j < 8; ++j)
+                    for (int l = 0; l < 8; ++l)
+                        k(p * 8 + j, q * 8 + l) += along(p, q) * across(j, l) + across(p, q) * along(j, l);
+        return k;
+    }();
+    return energy;
+}
+
+// The mode patch as two matrices: c = pointsFromUnknowns * y + pointsFromData * x.
+void patchMatrices(const ModePatch& patch, Eigen::MatrixXcd& fromUnknowns, Eigen::MatrixXcd& fromData) {
+    fromUnknowns.resize(64, kUnknowns);
+    fromData.resize(64, kDataCount);
+    for (int i = 0; i < 8; ++i)
+        for (int j = 0; j < 8; ++j) {
+            fromUnknowns.row(i * 8 + j) = patch.c[i][j].head(kUnknowns);
+            fromData.row(i * 8 + j) = patch.c[i][j].tail(kDataCount);
+        }
+}
+
+double conditionOf(const Eigen::MatrixXcd& matrix) {
+    if (matrix.size() == 0) return 1.0;
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(matrix);
+    const auto& sigma = svd.singularValues();
+    return sigma(sigma.size() - 1) > 0 ? sigma(0) / sigma(sigma.size() - 1)
+                                       : std::numeric_limits<double>::infinity();
+}
+
+// Solution of one mode: the 64 x 7 matrix from mode data to the mode patch.
+struct ModeSolution {
+    Eigen::MatrixXcd points;  // 64 x kDataCount
+    ModeDiagnostics diagnostics;
+};
+
+// Loop04: the square (or consistent overdetermined) system of Section 9, then
+// the centre points by degree minimization and averaging.
+ModeSolution solveLoop04(const ModePatch& patch, const Constraints& constraints, int n, int l) {
+    const std::vector<std::string> names = loopConstraintSet(n, l);
+    const CleanRows clean = cleanRows(stackRows(constraints, names), kCoreUnknowns);
+    const Eigen::MatrixXcd a = clean.unknownPart.leftCols(kCoreUnknowns);
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    svd.setThreshold(1e-10);
+    Eigen::MatrixXcd core = svd.solve(-clean.dataPart);  // 17 x 7
+    core -= svd.solve(a * core + clean.dataPart);       // one step of iterative refinement
+
+    Eigen::MatrixXcd fromUnknowns, fromData;
+    patchMatrices(patch, fromUnknowns, fromData);
+    Eigen::MatrixXcd unknowns = Eigen::MatrixXcd::Zero(kUnknowns, kDataCount);
+    unknowns.topRows(kCoreUnknowns) = core;
+    Eigen::MatrixXcd points = fromUnknowns * unknowns + fromData;  // centres still zero
+
+    // Centre points (Section 9): give the curves c_3., c_4., c_.3, c_.4 degree 5
+    // by cancelling their t^7 and t^6 power coefficients, then average.
+    const Eigen::MatrixXd power = bernsteinToPower(7);
+    Eigen::Matrix2d leading;
+    leading << power(7, 3), power(7, 4), power(6, 3), power(6, 4);
+    const Eigen::Matrix2d inverse = leading.inverse();
+    auto reduce = [&](auto&& index) {  // index(j) -> point row of the curve's j-th coefficient
+        Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(2, kDataCount);
+        for (int j = 0; j < 8; ++j) {
+            if (j == 3 || j == 4) continue;
+            rhs.row(0) -= power(7, j) * points.row(index(j));
+            rhs.row(1) -= power(6, j) * points.row(index(j));
+        }
+        return Eigen::MatrixXcd(inverse * rhs);
+    };
+    const Eigen::MatrixXcd row3 = reduce([](int j) { return 3 * 8 + j; });
+    const Eigen::MatrixXcd row4 = reduce([](int j) { return 4 * 8 + j; });
+    const Eigen::MatrixXcd column3 = reduce([](int i) { return i * 8 + 3; });
+    const Eigen::MatrixXcd column4 = reduce([](int i) { return i * 8 + 4; });
+    points.row(3 * 8 + 3) = 0.5 * (row3.row(0) + column3.row(0));
+    points.row(3 * 8 + 4) = 0.5 * (row3.row(1) + column4.row(0));
+    points.row(4 * 8 + 3) = 0.5 * (row4.row(0) + column3.row(1));
+    points.row(4 * 8 + 4) = 0.5 * (row4.row(1) + column4.row(1));
+
+    ModeSolution solution;
+    solution.points = points;
+    auto& diagnostics = solution.diagnostics;
+    diagnostics.mode = l;
+    diagnostics.unknowns = kCoreUnknowns;
+    diagnostics.rows = static_cast<int>(a.rows());
+    diagnostics.rank = static_cast<int>(svd.rank());
+    const auto& sigma = svd.singularValues();
+    diagnostics.conditionNumber = sigma(sigma.size() - 1) > 0 ? sigma(0) / sigma(sigma.size() - 1)
+                                                              : std::numeric_limits<double>::infinity();
+    diagnostics.residual = std::max(clean.inconsistency, relativeResidual(a, core, clean.dataPart));
+    diagnostics.constraintSet = joinNames(names);
+    return solution;
+}
+
+// Fair and FairLimit: keep every C0/G1/G2 row, eliminate them through the SVD
+// null space (the G2 rows are redundant, so a KKT matrix of all of them is
+// singular), then minimize the fourth-derivative energy over what is left.
+ModeSolution solveFair(const ModePatch& patch, const Constraints& constraints, int l,
+                       const std::vector<Form>& extraRows, const std::string& extraNames) {
+    const CleanRows clean =
+        cleanRows(stackRows(constraints, continuityRowNames(), extraRows), kUnknowns);
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(clean.unknownPart, Eigen::ComputeFullV | Eigen::ComputeThinU);
+    svd.setThreshold(1e-10);
+    const int rank = static_cast<int>(svd.rank());
+    const Eigen::MatrixXcd particular = svd.solve(-clean.dataPart);  // 21 x 7
+    const Eigen::MatrixXcd nullSpace = svd.matrixV().rightCols(kUnknowns - rank);
+
+    Eigen::MatrixXcd fromUnknowns, fromData;
+    patchMatrices(patch, fromUnknowns, fromData);
+    const Eigen::MatrixXcd& energy = fourthDerivativeEnergy().cast<Complex>();
+    const Eigen::MatrixXcd basis = fromUnknowns * nullSpace;
+    const Eigen::MatrixXcd hessian = basis.adjoint() * energy * basis;
+    const Eigen::MatrixXcd gradient = basis.adjoint() * energy * (fromUnknowns * particular + fromData);
+    Eigen::MatrixXcd unknowns = particular;
+    if (nullSpace.cols() > 0) unknowns -= nullSpace * hessian.ldlt().solve(gradient);
+
+    ModeSolution solution;
+    solution.points = fromUnknowns * unknowns + fromData;
+    auto& diagnostics = solution.diagnostics;
+    diagnostics.mode = l;
+    diagnostics.unknowns = kUnknowns;
+    diagnostics.rows = static_cast<int>(clean.unknownPart.rows());
+    diagnostics.rank = rank;
+    diagnostics.conditionNumber = conditionOf(hessian);
+    diagnostics.residual =
+        std::max(clean.inconsistency, relativeResidual(clean.unknownPart, unknowns, clean.dataPart));
+    diagnostics.constraintSet = "C0 g1_0..7 g2_0..8" + extraNames + ", min E4 over " +
+                                std::to_string(nullSpace.cols()) + " dof";
+    return solution;
+}
+
+// Left eigenvector of the Catmull-Clark subdivision matrix restricted to mode 1
+// of the 1-ring (edge points e, face points f; f_k lies between e_k and
+// e_(k-1)): the functional whose value is the limit tangent coefficient.
+Eigen::Vector2cd limitTangentFunctional(Complex rotation) {
+    // f'_k = (v + e_k + e_(k-1) + f_k)/4, e'_k = (v + e_k + f'_k + f'_(k+1))/4.
+    Eigen::Matrix2cd subdivision;
+    const Complex onePlus = 1.0 + rotation;
+    subdivision << 0.25 + std::norm(onePlus) / 16.0, onePlus / 16.0,  //
+        std::conj(onePlus) / 4.0, 0.25;
+    Eigen::ComplexEigenSolver<Eigen::Matrix2cd> solver(subdivision.transpose());
+    const int dominant = std::abs(solver.eigenvalues()(0)) > std::abs(solver.eigenvalues()(1)) ? 0 : 1;
+    Eigen::Vector2cd functional = solver.eigenvectors().col(dominant);
+    return functional / functional(0);
+}
+
+Eigen::MatrixXcd solveMode(int n, int l, Variant variant, ModeDiagnostics& diagnostics,
+                           Complex& tangentScale) {
+    const Valence valence(n);
+    const Complex rotation = std::polar(1.0, 2.0 * M_PI * l / n);
+    const ModePatch patch = buildModePatch(valence, l);
+    const Constraints constraints = buildConstraints(patch, valence, rotation);
+    ModeSolution solution;
+    if (variant == Variant::Loop04) {
+        solution = solveLoop04(patch, constraints, n, l);
+    } else if (variant == Variant::Fair || l > 1) {
+        solution = solveFair(patch, constraints, l, {}, "");
+    } else if (l == 0) {
+        // Common point = Catmull-Clark limit point (n a00 + 4 e-hat + f-hat)/(n+5) in mode 0.
+        const Form limit = constraints.rows.at("c00") - dataForm(kA00, n / (n + 5.0)) -
+                           dataForm(kA10, 4.0 / (n + 5.0)) - dataForm(kA11, 1.0 / (n + 5.0));
+        solution = solveFair(patch, constraints, l, {limit}, " limit");
+    } else {
+        // Tangent coefficient = s * (limit tangent functional); s chosen per
+        // valence to minimize the energy summed over a unit basis of mode data.
+        const Eigen::Vector2cd functional = limitTangentFunctional(rotation);
+        auto solveFor = [&](Complex scale) {
+            const Form tangent = constraints.rows.at("c10") - dataForm(kA10, scale * functional(0)) -
+                                 dataForm(kA11, scale * functional(1));
+            return solveFair(patch, constraints, l, {tangent}, " tangent");
+        };
+        const ModeSolution atZero = solveFor(0.0), atOne = solveFor(1.0);
+        const Eigen::MatrixXcd& energy = fourthDerivativeEnergy().cast<Complex>();
+        const Eigen::MatrixXcd base = atZero.points.rightCols(kDataCount - 1);
+        const Eigen::MatrixXcd slope = atOne.points.rightCols(kDataCount - 1) - base;
+        tangentScale = -(slope.adjoint() * energy * base).trace() / (slope.adjoint() * energy * slope).trace();
+        solution = solveFor(tangentScale);
+    }
+    diagnostics = solution.diagnostics;
+    diagnostics.residual = std::max({diagnostics.residual, patch.boundaryMismatch, patch.boundaryTruncation});
+    return solution.points;
+}
+
+// === Spatial stencils
+
+CapStencil computeBiseptic(int n, Variant variant) {
+    CapStencil stencil;
+    stencil.valence = n;
+    stencil.variant = variant;
+    stencil.degree = kBisepticDegree;
+    const int modeCount = n / 2 + 1;
+    std::vector<Eigen::MatrixXcd> modes(modeCount);
+    for (int l = 0; l < modeCount; ++l) {
+        ModeDiagnostics diagnostics;
+        modes[l] = solveMode(n, l, variant, diagnostics, stencil.tangentScale);
+        stencil.modes.push_back(diagnostics);
+    }
+    // Inverse DFT (Section 2) with mode n-l the conjugate of mode l:
+    // c^0_ij = sum_l M^l x^l, x^l_m = (1/n) sum_k conj(E)^(k l) a^k_m.
+    stencil.weights = Eigen::MatrixXd::Zero(64, 6 * n + 1);
+    stencil.weights.col(0) = modes[0].col(kA00).real();
+    for (int k = 0; k < n; ++k) {
+        for (int m = 1; m < kDataCount; ++m) {
+            Eigen::VectorXd column = Eigen::VectorXd::Zero(64);
+            for (int l = 0; l < n; ++l) {
+                const bool mirrored = l >= modeCount;
+                const Eigen::VectorXcd mode = mirrored ? Eigen::VectorXcd(modes[n - l].col(m).conjugate())
+                                                       : Eigen::VectorXcd(modes[l].col(m));
+                const Complex phase = std::polar(1.0, -2.0 * M_PI * double((k * l) % n) / n);
+                column += (mode * phase).real();
+            }
+            stencil.weights.col(1 + 6 * k + (m - 1)) = column / n;
+        }
+    }
+    return stencil;
+}
+
+// Section 4: the bicubic nets b^k = Q P^k Q^T, with the missing corner b_00 at
+// the Catmull-Clark limit point so that the n proxy patches meet with C0.
+CapStencil computeProxy(int n) {
+    CapStencil stencil;
+    stencil.valence = n;
+    stencil.variant = Variant::Proxy;
+    stencil.degree = 3;
+    static const int labels[kDataCount][2] = {{0, 0}, {1, 0}, {2, 0}, {1, 1}, {1, 2}, {2, 1}, {2, 2}};
+    Eigen::MatrixXd grid[4][4];
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) {
+            grid[r][c] = Eigen::MatrixXd::Zero(1, 6 * n + 1);
+            const GridEntry entry = bsplineGridEntry(r - 1, c - 1);
+            if (!entry.present) continue;
+            grid[r][c](0, ringColumn(n, entry.sectorOffset, labels[entry.label][0], labels[entry.label][1])) = 1.0;
+        }
+    const Eigen::Matrix4d& q = bsplineToBezier();
+    stencil.weights = Eigen::MatrixXd::Zero(16, 6 * n + 1);
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+            for (int r = 0; r < 4; ++r)
+                for (int c = 0; c < 4; ++c) stencil.weights.row(i * 4 + j) += q(i, r) * q(j, c) * grid[r][c];
+    stencil.weights.row(0).setZero();
+    stencil.weights(0, 0) = n / (n + 5.0);
+    for (int k = 0; k < n; ++k) {
+        stencil.weights(0, ringColumn(n, k, 1, 0)) += 4.0 / (n * (n + 5.0));
+        stencil.weights(0, ringColumn(n, k, 1, 1)) += 1.0 / (n * (n + 5.0));
+    }
+    return stencil;
+}
+
+}  // namespace
+
+const char* variantName(Variant variant) {
+    switch (variant) {
+        case Variant::Loop04: return "loop04";
+        case Variant::Fair: return "fair";
+        case Variant::FairLimit: return "fair-limit";
+        case Variant::Proxy: return "proxy";
+    }
+    return "?";
+}
+
+std::optional<Variant> parseVariant(const std::string& name) {
+    for (Variant variant : {Variant::Loop04, Variant::Fair, Variant::FairLimit, Variant::Proxy})
+        if (name == variantName(variant)) return variant;
+    return std::nullopt;
+}
+
+int ringColumn(int valence, int sector, int i, int j) {
+    sector = ((sector % valence) + valence) % valence;
+    if (i == 0 && j == 0) return 0;
+    if (i == 0) return ringColumn(valence, sector - 1, j, 0);  // a^k_0j = a^(k-1)_j0
+    static const int index[3][3] = {{-1, -1, -1}, {0, 2, 3}, {1, 4, 5}};
+    if (i < 0 || i > 2 || j < 0 || j > 2) return -1;
+    return 1 + 6 * sector + index[i][j];
+}
+
+std::array<int, 3> ringLabel(int valence, int column) {
+    (void)valence;
+    if (column == 0) return {0, 0, 0};
+    static const int labels[6][2] = {{1, 0}, {2, 0}, {1, 1}, {1, 2}, {2, 1}, {2, 2}};
+    const int sector = (column - 1) / 6, m = (column - 1) % 6;
+    return {sector, labels[m][0], labels[m][1]};
+}
+
+double CapStencil::sectorWeight(int sector, int row, int column) const {
+    if (column == 0) return weights(row, 0);
+    const int labelSector = (column - 1) / 6;
+    const int rotated = ((labelSector - sector) % valence + valence) % valence;
+    return weights(row, 1 + 6 * rotated + (column - 1) % 6);
+}
+
+CapStencil computeCapStencil(int valence, Variant variant) {
+    if (valence < kMinValence || valence > kMaxValence)
+        throw std::invalid_argument("valence " + std::to_string(valence) + " outside " +
+                                    std::to_string(kMinValence) + ".." + std::to_string(kMaxValence));
+    return variant == Variant::Proxy ? computeProxy(valence) : computeBiseptic(valence, variant);
+}
+
+std::shared_ptr<const CapStencil> capStencil(int valence, Variant variant) {
+    struct Entry {
+        std::once_flag once;
+        std::shared_ptr<const CapStencil> table;
+    };
+    static std::mutex mutex;
+    static std::map<std::pair<int, Variant>, std::shared_ptr<Entry>> cache;
+    std::shared_ptr<Entry> entry;
+    {
+        std::lock_guard<std::mutex> lock(mutex);
+        auto& slot = cache[{valence, variant}];
+        if (!slot) slot = std::make_shared<Entry>();
+        entry = slot;
+    }
+    // Computed outside the map lock so that other valences proceed meanwhile;
+    // an exception leaves the flag unset and the next caller retries.
+    std::call_once(entry->once, [&] {
+        entry->table = std::make_shared<const CapStencil>(computeCapStencil(valence, variant));
+    });
+    return entry->table;
+}
+
+std::vector<std::vector<Eigen::Vector3d>> applyCapStencil(const CapStencil& stencil,
+                                                          const std::vector<Eigen::Vector3d>& ring) {
+    const int n = stencil.valence;
+    std::vector<std::vector<Eigen::Vector3d>> patches(n);
+    for (int k = 0; k < n; ++k) {
+        patches[k].assign(stencil.pointsPerPatch(), Eigen::Vector3d::Zero());
+        for (int row = 0; row < stencil.pointsPerPatch(); ++row)
+            for (int column = 0; column < stencil.columns(); ++column)
+                patches[k][row] += stencil.sectorWeight(k, row, column) * ring[column];
+    }
+    return patches;
+}
+
+Eigen::Vector3d limitPoint(int valence, const std::vector<Eigen::Vector3d>& ring) {
+    const int n = valence;
+    Eigen::Vector3d sum = n * n * ring[0];
+    for (int k = 0; k < n; ++k) sum += 4.0 * ring[ringColumn(n, k, 1, 0)] + ring[ringColumn(n, k, 1, 1)];
+    return sum / (n * (n + 5.0));
+}
+
+}  // namespace osdg2::stencil

@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real test data: OpenSubdiv's regression shapes in ../shared (see DEVELOPERS.md).
+get_filename_component(OSDG2_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+set(OSDG2_MESH_DIR ${OSDG2_SHARED_DIR}/meshes/opensubdiv)
+
+function(osdg2_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    OSDG2_MESH_DIR="${OSDG2_MESH_DIR}"
+    OSDG2_BINARY="$<TARGET_FILE:osdg2>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+osdg2_add_test(stencil_test stencil_test.cpp)
+target_link_libraries(stencil_test PRIVATE osdg2_stencil)
+
+osdg2_add_test(cli_stencil_test cli_stencil_test.cpp)
+target_link_libraries(cli_stencil_test PRIVATE osdg2_stencil)
+add_dependencies(cli_stencil_test osdg2)
