@@ -17,3 +17,12 @@ add_executable(osdg2
 )
 target_include_directories(osdg2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(osdg2 PRIVATE osdg2_stencil)
+
+# OpenSubdiv bridge: base cages and Far tables; no Vulkan.
+find_package(OpenSubdiv REQUIRED)
+add_library(osdg2_far STATIC
+  src/far/mesh.cpp
+  src/far/patch_table.cpp
+)
+target_include_directories(osdg2_far PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(osdg2_far PUBLIC osdg2_stencil OpenSubdiv::osdCPU)

@@ -21,3 +21,6 @@ target_link_libraries(stencil_test PRIVATE osdg2_stencil)
 osdg2_add_test(cli_stencil_test cli_stencil_test.cpp)
 target_link_libraries(cli_stencil_test PRIVATE osdg2_stencil)
 add_dependencies(cli_stencil_test osdg2)
+
+osdg2_add_test(mesh_test mesh_test.cpp)
+target_link_libraries(mesh_test PRIVATE osdg2_far)
