@@ -1,0 +1,134 @@
+// The G2 patch table: OpenSubdiv's adaptive patch table with the Gregory end
+// caps around smooth interior extraordinary vertices replaced by Loop's
+// biseptic G2 caps. Shapes and names follow Far::PatchTable,
+// Far::PatchTableFactory and Far::PatchMap so that an OpenSubdiv user swaps it
+// in for Gregory end caps.
+#pragma once
+
+#include "osdg2/stencil/cap_stencil.h"
+
+#include <opensubdiv/far/patchMap.h>
+#include <opensubdiv/far/patchTable.h>
+#include <opensubdiv/far/topologyRefiner.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace osdg2::far {
+
+namespace Far = OpenSubdiv::Far;
+
+enum class PatchKind { Regular, Biseptic, Gregory };
+// "regular", "biseptic", "gregory".
+const char* patchKindName(PatchKind kind);
+
+// Control points as stencils over the base cage, in Far::StencilTable's flat
+// form: stencil s has sizes[s] entries starting at offsets[s] in indices
+// (base vertex) and weights. Osd::CpuEvaluator::EvalStencils takes the arrays
+// as they are (use weightsFloat for float buffers).
+struct StencilTable {
+    int numBaseVertices = 0;
+    std::vector<int> sizes, offsets, indices;
+    std::vector<double> weights;
+    std::vector<float> weightsFloat;
+
+    int GetNumStencils() const { return static_cast<int>(sizes.size()); }
+    // dst[s] = sum_k weights * src[indices]; both buffers interleaved with
+    // `stride` doubles per vertex, the first `length` of which are combined.
+    void UpdateValues(const double* src, double* dst, int length = 3, int stride = 3) const;
+};
+
+struct PatchTableOptions {
+    // 0: automatic, the smallest level >= 2 at which every smooth interior
+    // extraordinary vertex has a regular 2-ring (at most kMaxAutomaticLevel).
+    int isolationLevel = 0;
+    stencil::Variant variant = stencil::kDefaultVariant;
+    // false: keep OpenSubdiv's Gregory end caps everywhere (the baseline).
+    bool g2EndCaps = true;
+    static constexpr int kMaxAutomaticLevel = 5;
+};
+
+// Why an extraordinary vertex did or did not get a biseptic cap.
+struct VertexCoverage {
+    int level = 0;        // refinement level at which it was examined
+    int levelVertex = 0;  // its index in that level
+    int valence = 0;
+    bool covered = false;
+    std::string reason;  // empty when covered
+};
+
+class PatchTable {
+public:
+    struct Patch {
+        PatchKind kind;
+        int degree;  // 3 (regular, B-spline basis), 7 (biseptic, Bezier), -1 (Gregory basis)
+        int firstControlPoint;  // into GetPatchControlPoints()
+        int numControlPoints;   // 16, 64 or 20
+        Far::PatchParam param;  // ptex face and sub-domain, as in Far::PatchTable
+        Far::PatchTable::PatchHandle farHandle;  // the OpenSubdiv patch it takes the place of
+    };
+
+    int GetNumPatches() const { return static_cast<int>(patches_.size()); }
+    const Patch& GetPatch(int patch) const { return patches_[patch]; }
+    // Control point indices of patch p: GetPatchControlPoints() + GetPatch(p).firstControlPoint.
+    const int* GetPatchControlPoints() const { return controlPointIndices_.data(); }
+    int GetNumControlPoints() const { return stencils_.GetNumStencils(); }
+    // Base cage -> every control point (refined vertices, Gregory points, biseptic points).
+    const StencilTable& GetControlPointStencilTable() const { return stencils_; }
+
+    int GetIsolationLevel() const { return isolationLevel_; }
+    stencil::Variant GetVariant() const { return variant_; }
+    const std::vector<VertexCoverage>& GetCoverage() const { return coverage_; }
+    int GetNumPtexFaces() const { return numPtexFaces_; }
+
+    // Basis weights at ptex coordinates (u, v) of the patch's face: position,
+    // first and second derivatives with respect to the ptex face's u and v.
+    // Each non-null array receives GetPatch(patch).numControlPoints values.
+    // Gregory second derivatives are OpenSubdiv's (approximate unless it was
+    // built with true Gregory derivatives).
+    template <class REAL>
+    void EvaluateBasis(int patch, REAL u, REAL v, REAL wP[], REAL wDu[] = nullptr, REAL wDv[] = nullptr,
+                       REAL wDuu[] = nullptr, REAL wDuv[] = nullptr, REAL wDvv[] = nullptr) const;
+
+    // The OpenSubdiv table (Gregory end caps) this one extends; its global
+    // patch indices equal this table's.
+    const Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
+    const Far::TopologyRefiner& GetRefiner() const { return *refiner_; }
+
+private:
+    friend struct PatchTableBuilder;
+    std::unique_ptr<Far::TopologyRefiner> refiner_;  // adaptively refined copy of the caller's
+    std::unique_ptr<const Far::PatchTable> farTable_;
+    std::vector<Patch> patches_;
+    std::vector<int> controlPointIndices_;
+    StencilTable stencils_;
+    std::vector<VertexCoverage> coverage_;
+    int isolationLevel_ = 0;
+    int numPtexFaces_ = 0;
+    stencil::Variant variant_ = stencil::kDefaultVariant;
+};
+
+class PatchTableFactory {
+public:
+    using Options = PatchTableOptions;
+    // Refines a copy of `refiner` adaptively and builds the table. Throws
+    // std::runtime_error when OpenSubdiv cannot build a patch table.
+    static std::unique_ptr<PatchTable> Create(const Far::TopologyRefiner& refiner, Options options = Options());
+};
+
+// Far::PatchMap over a PatchTable: the patch containing ptex coordinates.
+class PatchMap {
+public:
+    explicit PatchMap(const PatchTable& table) : map_(table.GetFarPatchTable()) {}
+    // Patch index containing (u, v) of ptex face `ptexFace`, or -1.
+    int FindPatch(int ptexFace, double u, double v) const {
+        const Far::PatchMap::Handle* handle = map_.FindPatch(ptexFace, u, v);
+        return handle ? handle->patchIndex : -1;
+    }
+
+private:
+    Far::PatchMap map_;
+};
+
+}  // namespace osdg2::far
