@@ -29,3 +29,7 @@ if(OSDG2_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+if(EXISTS ${CMAKE_SOURCE_DIR}/scratch/CMakeLists.txt AND OSDG2_SCRATCH)
+  add_subdirectory(scratch)
+endif()

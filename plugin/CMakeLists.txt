@@ -23,6 +23,7 @@ find_package(OpenSubdiv REQUIRED)
 add_library(osdg2_far STATIC
   src/far/mesh.cpp
   src/far/patch_table.cpp
+  src/osd/cpu_evaluator.cpp
 )
 target_include_directories(osdg2_far PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(osdg2_far PUBLIC osdg2_stencil OpenSubdiv::osdCPU)

@@ -1,0 +1,64 @@
+// CPU evaluation of an osdg2::far::PatchTable with Osd::CpuEvaluator's
+// conventions (Osd::BufferDescriptor, Osd::PatchCoord), in float or double,
+// plus curvature helpers.
+#pragma once
+
+#include "osdg2/far/patch_table.h"
+
+#include <opensubdiv/osd/bufferDescriptor.h>
+#include <opensubdiv/osd/types.h>
+
+#include <Eigen/Dense>
+
+#include <vector>
+
+namespace osdg2::osd {
+
+namespace Osd = OpenSubdiv::Osd;
+
+class CpuEvaluator {
+public:
+    // Control points from the base cage: dst[s] = sum of the stencil's weights
+    // times src, over the first desc.length components. Returns false on
+    // mismatched descriptors.
+    template <class REAL>
+    static bool EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                             const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils);
+
+    // Limit values at patch coordinates. `src` holds every control point of
+    // the table (EvalStencils output). Derivative outputs may be null; their
+    // descriptors' lengths must match srcDesc.length when given. PatchCoord's
+    // handle.patchIndex is the osdg2 patch index, (s, t) ptex coordinates as
+    // returned by far::PatchMap.
+    template <class REAL>
+    static bool EvalPatches(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                            const Osd::BufferDescriptor& dstDesc, REAL* du, const Osd::BufferDescriptor& duDesc,
+                            REAL* dv, const Osd::BufferDescriptor& dvDesc, REAL* duu,
+                            const Osd::BufferDescriptor& duuDesc, REAL* duv, const Osd::BufferDescriptor& duvDesc,
+                            REAL* dvv, const Osd::BufferDescriptor& dvvDesc, int numPatchCoords,
+                            const Osd::PatchCoord* patchCoords, const far::PatchTable& table);
+};
+
+// Position and derivatives at one point of a surface (double).
+struct LimitSample {
+    Eigen::Vector3d position, du, dv, duu, duv, dvv;
+};
+
+// Differential geometry of a sample: unit normal du x dv / |du x dv|, mean
+// curvature H = (k1 + k2)/2 and Gaussian K = k1 k2 with respect to that
+// normal, principal curvatures k1 >= k2 and their unit directions in space.
+struct Curvature {
+    Eigen::Vector3d normal;
+    double mean = 0, gaussian = 0, kMax = 0, kMin = 0;
+    Eigen::Vector3d directionMax, directionMin;
+};
+Curvature curvatureOf(const LimitSample& sample);
+
+// Convenience for the command line and tests: control points of `table` from
+// base positions, and limit samples at (patch, ptex u, v) locations.
+std::vector<Eigen::Vector3d> controlPoints(const far::PatchTable& table,
+                                           const std::vector<Eigen::Vector3d>& basePositions);
+LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& controlPoints, int patch,
+                     double u, double v);
+
+}  // namespace osdg2::osd

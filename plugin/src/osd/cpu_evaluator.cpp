@@ -1,0 +1,128 @@
+#include "osdg2/osd/cpu_evaluator.h"
+
+#include <cmath>
+
+namespace osdg2::osd {
+
+template <class REAL>
+bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                                const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
+    if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
+    src += srcDesc.offset;
+    dst += dstDesc.offset;
+    const bool useFloat = sizeof(REAL) == sizeof(float);
+    for (int s = 0; s < stencils.GetNumStencils(); ++s) {
+        REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
+        for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
+        for (int k = stencils.offsets[s]; k < stencils.offsets[s] + stencils.sizes[s]; ++k) {
+            const REAL weight = useFloat ? static_cast<REAL>(stencils.weightsFloat[k]) : static_cast<REAL>(stencils.weights[k]);
+            const REAL* in = src + static_cast<std::size_t>(stencils.indices[k]) * srcDesc.stride;
+            for (int c = 0; c < dstDesc.length; ++c) out[c] += weight * in[c];
+        }
+    }
+    return true;
+}
+
+template <class REAL>
+bool CpuEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                               const Osd::BufferDescriptor& dstDesc, REAL* du, const Osd::BufferDescriptor& duDesc,
+                               REAL* dv, const Osd::BufferDescriptor& dvDesc, REAL* duu,
+                               const Osd::BufferDescriptor& duuDesc, REAL* duv, const Osd::BufferDescriptor& duvDesc,
+                               REAL* dvv, const Osd::BufferDescriptor& dvvDesc, int numPatchCoords,
+                               const Osd::PatchCoord* patchCoords, const far::PatchTable& table) {
+    const int length = srcDesc.length;
+    if (length <= 0 || (dst && dstDesc.length != length)) return false;
+    REAL* outputs[6] = {dst, du, dv, duu, duv, dvv};
+    const Osd::BufferDescriptor* descriptors[6] = {&dstDesc, &duDesc, &dvDesc, &duuDesc, &duvDesc, &dvvDesc};
+    for (int o = 0; o < 6; ++o)
+        if (outputs[o] && descriptors[o]->length != length) return false;
+    std::vector<REAL> weights(6 * 64);
+    REAL* w[6];
+    for (int o = 0; o < 6; ++o) w[o] = outputs[o] ? weights.data() + 64 * o : nullptr;
+    const int* indices = table.GetPatchControlPoints();
+    for (int i = 0; i < numPatchCoords; ++i) {
+        const Osd::PatchCoord& coord = patchCoords[i];
+        const int patchIndex = coord.handle.patchIndex;
+        if (patchIndex < 0 || patchIndex >= table.GetNumPatches()) return false;
+        const far::PatchTable::Patch& patch = table.GetPatch(patchIndex);
+        table.EvaluateBasis<REAL>(patchIndex, static_cast<REAL>(coord.s), static_cast<REAL>(coord.t), w[0], w[1],
+                                  w[2], w[3], w[4], w[5]);
+        for (int o = 0; o < 6; ++o) {
+            if (!outputs[o]) continue;
+            REAL* out = outputs[o] + descriptors[o]->offset + static_cast<std::size_t>(i) * descriptors[o]->stride;
+            for (int c = 0; c < length; ++c) out[c] = 0;
+            for (int k = 0; k < patch.numControlPoints; ++k) {
+                const REAL* in = src + srcDesc.offset +
+                                 static_cast<std::size_t>(indices[patch.firstControlPoint + k]) * srcDesc.stride;
+                for (int c = 0; c < length; ++c) out[c] += w[o][k] * in[c];
+            }
+        }
+    }
+    return true;
+}
+
+#define OSDG2_INSTANTIATE(REAL)                                                                              \
+    template bool CpuEvaluator::EvalStencils<REAL>(const REAL*, const Osd::BufferDescriptor&, REAL*,         \
+                                                   const Osd::BufferDescriptor&, const far::StencilTable&); \
+    template bool CpuEvaluator::EvalPatches<REAL>(                                                           \
+        const REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, REAL*,               \
+        const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, \
+        REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, int, const Osd::PatchCoord*, \
+        const far::PatchTable&);
+OSDG2_INSTANTIATE(float)
+OSDG2_INSTANTIATE(double)
+#undef OSDG2_INSTANTIATE
+
+Curvature curvatureOf(const LimitSample& sample) {
+    Curvature result;
+    const Eigen::Vector3d cross = sample.du.cross(sample.dv);
+    result.normal = cross.normalized();
+    const double e = sample.du.dot(sample.du), f = sample.du.dot(sample.dv), g = sample.dv.dot(sample.dv);
+    const double l = result.normal.dot(sample.duu), m = result.normal.dot(sample.duv), n = result.normal.dot(sample.dvv);
+    const double det = e * g - f * f;
+    result.gaussian = (l * n - m * m) / det;
+    result.mean = (e * n - 2 * f * m + g * l) / (2 * det);
+    const double root = std::sqrt(std::max(0.0, result.mean * result.mean - result.gaussian));
+    result.kMax = result.mean + root;
+    result.kMin = result.mean - root;
+    // Principal directions: eigenvectors of the shape operator I^-1 II in (du, dv).
+    Eigen::Matrix2d first, second;
+    first << e, f, f, g;
+    second << l, m, m, n;
+    Eigen::EigenSolver<Eigen::Matrix2d> solver(first.inverse() * second);
+    int maxIndex = solver.eigenvalues()(0).real() >= solver.eigenvalues()(1).real() ? 0 : 1;
+    auto direction = [&](int index) {
+        const Eigen::Vector2d a = solver.eigenvectors().col(index).real();
+        return Eigen::Vector3d((a.x() * sample.du + a.y() * sample.dv).normalized());
+    };
+    result.directionMax = direction(maxIndex);
+    result.directionMin = direction(1 - maxIndex);
+    return result;
+}
+
+std::vector<Eigen::Vector3d> controlPoints(const far::PatchTable& table,
+                                           const std::vector<Eigen::Vector3d>& basePositions) {
+    std::vector<Eigen::Vector3d> points(table.GetNumControlPoints());
+    const Osd::BufferDescriptor desc(0, 3, 3);
+    CpuEvaluator::EvalStencils<double>(basePositions.front().data(), desc, points.front().data(), desc,
+                                       table.GetControlPointStencilTable());
+    return points;
+}
+
+LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& points, int patch, double u,
+                     double v) {
+    // Osd::PatchCoord holds float parameters; this path keeps (u, v) in double.
+    const far::PatchTable::Patch& p = table.GetPatch(patch);
+    std::vector<double> w(6 * 64);
+    table.EvaluateBasis<double>(patch, u, v, &w[0], &w[64], &w[128], &w[192], &w[256], &w[320]);
+    LimitSample sample;
+    Eigen::Vector3d* outputs[6] = {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv, &sample.dvv};
+    const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
+    for (int o = 0; o < 6; ++o) {
+        outputs[o]->setZero();
+        for (int k = 0; k < p.numControlPoints; ++k) *outputs[o] += w[64 * o + k] * points[indices[k]];
+    }
+    return sample;
+}
+
+}  // namespace osdg2::osd
