@@ -68,22 +68,15 @@ template void PatchTable::EvaluateBasis<float>(int, float, float, float[], float
 template void PatchTable::EvaluateBasis<double>(int, double, double, double[], double[], double[], double[],
                                                 double[], double[]) const;
 
-namespace {
-
 using Index = Far::Index;
+using PtexDomain = PatchTable::FaceDomain;
 
-// Ptex face and sub-domain of a face at some refinement level. Quad splits keep
-// the parent's orientation (child j has the parent's corner j at its local
-// index j), so a face's vertex order is the ptex frame: vertex 0 at (u0,v0),
-// vertex 1 at (u0+size, v0), vertex 3 at (u0, v0+size).
-struct PtexDomain {
-    int face = -1;
-    double u0 = 0, v0 = 0, size = 1;
-};
-
-class Isolation {
+// Locates refined faces in ptex space and finds the patch on each. Quad splits
+// keep the parent's orientation (child j has the parent's corner j at its
+// local index j); each child of a non-quad base face is a ptex face of its own.
+class FaceLocator {
 public:
-    Isolation(const Far::TopologyRefiner& refiner, const Far::PatchTable& table)
+    FaceLocator(const Far::TopologyRefiner& refiner, const Far::PatchTable& table)
         : refiner_(refiner), table_(table), ptex_(refiner), map_(table) {
         levelOffsets_.push_back(0);
         for (int level = 0; level <= refiner.GetMaxLevel(); ++level)
@@ -96,7 +89,7 @@ public:
     PtexDomain domain(int level, Index face) const {
         if (level == 0) {
             PtexDomain root;
-            root.face = ptex_.GetFaceId(face);
+            root.ptexFace = ptex_.GetFaceId(face);
             return root;
         }
         const Far::TopologyLevel& parentLevel = refiner_.GetLevel(level - 1);
@@ -106,7 +99,7 @@ public:
         while (j < children.size() && children[j] != face) ++j;
         if (level == 1 && parentLevel.GetFaceVertices(parent).size() != 4) {
             PtexDomain sub;  // each child of a non-quad is a ptex face of its own
-            sub.face = ptex_.GetFaceId(parent) + j;
+            sub.ptexFace = ptex_.GetFaceId(parent) + j;
             return sub;
         }
         PtexDomain d = domain(level - 1, parent);
@@ -120,12 +113,12 @@ public:
     const Far::PatchTable::PatchHandle* patchOn(int level, Index face) const {
         const PtexDomain d = domain(level, face);
         const Far::PatchTable::PatchHandle* handle =
-            map_.FindPatch(d.face, d.u0 + 0.5 * d.size, d.v0 + 0.5 * d.size);
+            map_.FindPatch(d.ptexFace, d.u0 + 0.5 * d.size, d.v0 + 0.5 * d.size);
         if (!handle) return nullptr;
         const Far::PatchParam param = table_.GetPatchParam(*handle);
         double u = 0.0, v = 0.0;
         param.Unnormalize(u, v);
-        const bool exact = param.GetFaceId() == d.face && std::abs(param.GetParamFraction() - d.size) < 1e-12 &&
+        const bool exact = param.GetFaceId() == d.ptexFace && std::abs(param.GetParamFraction() - d.size) < 1e-12 &&
                            std::abs(u - d.u0) < 1e-12 && std::abs(v - d.v0) < 1e-12;
         return exact ? handle : nullptr;
     }
@@ -142,15 +135,16 @@ private:
     std::vector<int> levelOffsets_;
 };
 
-// The 2-ring of an extraordinary vertex at one level (NOTES.md labels), with
-// the face and corner each sector's cap patch lies on.
-struct GatheredRing {
-    int valence = 0;
-    std::vector<Index> points;                  // 6n+1 level vertices, CapStencil column order
-    std::vector<Index> faces;                   // F_k = [a00, a^k_10, a^k_11, a^k_01]
-    std::vector<int> corners;                   // local index of a00 in F_k
-    std::vector<std::array<Index, 3>> around;   // faces across u=1, across v=1, at the corner
-};
+PatchTable::FaceDomain PatchTable::GetFaceDomain(int level, int face) const { return locator_->domain(level, face); }
+
+int PatchTable::FindPatchOnFace(int level, int face) const {
+    const Far::PatchTable::PatchHandle* handle = locator_->patchOn(level, face);
+    return handle ? handle->patchIndex : -1;
+}
+
+namespace {
+
+using GatheredRing = TwoRing;
 
 int indexIn(const Far::ConstIndexArray& array, Index value) {
     for (int i = 0; i < array.size(); ++i)
@@ -166,8 +160,9 @@ Index otherFace(const Far::TopologyLevel& level, Index v0, Index v1, Index face)
     return faces[0] == face ? faces[1] : faces[0];
 }
 
-// Gathers the 2-ring or returns a reason why it cannot.
-std::string gatherRing(const Far::TopologyLevel& level, Index vertex, GatheredRing& ring) {
+}  // namespace
+
+std::string gatherTwoRing(const Far::TopologyLevel& level, Index vertex, GatheredRing& ring) {
     const Far::ConstIndexArray vertexFaces = level.GetVertexFaces(vertex);
     const Far::ConstLocalIndexArray locals = level.GetVertexFaceLocalIndices(vertex);
     const int n = vertexFaces.size();
@@ -218,6 +213,8 @@ std::string gatherRing(const Far::TopologyLevel& level, Index vertex, GatheredRi
     }
     return "";
 }
+
+namespace {
 
 // Why the vertex cannot take a cap regardless of depth; empty if smooth interior.
 std::string featureAt(const Far::TopologyLevel& level, Index vertex) {
@@ -323,7 +320,8 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         }
     }
     const Far::PatchTable& farTable = *out.farTable_;
-    const Isolation isolation(refiner, farTable);
+    out.locator_ = std::make_shared<const FaceLocator>(refiner, farTable);
+    const FaceLocator& isolation = *out.locator_;
     out.numPtexFaces_ = isolation.numPtexFaces();
 
     // Patches in OpenSubdiv's global order.
@@ -367,7 +365,6 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         coverage.valence = level.GetVertexEdges(candidate.vertex).size();
         coverage.reason = featureAt(level, candidate.vertex);
         GatheredRing ring;
-        if (coverage.reason.empty() && !options.g2EndCaps) coverage.reason = "G2 end caps disabled";
         if (coverage.reason.empty() && coverage.valence > stencil::kMaxValence)
             coverage.reason = "valence above " + std::to_string(stencil::kMaxValence);
         if (coverage.reason.empty() && candidate.level != isolationLevel) {
@@ -375,7 +372,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
             ++attempt.depthFixable;
         }
         if (coverage.reason.empty()) {
-            coverage.reason = gatherRing(level, candidate.vertex, ring);
+            coverage.reason = gatherTwoRing(level, candidate.vertex, ring);
             if (!coverage.reason.empty()) ++attempt.depthFixable;
         }
         std::vector<int> capPatches;
@@ -387,8 +384,14 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
                     break;
                 }
                 capPatches.push_back(cap->patchIndex);
+                out.patches_[cap->patchIndex].level = candidate.level;
+                out.patches_[cap->patchIndex].levelFace = ring.faces[k];
                 for (Index face : ring.around[k]) {
                     const auto* around = isolation.patchOn(candidate.level, face);
+                    if (around) {
+                        out.patches_[around->patchIndex].level = candidate.level;
+                        out.patches_[around->patchIndex].levelFace = face;
+                    }
                     if (!around || isolation.typeOf(*around) != Far::PatchDescriptor::REGULAR ||
                         farTable.GetPatchParam(*around).GetBoundary() != 0) {
                         coverage.reason = "2-ring not regular at level " + std::to_string(candidate.level) +
@@ -399,6 +402,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
                 }
             }
         }
+        if (coverage.reason.empty() && !options.g2EndCaps) coverage.reason = "G2 end caps disabled";
         if (!coverage.reason.empty()) {
             out.coverage_.push_back(coverage);
             continue;
@@ -457,6 +461,8 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
 }
 
 std::unique_ptr<PatchTable> PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Options options) {
+    if (options.variant == stencil::Variant::Proxy)
+        throw std::invalid_argument("the patch table takes biseptic caps only (variant proxy is a stencil-level output)");
     if (options.isolationLevel > 0) return PatchTableBuilder::build(refiner, options.isolationLevel, options).table;
     Attempt best;
     for (int level = 2; level <= Options::kMaxAutomaticLevel; ++level) {

@@ -109,20 +109,43 @@ std::vector<Eigen::Vector3d> controlPoints(const far::PatchTable& table,
     return points;
 }
 
-LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& points, int patch, double u,
-                     double v) {
+LimitSample evaluatePatch(const far::PatchTable& table, int patch, const Eigen::Vector3d* patchPoints, double u,
+                          double v) {
     // Osd::PatchCoord holds float parameters; this path keeps (u, v) in double.
     const far::PatchTable::Patch& p = table.GetPatch(patch);
     std::vector<double> w(6 * 64);
     table.EvaluateBasis<double>(patch, u, v, &w[0], &w[64], &w[128], &w[192], &w[256], &w[320]);
     LimitSample sample;
     Eigen::Vector3d* outputs[6] = {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv, &sample.dvv};
-    const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
     for (int o = 0; o < 6; ++o) {
         outputs[o]->setZero();
-        for (int k = 0; k < p.numControlPoints; ++k) *outputs[o] += w[64 * o + k] * points[indices[k]];
+        for (int k = 0; k < p.numControlPoints; ++k) *outputs[o] += w[64 * o + k] * patchPoints[k];
     }
     return sample;
+}
+
+LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& points, int patch, double u,
+                     double v) {
+    const far::PatchTable::Patch& p = table.GetPatch(patch);
+    std::vector<Eigen::Vector3d> patchPoints(p.numControlPoints);
+    const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
+    for (int k = 0; k < p.numControlPoints; ++k) patchPoints[k] = points[indices[k]];
+    return evaluatePatch(table, patch, patchPoints.data(), u, v);
+}
+
+std::vector<Eigen::Vector3d> patchPointsRelativeTo(const far::PatchTable& table, int patch,
+                                                   const std::vector<Eigen::Vector3d>& basePositions,
+                                                   const Eigen::Vector3d& origin) {
+    const far::PatchTable::Patch& p = table.GetPatch(patch);
+    const far::StencilTable& stencils = table.GetControlPointStencilTable();
+    std::vector<Eigen::Vector3d> points(p.numControlPoints, Eigen::Vector3d::Zero());
+    const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
+    for (int k = 0; k < p.numControlPoints; ++k) {
+        const int s = indices[k];
+        for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e)
+            points[k] += stencils.weights[e] * (basePositions[stencils.indices[e]] - origin);
+    }
+    return points;
 }
 
 }  // namespace osdg2::osd

@@ -11,6 +11,7 @@
 #include <opensubdiv/far/patchTable.h>
 #include <opensubdiv/far/topologyRefiner.h>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +19,8 @@
 namespace osdg2::far {
 
 namespace Far = OpenSubdiv::Far;
+
+class FaceLocator;
 
 enum class PatchKind { Regular, Biseptic, Gregory };
 // "regular", "biseptic", "gregory".
@@ -67,6 +70,9 @@ public:
         int numControlPoints;   // 16, 64 or 20
         Far::PatchParam param;  // ptex face and sub-domain, as in Far::PatchTable
         Far::PatchTable::PatchHandle farHandle;  // the OpenSubdiv patch it takes the place of
+        // The refined face the patch covers, for the patches on and around the
+        // extraordinary vertices the factory examined; -1 elsewhere.
+        int level = -1, levelFace = -1;
     };
 
     int GetNumPatches() const { return static_cast<int>(patches_.size()); }
@@ -91,6 +97,18 @@ public:
     void EvaluateBasis(int patch, REAL u, REAL v, REAL wP[], REAL wDu[] = nullptr, REAL wDv[] = nullptr,
                        REAL wDuu[] = nullptr, REAL wDuv[] = nullptr, REAL wDvv[] = nullptr) const;
 
+    // Ptex face and sub-domain of a face of the adaptively refined refiner;
+    // quad splits keep the parent's orientation, so the face's vertex order is
+    // the ptex frame (vertex 0 at (u0,v0), vertex 1 at (u0+size,v0), vertex 3
+    // at (u0,v0+size)).
+    struct FaceDomain {
+        int ptexFace = -1;
+        double u0 = 0, v0 = 0, size = 1;
+    };
+    FaceDomain GetFaceDomain(int level, int face) const;
+    // The patch covering exactly that face, or -1.
+    int FindPatchOnFace(int level, int face) const;
+
     // The OpenSubdiv table (Gregory end caps) this one extends; its global
     // patch indices equal this table's.
     const Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
@@ -100,6 +118,7 @@ private:
     friend struct PatchTableBuilder;
     std::unique_ptr<Far::TopologyRefiner> refiner_;  // adaptively refined copy of the caller's
     std::unique_ptr<const Far::PatchTable> farTable_;
+    std::shared_ptr<const FaceLocator> locator_;
     std::vector<Patch> patches_;
     std::vector<int> controlPointIndices_;
     StencilTable stencils_;
@@ -116,6 +135,19 @@ public:
     // std::runtime_error when OpenSubdiv cannot build a patch table.
     static std::unique_ptr<PatchTable> Create(const Far::TopologyRefiner& refiner, Options options = Options());
 };
+
+// The 2-ring of a vertex at one refinement level in CapStencil's labels, with
+// the face each sector's cap patch lies on and the faces around it.
+struct TwoRing {
+    int valence = 0;
+    std::vector<Far::Index> points;               // 6n+1 level vertices, CapStencil column order
+    std::vector<Far::Index> faces;                // F_k = [a00, a^k_10, a^k_11, a^k_01]
+    std::vector<int> corners;                     // local index of a00 in F_k
+    std::vector<std::array<Far::Index, 3>> around;  // faces across u = 1, across v = 1, at the corner (1,1)
+};
+// Gathers it, or returns why it cannot (non-quad faces, incomplete or
+// non-grid 2-ring); an empty string on success.
+std::string gatherTwoRing(const Far::TopologyLevel& level, Far::Index vertex, TwoRing& ring);
 
 // Far::PatchMap over a PatchTable: the patch containing ptex coordinates.
 class PatchMap {

@@ -60,5 +60,14 @@ std::vector<Eigen::Vector3d> controlPoints(const far::PatchTable& table,
                                            const std::vector<Eigen::Vector3d>& basePositions);
 LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& controlPoints, int patch,
                      double u, double v);
+// The same from the patch's own control points (GetPatch(patch).numControlPoints of them, in order).
+LimitSample evaluatePatch(const far::PatchTable& table, int patch, const Eigen::Vector3d* patchPoints, double u,
+                          double v);
+// The patch's control points relative to `origin`, straight from the base cage:
+// sum_k w_k (base_k - origin). Affine invariance makes this exact, and it keeps
+// the rounding at the scale of the patch for small features far from the origin.
+std::vector<Eigen::Vector3d> patchPointsRelativeTo(const far::PatchTable& table, int patch,
+                                                   const std::vector<Eigen::Vector3d>& basePositions,
+                                                   const Eigen::Vector3d& origin);
 
 }  // namespace osdg2::osd

@@ -1,0 +1,41 @@
+// Continuity of a patch table's limit surface across patch edges, measured
+// with the parametrization-independent curvature tensor (stencil/continuity.h).
+#pragma once
+
+#include "osdg2/far/patch_table.h"
+#include "osdg2/osd/cpu_evaluator.h"
+
+#include <Eigen/Dense>
+
+#include <vector>
+
+namespace osdg2::osd {
+
+struct EdgeGap {
+    double position = 0;     // relative to the bounding-box diagonal of the base cage
+    double normalAngle = 0;  // radians
+    // Per edge, max |K1 - K2|_F over its samples divided by the largest |K|_F
+    // on either side along that edge, floored by 1/D (D the base cage's
+    // bounding-box diagonal): on flat regions the gap is measured against the
+    // curvature of a sphere the size of the model instead of rounding noise.
+    double curvature = 0;
+    int edges = 0, samples = 0;
+};
+
+// Compares both sides of every edge between two patches that lie on refined
+// faces the factory located (Patch::levelFace >= 0: the patches at and around
+// each examined extraordinary vertex), where at least one side (both sides,
+// with `bothSides`) is of `kind`,
+// at `samplesPerEdge` points per edge. Gregory second derivatives come from
+// finite differences of exact first derivatives (OpenSubdiv's own are
+// approximate), one-sided into the patch. Both patches are evaluated from
+// control points relative to a common nearby origin (patchPointsRelativeTo).
+EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
+                              far::PatchKind kind, int samplesPerEdge = 9, bool bothSides = false);
+
+// A limit sample with the derivatives used for curvature: exact for regular and
+// biseptic patches, finite-difference second derivatives for Gregory patches.
+LimitSample evaluateForCurvature(const far::PatchTable& table, int patch, const Eigen::Vector3d* patchPoints,
+                                 double u, double v);
+
+}  // namespace osdg2::osd

@@ -1,0 +1,94 @@
+#include "osdg2/osd/edge_continuity.h"
+
+#include "osdg2/stencil/continuity.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace osdg2::osd {
+
+namespace Far = OpenSubdiv::Far;
+
+LimitSample evaluateForCurvature(const far::PatchTable& table, int patch, const Eigen::Vector3d* points, double u,
+                                 double v) {
+    LimitSample sample = evaluatePatch(table, patch, points, u, v);
+    if (table.GetPatch(patch).kind != far::PatchKind::Gregory) return sample;
+    const far::PatchTable::Patch& p = table.GetPatch(patch);
+    double u0 = 0, v0 = 0;
+    p.param.Unnormalize(u0, v0);
+    const double size = p.param.GetParamFraction(), h = 1e-5 * size;
+    // Step into the patch so that both samples lie on it.
+    const double su = (u + h <= u0 + size) ? h : -h, sv = (v + h <= v0 + size) ? h : -h;
+    const LimitSample atU = evaluatePatch(table, patch, points, u + su, v);
+    const LimitSample atV = evaluatePatch(table, patch, points, u, v + sv);
+    sample.duu = (atU.du - sample.du) / su;
+    sample.duv = 0.5 * ((atU.dv - sample.dv) / su + (atV.du - sample.du) / sv);
+    sample.dvv = (atV.dv - sample.dv) / sv;
+    return sample;
+}
+
+EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
+                              far::PatchKind kind, int samplesPerEdge, bool bothSides) {
+    EdgeGap gap;
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& p : basePositions) box.extend(p);
+    const double diagonal = std::max(box.diagonal().norm(), 1e-300);
+    const Far::TopologyRefiner& refiner = table.GetRefiner();
+    static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
+    for (int patch = 0; patch < table.GetNumPatches(); ++patch) {
+        const far::PatchTable::Patch& a = table.GetPatch(patch);
+        if (a.levelFace < 0) continue;
+        const Far::TopologyLevel& level = refiner.GetLevel(a.level);
+        const Far::ConstIndexArray faceVertices = level.GetFaceVertices(a.levelFace);
+        const far::PatchTable::FaceDomain da = table.GetFaceDomain(a.level, a.levelFace);
+        for (int e = 0; e < 4; ++e) {
+            const Far::Index v0 = faceVertices[e], v1 = faceVertices[(e + 1) % 4];
+            const Far::Index edge = level.FindEdge(v0, v1);
+            const Far::ConstIndexArray edgeFaces = level.GetEdgeFaces(edge);
+            if (edgeFaces.size() != 2) continue;
+            const Far::Index other = edgeFaces[0] == a.levelFace ? edgeFaces[1] : edgeFaces[0];
+            const int neighbour = table.FindPatchOnFace(a.level, other);
+            if (neighbour < 0) continue;
+            const far::PatchTable::Patch& b = table.GetPatch(neighbour);
+            if (bothSides ? (a.kind != kind || b.kind != kind) : (a.kind != kind && b.kind != kind)) continue;
+            if (b.levelFace >= 0 && neighbour < patch) continue;  // each edge once
+            const Far::ConstIndexArray otherVertices = level.GetFaceVertices(other);
+            int c0 = 0, c1 = 0;
+            for (int i = 0; i < 4; ++i) {
+                if (otherVertices[i] == v0) c0 = i;
+                if (otherVertices[i] == v1) c1 = i;
+            }
+            const far::PatchTable::FaceDomain db = table.GetFaceDomain(a.level, other);
+            const Eigen::Vector3d origin = basePositions[table.GetControlPointStencilTable().indices[
+                table.GetControlPointStencilTable().offsets[table.GetPatchControlPoints()[a.firstControlPoint]]]];
+            const std::vector<Eigen::Vector3d> pointsA = patchPointsRelativeTo(table, patch, basePositions, origin);
+            const std::vector<Eigen::Vector3d> pointsB = patchPointsRelativeTo(table, neighbour, basePositions, origin);
+            ++gap.edges;
+            // The gap is relative to the curvature along this edge (both sides,
+            // every sample), floored by 1/D on flat regions.
+            double edgeScale = 1.0 / diagonal, edgeGap = 0.0;
+            for (int s = 0; s < samplesPerEdge; ++s) {
+                const double t = static_cast<double>(s) / (samplesPerEdge - 1);
+                const int e1 = (e + 1) % 4;
+                const double ua = da.u0 + da.size * (cornerU[e] + t * (cornerU[e1] - cornerU[e]));
+                const double va = da.v0 + da.size * (cornerV[e] + t * (cornerV[e1] - cornerV[e]));
+                const double ub = db.u0 + db.size * (cornerU[c0] + t * (cornerU[c1] - cornerU[c0]));
+                const double vb = db.v0 + db.size * (cornerV[c0] + t * (cornerV[c1] - cornerV[c0]));
+                const LimitSample sa = evaluateForCurvature(table, patch, pointsA.data(), ua, va);
+                const LimitSample sb = evaluateForCurvature(table, neighbour, pointsB.data(), ub, vb);
+                const auto ka = stencil::curvatureTensor({sa.position, sa.du, sa.dv, sa.duu, sa.duv, sa.dvv});
+                const auto kb = stencil::curvatureTensor({sb.position, sb.du, sb.dv, sb.duu, sb.duv, sb.dvv});
+                edgeScale = std::max({edgeScale, ka.tensor.norm(), kb.tensor.norm()});
+                edgeGap = std::max(edgeGap, (ka.tensor - kb.tensor).norm());
+                gap.position = std::max(gap.position, (sa.position - sb.position).norm() / diagonal);
+                gap.normalAngle = std::max(gap.normalAngle, std::atan2(ka.normal.cross(kb.normal).norm(),
+                                                                       ka.normal.dot(kb.normal)));
+                ++gap.samples;
+            }
+            gap.curvature = std::max(gap.curvature, edgeGap / edgeScale);
+        }
+    }
+    return gap;
+}
+
+}  // namespace osdg2::osd

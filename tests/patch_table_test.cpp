@@ -1,0 +1,351 @@
+// The G2 patch table on OpenSubdiv's shapes and on jittered meshes (issue 3):
+// G2 across every edge that touches a biseptic patch, with OpenSubdiv's
+// Gregory table as the negative control; the regular patches equal
+// OpenSubdiv's; closed meshes are watertight; the stencil table feeds
+// Osd::CpuEvaluator unchanged.
+#include "osdg2/far/mesh.h"
+#include "osdg2/far/patch_table.h"
+#include "osdg2/osd/cpu_evaluator.h"
+#include "osdg2/osd/edge_continuity.h"
+
+#include <opensubdiv/far/patchMap.h>
+#include <opensubdiv/far/patchTableFactory.h>
+#include <opensubdiv/far/stencilTableFactory.h>
+#include <opensubdiv/osd/cpuEvaluator.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <random>
+
+using namespace osdg2;
+namespace Far = OpenSubdiv::Far;
+
+namespace {
+
+far::Mesh shape(const std::string& name) { return far::readObj(std::string(OSDG2_MESH_DIR) + "/" + name + ".obj"); }
+
+struct Built {
+    far::Mesh mesh;
+    std::unique_ptr<Far::TopologyRefiner> refiner;
+    std::unique_ptr<far::PatchTable> table;
+};
+
+Built build(far::Mesh mesh, far::PatchTableOptions options = {}) {
+    Built built;
+    built.mesh = std::move(mesh);
+    built.refiner = far::createTopologyRefiner(built.mesh);
+    built.table = far::PatchTableFactory::Create(*built.refiner, options);
+    return built;
+}
+
+far::Mesh jittered(far::Mesh mesh, unsigned seed, double amount) {
+    std::mt19937 generator(seed);
+    std::uniform_real_distribution<double> uniform(-amount, amount);
+    for (Eigen::Vector3d& p : mesh.positions) p += Eigen::Vector3d(uniform(generator), uniform(generator), uniform(generator));
+    mesh.name += " (jittered)";
+    return mesh;
+}
+
+int count(const far::PatchTable& table, far::PatchKind kind) {
+    int total = 0;
+    for (int p = 0; p < table.GetNumPatches(); ++p) total += table.GetPatch(p).kind == kind;
+    return total;
+}
+
+// === G2 across every edge touching a biseptic patch
+
+struct G2Case {
+    const char* shape;
+    // Relative curvature-tensor tolerance. 1e-9 everywhere double precision
+    // resolves it; bishop and rook have caps of 3e-4 of the model's size in
+    // nearly flat regions, where rounding of the control points (1e-15
+    // absolute) alone moves the curvature by ~1e-7 of 1/D (see the README).
+    double tolerance;
+};
+
+void PrintTo(const G2Case& c, std::ostream* out) { *out << c.shape << " (tolerance " << c.tolerance << ")"; }
+
+class G2OnShapes : public ::testing::TestWithParam<G2Case> {};
+
+TEST_P(G2OnShapes, BisepticEdgesAreG2AndGregoryEdgesAreNot) {
+    const G2Case& c = GetParam();
+    const Built g2 = build(shape(c.shape));
+    ASSERT_GT(count(*g2.table, far::PatchKind::Biseptic), 0);
+    const osd::EdgeGap gap = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic);
+    far::PatchTableOptions gregoryOptions;
+    gregoryOptions.g2EndCaps = false;
+    gregoryOptions.isolationLevel = g2.table->GetIsolationLevel();
+    const Built gregory = build(shape(c.shape), gregoryOptions);
+    ASSERT_EQ(count(*gregory.table, far::PatchKind::Biseptic), 0);
+    const osd::EdgeGap baseline =
+        osd::measureEdgeContinuity(*gregory.table, gregory.mesh.positions, far::PatchKind::Gregory);
+    std::printf("[ %-22s ] level %d, %d biseptic edges: curvature gap %.2e, normal %.2e rad, position %.1e | "
+                "Gregory: %d edges, curvature gap %.3f, normal %.1e\n",
+                c.shape, g2.table->GetIsolationLevel(), gap.edges, gap.curvature, gap.normalAngle, gap.position,
+                baseline.edges, baseline.curvature, baseline.normalAngle);
+    EXPECT_GT(gap.edges, 0);
+    EXPECT_LE(gap.curvature, c.tolerance);
+    EXPECT_LE(gap.normalAngle, 1e-9);
+    EXPECT_LE(gap.position, 1e-12);
+    // The same test on OpenSubdiv's Gregory end caps must fail.
+    EXPECT_EQ(baseline.edges, gap.edges);
+    EXPECT_GT(baseline.curvature, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, G2OnShapes,
+    ::testing::Values(G2Case{"catmark_cube", 1e-9}, G2Case{"catmark_lefthanded", 1e-9},
+                      G2Case{"catmark_righthanded", 1e-9}, G2Case{"catmark_toroidal_tet", 1e-9},
+                      G2Case{"catmark_pyramid", 1e-9}, G2Case{"catmark_car", 1e-9}, G2Case{"catmark_bishop", 1e-6},
+                      G2Case{"catmark_rook", 1e-7}, G2Case{"catmark_pawn", 1e-9},
+                      G2Case{"catmark_xord_interior", 1e-9}, G2Case{"catmark_pole8", 1e-9},
+                      G2Case{"catmark_pole64", 1e-9}, G2Case{"catmark_nonquads", 1e-9}),
+    [](const auto& parameter) { return std::string(parameter.param.shape); });
+
+TEST(G2OnJitteredMeshes, RandomCagesStayG2) {
+    for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_xord_interior", "catmark_nonquads"})
+        for (unsigned seed = 1; seed <= 2; ++seed) {
+            const Built g2 = build(jittered(shape(name), seed, 0.05));
+            const osd::EdgeGap gap = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic);
+            SCOPED_TRACE(std::string(name) + " seed " + std::to_string(seed));
+            EXPECT_GT(gap.edges, 0);
+            EXPECT_LE(gap.curvature, 1e-9);
+            EXPECT_LE(gap.normalAngle, 1e-9);
+        }
+}
+
+TEST(G2OnShapes, EveryVariantIsG2) {
+    for (auto variant : {stencil::Variant::Loop04, stencil::Variant::Fair, stencil::Variant::FairLimit}) {
+        far::PatchTableOptions options;
+        options.variant = variant;
+        const Built g2 = build(shape("catmark_toroidal_tet"), options);
+        const osd::EdgeGap gap = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic);
+        EXPECT_LE(gap.curvature, 1e-9) << stencil::variantName(variant);
+    }
+}
+
+// === Away from extraordinary vertices the surface is OpenSubdiv's
+
+TEST(PatchTable, RegularPatchesEqualOpenSubdiv) {
+    for (const char* name : {"catmark_cube", "catmark_car", "catmark_pole8", "catmark_nonquads"}) {
+        const Built g2 = build(shape(name));
+        // OpenSubdiv on its own: same isolation, its stencils, its evaluation.
+        std::unique_ptr<Far::TopologyRefiner> refiner = far::createTopologyRefiner(g2.mesh);
+        Far::PatchTableFactory::Options options(g2.table->GetIsolationLevel());
+        options.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
+        options.SetPatchPrecision<double>();
+        refiner->RefineAdaptive(options.GetRefineAdaptiveOptions());
+        std::unique_ptr<const Far::PatchTable> osdTable(Far::PatchTableFactory::Create(*refiner, options));
+        Far::StencilTableFactoryReal<double>::Options stencilOptions;
+        stencilOptions.generateIntermediateLevels = true;
+        std::unique_ptr<const Far::StencilTableReal<double>> stencils(
+            Far::StencilTableFactoryReal<double>::Create(*refiner, stencilOptions));
+        const int numBase = refiner->GetLevel(0).GetNumVertices();
+        std::vector<Eigen::Vector3d> vertices(numBase + stencils->GetNumStencils());
+        for (int v = 0; v < numBase; ++v) vertices[v] = g2.mesh.positions[v];
+        for (int s = 0; s < stencils->GetNumStencils(); ++s) {
+            vertices[numBase + s].setZero();
+            for (int e = stencils->GetOffsets()[s]; e < stencils->GetOffsets()[s] + stencils->GetSizes()[s]; ++e)
+                vertices[numBase + s] += stencils->GetWeights()[e] * g2.mesh.positions[stencils->GetControlIndices()[e]];
+        }
+        Far::PatchMap osdMap(*osdTable);
+        const std::vector<Eigen::Vector3d> points = osd::controlPoints(*g2.table, g2.mesh.positions);
+        const far::PatchMap map(*g2.table);
+        std::mt19937 generator(3);
+        std::uniform_real_distribution<double> uniform(0.0, 1.0);
+        Eigen::AlignedBox3d box;
+        for (const auto& p : g2.mesh.positions) box.extend(p);
+        double worst = 0.0;
+        int compared = 0;
+        for (int sample = 0; sample < 4000; ++sample) {
+            const int face = std::uniform_int_distribution<int>(0, g2.table->GetNumPtexFaces() - 1)(generator);
+            const double u = uniform(generator), v = uniform(generator);
+            const int patch = map.FindPatch(face, u, v);
+            if (patch < 0 || g2.table->GetPatch(patch).kind != far::PatchKind::Regular) continue;
+            const Far::PatchTable::PatchHandle* handle = osdMap.FindPatch(face, u, v);
+            ASSERT_NE(handle, nullptr);
+            double w[16], du[16], dv[16];
+            osdTable->EvaluateBasis(*handle, u, v, w, du, dv);
+            const Far::ConstIndexArray cvs = osdTable->GetPatchVertices(*handle);
+            Eigen::Vector3d expected = Eigen::Vector3d::Zero(), expectedDu = Eigen::Vector3d::Zero();
+            for (int k = 0; k < 16; ++k) {
+                expected += w[k] * vertices[cvs[k]];
+                expectedDu += du[k] * vertices[cvs[k]];
+            }
+            const osd::LimitSample got = osd::evaluate(*g2.table, points, patch, u, v);
+            worst = std::max({worst, (got.position - expected).norm() / box.diagonal().norm(),
+                              (got.du - expectedDu).norm() / std::max(1.0, expectedDu.norm())});
+            ++compared;
+        }
+        std::printf("[ %s ] %d regular samples, worst difference from OpenSubdiv %.2e\n", name, compared, worst);
+        EXPECT_GT(compared, 100);
+        EXPECT_LE(worst, 1e-12) << name;
+    }
+}
+
+// === Watertight
+
+TEST(PatchTable, ClosedMeshesAreWatertight) {
+    for (const char* name : {"catmark_cube", "catmark_car", "catmark_pole8", "catmark_bishop", "catmark_nonquads",
+                             "catmark_toroidal_tet"}) {
+        const Built g2 = build(shape(name));
+        const std::vector<Eigen::Vector3d> points = osd::controlPoints(*g2.table, g2.mesh.positions);
+        Eigen::AlignedBox3d box;
+        for (const auto& p : g2.mesh.positions) box.extend(p);
+        const double cell = 1e-9 * box.diagonal().norm();
+        // Every patch's boundary at dyadic parameters k/64: a T-junction
+        // between isolation levels up to 5 apart still lands on these.
+        std::map<std::array<long long, 3>, std::vector<int>> grid;
+        auto key = [&](const Eigen::Vector3d& p) {
+            return std::array<long long, 3>{std::llround(p.x() / cell), std::llround(p.y() / cell),
+                                            std::llround(p.z() / cell)};
+        };
+        auto boundaryPoint = [&](int patch, int edge, double t) {
+            const far::PatchTable::Patch& p = g2.table->GetPatch(patch);
+            double u0 = 0, v0 = 0;
+            p.param.Unnormalize(u0, v0);
+            const double size = p.param.GetParamFraction();
+            const double s[4] = {t, 1.0, 1.0 - t, 0.0}, r[4] = {0.0, t, 1.0, 1.0 - t};
+            return osd::evaluate(*g2.table, points, patch, u0 + size * s[edge], v0 + size * r[edge]).position;
+        };
+        for (int patch = 0; patch < g2.table->GetNumPatches(); ++patch)
+            for (int edge = 0; edge < 4; ++edge)
+                for (int k = 0; k <= 64; ++k) {
+                    auto& owners = grid[key(boundaryPoint(patch, edge, k / 64.0))];
+                    if (owners.empty() || owners.back() != patch) owners.push_back(patch);
+                }
+        int unmatched = 0;
+        int boundaryEdges = 0;
+        for (int patch = 0; patch < g2.table->GetNumPatches(); ++patch)
+            for (int edge = 0; edge < 4; ++edge) {
+                // Edges on the mesh boundary (PatchParam's boundary bits, edge
+                // 0 at v = 0, then counterclockwise) have no neighbour.
+                if ((g2.table->GetPatch(patch).param.GetBoundary() >> edge) & 1) {
+                    ++boundaryEdges;
+                    continue;
+                }
+                for (double t : {0.25, 0.5, 0.75}) {
+                    const Eigen::Vector3d p = boundaryPoint(patch, edge, t);
+                    bool found = false;
+                    const auto base = key(p);
+                    for (long long dx = -1; dx <= 1 && !found; ++dx)
+                        for (long long dy = -1; dy <= 1 && !found; ++dy)
+                            for (long long dz = -1; dz <= 1 && !found; ++dz) {
+                                auto it = grid.find({base[0] + dx, base[1] + dy, base[2] + dz});
+                                if (it == grid.end()) continue;
+                                for (int owner : it->second) found = found || owner != patch;
+                            }
+                    unmatched += !found;
+                }
+            }
+        EXPECT_EQ(unmatched, 0) << name;
+        if (std::string(name) == "catmark_cube") {
+            EXPECT_EQ(boundaryEdges, 0);
+        }
+    }
+}
+
+// === Coverage, stencils, options
+
+TEST(PatchTable, ReportsCoverageAndFallbackReasons) {
+    const Built cube = build(shape("catmark_cube"));
+    EXPECT_EQ(cube.table->GetIsolationLevel(), 2);
+    EXPECT_EQ(count(*cube.table, far::PatchKind::Biseptic), 24);
+    EXPECT_EQ(count(*cube.table, far::PatchKind::Gregory), 0);
+    for (const auto& c : cube.table->GetCoverage()) EXPECT_TRUE(c.covered) << c.reason;
+
+    const Built nonquads = build(shape("catmark_nonquads"));
+    EXPECT_EQ(nonquads.table->GetIsolationLevel(), 3);  // face centres sit two diagonals away at level 2
+
+    const Built car = build(shape("catmark_car"));
+    int covered = 0, creases = 0;
+    for (const auto& c : car.table->GetCoverage()) {
+        covered += c.covered;
+        creases += c.reason == "crease at the vertex";
+        EXPECT_EQ(c.covered, c.reason.empty());
+    }
+    EXPECT_GT(covered, 0);
+    EXPECT_GT(creases, 0);
+    EXPECT_GT(count(*car.table, far::PatchKind::Gregory), 0);
+}
+
+TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
+    const Built car = build(shape("catmark_pole8"));
+    const far::StencilTable& stencils = car.table->GetControlPointStencilTable();
+    std::vector<float> base;
+    for (const auto& p : car.mesh.positions)
+        for (int c = 0; c < 3; ++c) base.push_back(static_cast<float>(p[c]));
+    std::vector<float> osdOut(3 * stencils.GetNumStencils()), ours(3 * stencils.GetNumStencils());
+    const OpenSubdiv::Osd::BufferDescriptor desc(0, 3, 3);
+    ASSERT_TRUE(OpenSubdiv::Osd::CpuEvaluator::EvalStencils(base.data(), desc, osdOut.data(), desc, stencils.sizes.data(),
+                                                            stencils.offsets.data(), stencils.indices.data(),
+                                                            stencils.weightsFloat.data(), 0, stencils.GetNumStencils()));
+    ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<float>(base.data(), desc, ours.data(), desc, stencils));
+    const std::vector<Eigen::Vector3d> exact = osd::controlPoints(*car.table, car.mesh.positions);
+    double worst = 0.0;
+    for (int s = 0; s < stencils.GetNumStencils(); ++s) {
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_FLOAT_EQ(osdOut[3 * s + c], ours[3 * s + c]);
+            worst = std::max(worst, std::abs(osdOut[3 * s + c] - exact[s][c]));
+        }
+    }
+    EXPECT_LE(worst, 1e-5);
+    // Every stencil sums to 1 (affine invariance).
+    for (int s = 0; s < stencils.GetNumStencils(); ++s) {
+        double sum = 0.0;
+        for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e) sum += stencils.weights[e];
+        EXPECT_NEAR(sum, 1.0, 1e-12);
+    }
+}
+
+TEST(PatchTable, EvalPatchesFloatMatchesDouble) {
+    const Built built = build(shape("catmark_cube"));
+    const std::vector<Eigen::Vector3d> points = osd::controlPoints(*built.table, built.mesh.positions);
+    std::vector<double> src;
+    for (const auto& p : points)
+        for (int c = 0; c < 3; ++c) src.push_back(p[c]);
+    std::vector<float> srcFloat(src.begin(), src.end());
+    const far::PatchMap map(*built.table);
+    std::vector<OpenSubdiv::Osd::PatchCoord> coords;
+    for (int face = 0; face < built.table->GetNumPtexFaces(); ++face)
+        for (double u : {0.1, 0.5, 0.93}) {
+            OpenSubdiv::Osd::PatchCoord coord;
+            coord.handle.patchIndex = map.FindPatch(face, u, 0.37);
+            coord.handle.arrayIndex = coord.handle.vertIndex = 0;
+            coord.s = static_cast<float>(u);
+            coord.t = 0.37f;
+            coords.push_back(coord);
+        }
+    const int n = static_cast<int>(coords.size());
+    std::vector<double> p(3 * n), du(3 * n), duu(3 * n);
+    std::vector<float> pf(3 * n), duf(3 * n), duuf(3 * n);
+    const OpenSubdiv::Osd::BufferDescriptor desc(0, 3, 3), none;
+    ASSERT_TRUE(osd::CpuEvaluator::EvalPatches<double>(src.data(), desc, p.data(), desc, du.data(), desc, nullptr, none,
+                                                       duu.data(), desc, nullptr, none, nullptr, none, n, coords.data(),
+                                                       *built.table));
+    ASSERT_TRUE(osd::CpuEvaluator::EvalPatches<float>(srcFloat.data(), desc, pf.data(), desc, duf.data(), desc, nullptr,
+                                                      none, duuf.data(), desc, nullptr, none, nullptr, none, n,
+                                                      coords.data(), *built.table));
+    for (int i = 0; i < 3 * n; ++i) {
+        EXPECT_NEAR(p[i], pf[i], 1e-5);
+        EXPECT_NEAR(du[i], duf[i], 1e-4 * std::max(1.0, std::abs(du[i])));
+        EXPECT_NEAR(duu[i], duuf[i], 1e-3 * std::max(1.0, std::abs(duu[i])));
+    }
+    for (int i = 0; i < n; ++i) {
+        const osd::LimitSample s = osd::evaluate(*built.table, points, coords[i].handle.patchIndex, coords[i].s, coords[i].t);
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_NEAR(s.position[c], p[3 * i + c], 1e-14);
+        }
+    }
+}
+
+TEST(PatchTable, RejectsTheProxyVariant) {
+    far::PatchTableOptions options;
+    options.variant = stencil::Variant::Proxy;
+    EXPECT_THROW(build(shape("catmark_cube"), options), std::invalid_argument);
+}
+
+}  // namespace
