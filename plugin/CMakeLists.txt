@@ -14,9 +14,12 @@ add_executable(osdg2
   cli/main.cpp
   cli/stencil_command.cpp
   cli/bench_command.cpp
+  cli/surface.cpp
+  cli/info_command.cpp
+  cli/export_command.cpp
+  cli/eval_command.cpp
 )
 target_include_directories(osdg2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(osdg2 PRIVATE osdg2_stencil)
 
 # OpenSubdiv bridge: base cages and Far tables; no Vulkan.
 find_package(OpenSubdiv REQUIRED)
@@ -24,6 +27,9 @@ add_library(osdg2_far STATIC
   src/far/mesh.cpp
   src/far/patch_table.cpp
   src/osd/cpu_evaluator.cpp
+  src/far/export_table.cpp
+  src/osd/edge_continuity.cpp
 )
 target_include_directories(osdg2_far PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(osdg2_far PUBLIC osdg2_stencil OpenSubdiv::osdCPU)
+target_link_libraries(osdg2 PRIVATE osdg2_far)

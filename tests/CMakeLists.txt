@@ -24,3 +24,14 @@ add_dependencies(cli_stencil_test osdg2)
 
 osdg2_add_test(mesh_test mesh_test.cpp)
 target_link_libraries(mesh_test PRIVATE osdg2_far)
+
+osdg2_add_test(export_test export_test.cpp)
+target_link_libraries(export_test PRIVATE osdg2_far)
+add_dependencies(export_test osdg2)
+
+osdg2_add_test(cli_mesh_test cli_mesh_test.cpp)
+target_link_libraries(cli_mesh_test PRIVATE osdg2_far)
+add_dependencies(cli_mesh_test osdg2)
+
+osdg2_add_test(patch_table_test patch_table_test.cpp)
+target_link_libraries(patch_table_test PRIVATE osdg2_far)

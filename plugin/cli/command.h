@@ -29,5 +29,8 @@ void writeOutput(const std::string& path, const std::function<void(std::ostream&
 
 int runStencil(const std::vector<std::string>& args);
 int runBench(const std::vector<std::string>& args);
+int runInfo(const std::vector<std::string>& args);
+int runExport(const std::vector<std::string>& args);
+int runEval(const std::vector<std::string>& args);
 
 }  // namespace osdg2::cli

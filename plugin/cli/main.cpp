@@ -64,7 +64,12 @@ const char* kUsage =
     "commands:\n"
     "  stencil --valence N [--variant loop04|fair|fair-limit|proxy] [--format json|text]\n"
     "          [--diagnostics] [--out FILE]     per-valence cap stencil table\n"
-    "  bench stencil [--max-valence N]          time to build the stencil tables\n";
+    "  bench stencil [--max-valence N]          time to build the stencil tables\n"
+    "  info MESH.obj [--variant V] [--level N]  cage, extraordinary vertices, caps and fallbacks, patches\n"
+    "  export MESH.obj [--bezier OUT.json] [--stencils OUT.json|OUT.bin] [--variant V] [--level N]\n"
+    "                                           patches as Bezier points, or stencils + patch list\n"
+    "  eval MESH.obj --points PTS.txt [--out OUT.txt] [--backend cpu|vulkan] [--variant V] [--level N]\n"
+    "                                           limit position, derivatives, normal, H, K per point\n";
 
 }  // namespace
 
@@ -73,6 +78,9 @@ int main(int argc, char** argv) {
     const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
         {"stencil", runStencil},
         {"bench", runBench},
+        {"info", runInfo},
+        {"export", runExport},
+        {"eval", runEval},
     };
     if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
         std::cout << kUsage;

@@ -1,0 +1,114 @@
+// osdg2 eval: limit position, first and second derivatives (with respect to
+// the ptex face's u and v), normal, mean and Gaussian curvature at points
+// given as `face u v` lines.
+#include "command.h"
+#include "surface.h"
+
+#include "osdg2/osd/cpu_evaluator.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace osdg2::cli {
+
+namespace {
+
+struct EvalPoint {
+    int face;
+    double u, v;
+    int line;  // in the PTS file
+};
+
+// Reads PTS lines `face u v`; blank lines and # comments are skipped. Every
+// problem is a std::runtime_error "PATH:LINE: message".
+std::vector<EvalPoint> readPoints(const std::string& path, int numPtexFaces) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(path + ": cannot open points file");
+    std::vector<EvalPoint> points;
+    std::string line;
+    for (int number = 1; std::getline(in, line); ++number) {
+        const auto fail = [&](const std::string& message) {
+            throw std::runtime_error(path + ":" + std::to_string(number) + ": " + message);
+        };
+        line = line.substr(0, line.find('#'));
+        std::istringstream fields(line);
+        std::vector<std::string> tokens;
+        for (std::string token; fields >> token;) tokens.push_back(token);
+        if (tokens.empty()) continue;
+        if (tokens.size() != 3) fail("expected 'face u v', got " + std::to_string(tokens.size()) + " fields");
+        errno = 0;
+        char* end = nullptr;
+        const long face = std::strtol(tokens[0].c_str(), &end, 10);
+        if (*end != '\0' || errno == ERANGE) fail("face '" + tokens[0] + "' is not an integer");
+        if (face < 0 || face >= numPtexFaces)
+            fail("face " + tokens[0] + " out of range (" + std::to_string(numPtexFaces) + " ptex faces)");
+        double uv[2];
+        for (int c = 0; c < 2; ++c) {
+            const char* name = c == 0 ? "u" : "v";
+            errno = 0;
+            uv[c] = std::strtod(tokens[1 + c].c_str(), &end);
+            if (*end != '\0' || errno == ERANGE) fail(std::string(name) + " '" + tokens[1 + c] + "' is not a number");
+            if (!(uv[c] >= 0.0 && uv[c] <= 1.0)) fail(std::string(name) + " = " + tokens[1 + c] + " is outside [0,1]");
+        }
+        points.push_back({static_cast<int>(face), uv[0], uv[1], number});
+    }
+    if (in.bad()) throw std::runtime_error(path + ": read error");
+    return points;
+}
+
+}  // namespace
+
+int runEval(const std::vector<std::string>& args) {
+    SurfaceOptions options;
+    std::string pointsPath, output = "-", backend = "cpu";
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        if (args[i] == "--points")
+            pointsPath = optionValue(args, i);
+        else if (args[i] == "--out")
+            output = optionValue(args, i);
+        else if (args[i] == "--backend")
+            backend = optionValue(args, i);
+        else if (!parseSurfaceOption(args, i, options))
+            throw UsageError("unknown argument '" + args[i] + "'");
+    }
+    if (backend != "cpu" && backend != "vulkan")
+        throw UsageError("--backend: unknown backend '" + backend + "' (expected cpu or vulkan)");
+    if (options.meshPath.empty()) throw UsageError("MESH.obj is required");
+    if (pointsPath.empty()) throw UsageError("--points PTS.txt is required");
+    if (backend == "vulkan") {
+        std::cerr << "osdg2 eval: vulkan backend not built yet\n";
+        return 3;
+    }
+    const Surface surface = loadSurface(options);
+    const far::PatchTable& table = *surface.table;
+    const std::vector<EvalPoint> points = readPoints(pointsPath, table.GetNumPtexFaces());
+    const far::PatchMap map(table);
+    std::vector<int> patches(points.size());
+    for (std::size_t p = 0; p < points.size(); ++p) {
+        patches[p] = map.FindPatch(points[p].face, points[p].u, points[p].v);
+        if (patches[p] < 0)
+            throw std::runtime_error(pointsPath + ":" + std::to_string(points[p].line) + ": no patch on ptex face " +
+                                     std::to_string(points[p].face) + " (a hole)");
+    }
+    const std::vector<Eigen::Vector3d> controlPoints = osd::controlPoints(table, surface.mesh.positions);
+    writeOutput(output, [&](std::ostream& out) {
+        std::string line;
+        for (std::size_t p = 0; p < points.size(); ++p) {
+            const osd::LimitSample sample = osd::evaluate(table, controlPoints, patches[p], points[p].u, points[p].v);
+            const osd::Curvature curvature = osd::curvatureOf(sample);
+            line.clear();
+            for (const Eigen::Vector3d* vector : {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv,
+                                                  &sample.dvv, &curvature.normal})
+                for (int c = 0; c < 3; ++c) line += formatNumber((*vector)[c]) + " ";
+            line += formatNumber(curvature.mean) + " " + formatNumber(curvature.gaussian) + "\n";
+            out << line;
+        }
+    });
+    return 0;
+}
+
+}  // namespace osdg2::cli

@@ -1,0 +1,52 @@
+#include "surface.h"
+
+#include "command.h"
+
+#include <cstdio>
+
+namespace osdg2::cli {
+
+bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index, SurfaceOptions& options) {
+    const std::string& arg = args[index];
+    if (arg == "--variant") {
+        const std::string& name = optionValue(args, index);
+        const auto parsed = stencil::parseVariant(name);
+        if (!parsed)
+            throw UsageError("--variant: unknown variant '" + name + "' (expected loop04, fair or fair-limit)");
+        // far::PatchTableFactory builds 64-point biseptic caps; the degree-3
+        // proxy tables do not fit them (yet).
+        if (*parsed == stencil::Variant::Proxy)
+            throw UsageError("--variant proxy is not supported by the patch table (use loop04, fair or fair-limit)");
+        options.table.variant = *parsed;
+        return true;
+    }
+    if (arg == "--level") {
+        const int level = parseInteger("--level", optionValue(args, index));
+        // OpenSubdiv's adaptive refinement stops at level 10.
+        if (level < 1 || level > 10) throw UsageError("--level " + std::to_string(level) + " is outside 1..10");
+        options.table.isolationLevel = level;
+        return true;
+    }
+    if (arg.empty() || arg.compare(0, 2, "--") == 0) return false;
+    if (!options.meshPath.empty()) throw UsageError("unexpected argument '" + arg + "' (one mesh only)");
+    options.meshPath = arg;
+    return true;
+}
+
+Surface loadSurface(const SurfaceOptions& options) {
+    if (options.meshPath.empty()) throw UsageError("MESH.obj is required");
+    Surface surface;
+    surface.mesh = far::readObj(options.meshPath);
+    const auto refiner = far::createTopologyRefiner(surface.mesh);
+    surface.table = far::PatchTableFactory::Create(*refiner, options.table);
+    if (!surface.table) throw std::runtime_error(options.meshPath + ": could not build a patch table");
+    return surface;
+}
+
+std::string formatNumber(double value) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.17g", value);
+    return buffer;
+}
+
+}  // namespace osdg2::cli

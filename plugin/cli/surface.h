@@ -1,0 +1,38 @@
+// Shared by the mesh commands (info, export, eval): the options that choose
+// how a mesh becomes a patch table, and loading it.
+#pragma once
+
+#include "osdg2/far/mesh.h"
+#include "osdg2/far/patch_table.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace osdg2::cli {
+
+struct SurfaceOptions {
+    std::string meshPath;  // required positional argument
+    far::PatchTableOptions table;
+};
+
+// Consumes args[index] (and its value) when it is --variant V or --level N, or
+// the mesh path (the first argument not starting with "--"). Returns false for
+// anything else. Throws UsageError for bad values (the proxy variant
+// included: the patch table takes biseptic caps only) or a second mesh path.
+bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index, SurfaceOptions& options);
+
+struct Surface {
+    far::Mesh mesh;
+    std::unique_ptr<far::PatchTable> table;
+};
+
+// Reads the OBJ and builds the patch table. Throws UsageError when no mesh was
+// given, far::InputError (exit 1) for a bad file, std::runtime_error when
+// OpenSubdiv cannot build the table.
+Surface loadSurface(const SurfaceOptions& options);
+
+// "%.17g": round-trips a double exactly.
+std::string formatNumber(double value);
+
+}  // namespace osdg2::cli

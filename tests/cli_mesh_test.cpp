@@ -1,0 +1,230 @@
+// The mesh commands of `osdg2` (info, eval, export): what they print, and
+// bad input everywhere: one line and exit 2 for bad arguments, 1 for bad
+// input files, never a crash or a half-written output.
+#include "osdg2/far/mesh.h"
+#include "osdg2/osd/cpu_evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace {
+
+using namespace osdg2;
+
+struct ToolRun {
+    int exitCode;        // -1 when killed by a signal
+    std::string output;  // stdout and stderr together
+};
+
+ToolRun runTool(const std::string& arguments) {
+    const std::string command = std::string(OSDG2_BINARY) + " " + arguments + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return {-1, ""};
+    std::string output;
+    char buffer[4096];
+    std::size_t count;
+    while ((count = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, count);
+    const int status = pclose(pipe);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::string meshPath(const std::string& shape) { return std::string(OSDG2_MESH_DIR) + "/" + shape + ".obj"; }
+
+std::string writeTemp(const std::string& name, const std::string& text) {
+    const std::string path = ::testing::TempDir() + name;
+    std::ofstream(path) << text;
+    return path;
+}
+
+int lineCount(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+// One line, ending in a newline, exit `code`.
+void expectOneLineError(const ToolRun& run, int code, const std::string& contains) {
+    EXPECT_EQ(run.exitCode, code) << run.output;
+    EXPECT_EQ(lineCount(run.output), 1) << run.output;
+    EXPECT_NE(run.output.find(contains), std::string::npos) << "expected '" << contains << "' in: " << run.output;
+}
+
+int countAfter(const std::string& text, const std::string& label) {
+    std::smatch match;
+    if (!std::regex_search(text, match, std::regex(label + " ([0-9]+)"))) return -1;
+    return std::stoi(match[1]);
+}
+
+TEST(InfoCommand, CarListsBisepticAndGregoryPatches) {
+    const ToolRun run = runTool("info " + meshPath("catmark_car"));
+    ASSERT_EQ(run.exitCode, 0) << run.output;
+    EXPECT_GT(countAfter(run.output, "biseptic"), 0) << run.output;
+    EXPECT_GT(countAfter(run.output, "gregory"), 0) << run.output;
+    EXPECT_GT(countAfter(run.output, "regular"), 0) << run.output;
+    for (const char* field : {"faces: 1575", "vertices: 1642", "ptex faces: 1575", "isolation level: ",
+                              "extraordinary vertices: ", "covered (biseptic G2 caps): ", "fallback (Gregory end caps): "})
+        EXPECT_NE(run.output.find(field), std::string::npos) << field << " in\n" << run.output;
+}
+
+TEST(InfoCommand, OptionsChangeTheTable) {
+    const ToolRun run = runTool("info " + meshPath("catmark_cube") + " --variant loop04 --level 3");
+    ASSERT_EQ(run.exitCode, 0) << run.output;
+    EXPECT_NE(run.output.find("isolation level: 3"), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find("variant: loop04"), std::string::npos) << run.output;
+}
+
+TEST(InfoCommand, EveryNonManifoldShapeSucceedsOrFailsCleanly) {
+    int shapes = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(OSDG2_MESH_DIR)) {
+        const std::string name = entry.path().filename().string();
+        if (name.rfind("catmark_nonman_", 0) != 0 || entry.path().extension() != ".obj") continue;
+        ++shapes;
+        const ToolRun run = runTool("info " + entry.path().string());
+        SCOPED_TRACE(name);
+        ASSERT_NE(run.exitCode, -1) << "killed by a signal";
+        if (run.exitCode == 0) {
+            EXPECT_NE(run.output.find("patches: "), std::string::npos) << run.output;
+        } else {
+            expectOneLineError(run, 1, name);
+        }
+    }
+    EXPECT_GE(shapes, 7);
+}
+
+TEST(MeshCommands, BadInputFilesExitOneWithOneLine) {
+    expectOneLineError(runTool("info /nonexistent/mesh.obj"), 1, "/nonexistent/mesh.obj");
+    const std::string malformed = writeTemp("malformed.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 9\n");
+    expectOneLineError(runTool("info " + malformed), 1, "malformed.obj:4:");
+    expectOneLineError(runTool("eval " + malformed + " --points x.txt"), 1, "malformed.obj:4:");
+    expectOneLineError(runTool("export " + malformed + " --bezier x.json"), 1, "malformed.obj:4:");
+    const std::string notANumber = writeTemp("nan.obj", "v 0 0 nan\nv 1 0 0\nv 1 1 0\nf 1 2 3\n");
+    expectOneLineError(runTool("info " + notANumber), 1, "nan.obj:1:");
+    expectOneLineError(runTool("eval " + meshPath("catmark_cube") + " --points /nonexistent/p.txt"), 1,
+                       "/nonexistent/p.txt");
+}
+
+TEST(MeshCommands, BadArgumentsExitTwoWithOneLine) {
+    const std::string cube = meshPath("catmark_cube");
+    expectOneLineError(runTool("info"), 2, "MESH.obj");
+    expectOneLineError(runTool("info " + cube + " --level 0"), 2, "--level");
+    expectOneLineError(runTool("info " + cube + " --level x"), 2, "--level");
+    expectOneLineError(runTool("info " + cube + " --variant nope"), 2, "--variant");
+    expectOneLineError(runTool("info " + cube + " --variant proxy"), 2, "--variant proxy is not supported");
+    expectOneLineError(runTool("info " + cube + " --frobnicate"), 2, "--frobnicate");
+    expectOneLineError(runTool("info " + cube + " " + cube), 2, "one mesh");
+    expectOneLineError(runTool("eval " + cube), 2, "--points");
+    expectOneLineError(runTool("eval " + cube + " --points p.txt --backend metal"), 2, "--backend");
+    expectOneLineError(runTool("export " + cube), 2, "--bezier");
+    expectOneLineError(runTool("export " + cube + " --stencils out.txt"), 2, ".json or .bin");
+    expectOneLineError(runTool("export " + cube + " --bezier"), 2, "missing value");
+}
+
+TEST(EvalCommand, VulkanBackendIsNotBuiltYet) {
+    const std::string points = writeTemp("one.txt", "0 0.5 0.5\n");
+    expectOneLineError(runTool("eval " + meshPath("catmark_cube") + " --points " + points + " --backend vulkan"), 3,
+                       "vulkan backend not built yet");
+}
+
+TEST(EvalCommand, BadPointsNameFileAndLineAndWriteNothing) {
+    const std::string cube = meshPath("catmark_cube");
+    const std::string out = ::testing::TempDir() + "never_written.txt";
+    const std::pair<std::string, std::string> cases[] = {
+        {"0 0.5\n", ":1: expected 'face u v'"},
+        {"# fine\n0 0.5 0.5\n\n0 0.5 0.5 1\n", ":4: expected 'face u v'"},
+        {"x 0.5 0.5\n", ":1: face 'x' is not an integer"},
+        {"0.5 0.5 0.5\n", ":1: face '0.5' is not an integer"},
+        {"6 0.5 0.5\n", ":1: face 6 out of range"},
+        {"-1 0.5 0.5\n", ":1: face -1 out of range"},
+        {"0 1.5 0.5\n", ":1: u = 1.5 is outside [0,1]"},
+        {"0 0.5 -0.1\n", ":1: v = -0.1 is outside [0,1]"},
+        {"0 nan 0.5\n", ":1: u = nan is outside [0,1]"},
+        {"0 0.5 inf\n", ":1: v = inf is outside [0,1]"},
+        {"0 0.5 0.5x\n", ":1: v '0.5x' is not a number"},
+    };
+    int index = 0;
+    for (const auto& [text, message] : cases) {
+        std::filesystem::remove(out);
+        const std::string points = writeTemp("bad_points_" + std::to_string(index++) + ".txt", text);
+        expectOneLineError(runTool("eval " + cube + " --points " + points + " --out " + out), 1, points + message);
+        EXPECT_FALSE(std::filesystem::exists(out)) << text;
+    }
+}
+
+TEST(EvalCommand, UnwritableOutputFailsCleanly) {
+    const std::string points = writeTemp("good.txt", "0 0.5 0.5\n");
+    expectOneLineError(
+        runTool("eval " + meshPath("catmark_cube") + " --points " + points + " --out /nonexistent/dir/out.txt"), 1,
+        "/nonexistent/dir/out.txt");
+}
+
+TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
+    for (const std::string shape : {"catmark_car", "catmark_pole8", "catmark_edgecorner"}) {
+        SCOPED_TRACE(shape);
+        const far::Mesh mesh = far::readObj(meshPath(shape));
+        const auto table = far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh));
+        const auto controlPoints = osd::controlPoints(*table, mesh.positions);
+        const far::PatchMap map(*table);
+        std::mt19937 random(3);
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        std::vector<std::array<double, 3>> points;
+        std::ostringstream text;
+        text << "# face u v\n";
+        for (int p = 0; p < 300; ++p) {
+            const int face = static_cast<int>(random() % table->GetNumPtexFaces());
+            double u = unit(random), v = unit(random);
+            if (p % 10 == 0) u = std::round(u);  // on patch and face edges
+            points.push_back({static_cast<double>(face), u, v});
+            char line[96];
+            std::snprintf(line, sizeof line, "%d %.17g %.17g%s\n", face, u, v, p % 7 == 0 ? "  # comment" : "");
+            text << line << (p % 13 == 0 ? "\n" : "");
+        }
+        const std::string pointsPath = writeTemp("points_" + shape + ".txt", text.str());
+        const std::string out = ::testing::TempDir() + "eval_" + shape + ".txt";
+        const ToolRun run = runTool("eval " + meshPath(shape) + " --points " + pointsPath + " --out " + out);
+        ASSERT_EQ(run.exitCode, 0) << run.output;
+        std::ifstream in(out);
+        std::string line;
+        std::size_t count = 0;
+        double worst = 0;
+        while (std::getline(in, line)) {
+            ASSERT_LT(count, points.size());
+            std::istringstream fields(line);
+            std::vector<double> values;
+            for (double value; fields >> value;) values.push_back(value);
+            ASSERT_EQ(values.size(), 23u) << line;
+            const auto& [face, u, v] = points[count];
+            const int patch = map.FindPatch(static_cast<int>(face), u, v);
+            ASSERT_GE(patch, 0);
+            const osd::LimitSample sample = osd::evaluate(*table, controlPoints, patch, u, v);
+            const osd::Curvature curvature = osd::curvatureOf(sample);
+            std::vector<double> expected;
+            for (const Eigen::Vector3d* vector :
+                 {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv, &sample.dvv, &curvature.normal})
+                expected.insert(expected.end(), vector->data(), vector->data() + 3);
+            expected.push_back(curvature.mean);
+            expected.push_back(curvature.gaussian);
+            for (std::size_t c = 0; c < expected.size(); ++c)
+                worst = std::max(worst, std::abs(values[c] - expected[c]) / std::max(1.0, std::abs(expected[c])));
+            ++count;
+        }
+        EXPECT_EQ(count, points.size());
+        EXPECT_LE(worst, 1e-12);
+    }
+}
+
+TEST(ExportCommand, WritesBothFormatsAtomically) {
+    const std::string base = ::testing::TempDir() + "cube_export";
+    const ToolRun run = runTool("export " + meshPath("catmark_cube") + " --bezier " + base + ".json --stencils " +
+                                base + ".bin");
+    ASSERT_EQ(run.exitCode, 0) << run.output;
+    EXPECT_TRUE(std::filesystem::exists(base + ".json"));
+    EXPECT_TRUE(std::filesystem::exists(base + ".bin"));
+    for (const auto& entry : std::filesystem::directory_iterator(::testing::TempDir()))
+        EXPECT_EQ(entry.path().filename().string().find("cube_export.bin.tmp"), std::string::npos);
+}
+
+}  // namespace
