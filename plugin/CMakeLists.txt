@@ -18,6 +18,7 @@ add_executable(osdg2
   cli/info_command.cpp
   cli/export_command.cpp
   cli/eval_command.cpp
+  cli/fairness_command.cpp
 )
 target_include_directories(osdg2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 
@@ -29,7 +30,11 @@ add_library(osdg2_far STATIC
   src/osd/cpu_evaluator.cpp
   src/far/export_table.cpp
   src/osd/edge_continuity.cpp
+  src/osd/fairness.cpp
 )
 target_include_directories(osdg2_far PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(osdg2_far PUBLIC osdg2_stencil OpenSubdiv::osdCPU)
 target_link_libraries(osdg2 PRIVATE osdg2_far)
+
+# CPU tessellation (the reference for the Vulkan one).
+target_sources(osdg2_far PRIVATE src/osd/tessellation.cpp)

@@ -35,3 +35,12 @@ add_dependencies(cli_mesh_test osdg2)
 
 osdg2_add_test(patch_table_test patch_table_test.cpp)
 target_link_libraries(patch_table_test PRIVATE osdg2_far)
+
+osdg2_add_test(cage_update_test cage_update_test.cpp)
+target_link_libraries(cage_update_test PRIVATE osdg2_far)
+
+osdg2_add_test(malformed_corpus_test malformed_corpus_test.cpp)
+target_compile_definitions(malformed_corpus_test PRIVATE OSDG2_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(malformed_corpus_test osdg2)
+osdg2_add_test(fairness_test fairness_test.cpp)
+target_link_libraries(fairness_test PRIVATE osdg2_far)

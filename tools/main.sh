@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# The main job on its embedded default: builds osdg2 and prints the stencil
-# diagnostics of the default valence (5) with the default variant (fair-limit).
+# The main job on its embedded default: builds osdg2, converts the embedded
+# default mesh (far::defaultMesh: 20 quads, valences 3, 4 and 5) into the G2
+# patch table and prints `info` with the measured continuity: the
+# curvature-tensor gap of the biseptic G2 caps beside OpenSubdiv's Gregory end
+# caps on the same mesh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh >/dev/null
-./build/bin/osdg2 stencil --valence 5 --format text --diagnostics
+./build/bin/osdg2 info --default --continuity

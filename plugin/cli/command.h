@@ -32,5 +32,6 @@ int runBench(const std::vector<std::string>& args);
 int runInfo(const std::vector<std::string>& args);
 int runExport(const std::vector<std::string>& args);
 int runEval(const std::vector<std::string>& args);
+int runFairness(const std::vector<std::string>& args);
 
 }  // namespace osdg2::cli

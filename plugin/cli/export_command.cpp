@@ -183,7 +183,7 @@ int runExport(const std::vector<std::string>& args) {
         else if (!parseSurfaceOption(args, i, options))
             throw UsageError("unknown argument '" + args[i] + "'");
     }
-    if (options.meshPath.empty()) throw UsageError("MESH.obj is required");
+    if (options.meshPath.empty() && !options.defaultMesh) throw UsageError("MESH.obj (or --default) is required");
     if (bezierPath.empty() && stencilPath.empty()) throw UsageError("--bezier OUT.json or --stencils OUT is required");
     const bool binary = endsWith(stencilPath, ".bin");
     if (!stencilPath.empty() && !binary && !endsWith(stencilPath, ".json"))

@@ -1,18 +1,66 @@
 // osdg2 info: what the patch table of a mesh holds: cage size, extraordinary
 // vertices, which got biseptic G2 caps and why the others fell back to
-// Gregory end caps, patches by kind.
+// Gregory end caps, patches by kind. With --continuity, the measured
+// continuity across the patch edges at the examined extraordinary vertices,
+// for the G2 caps and for OpenSubdiv's Gregory end caps side by side.
 #include "command.h"
 #include "surface.h"
 
+#include "osdg2/osd/edge_continuity.h"
+
+#include <cstdio>
 #include <iostream>
 #include <map>
 
 namespace osdg2::cli {
 
+namespace {
+
+std::string formatGap(double value) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.3e", value);
+    return buffer;
+}
+
+// The curvature-tensor test (osd::measureEdgeContinuity) on the biseptic
+// patches of `surface` and on the Gregory patches of the same mesh built with
+// OpenSubdiv's end caps everywhere.
+void writeContinuity(std::ostream& out, const Surface& surface, const SurfaceOptions& options) {
+    SurfaceOptions gregoryOptions = options;
+    gregoryOptions.table.g2EndCaps = false;
+    gregoryOptions.table.isolationLevel = surface.table->GetIsolationLevel();
+    const auto refiner = far::createTopologyRefiner(surface.mesh);
+    const auto gregory = far::PatchTableFactory::Create(*refiner, gregoryOptions.table);
+    const osd::EdgeGap g2 =
+        osd::measureEdgeContinuity(*surface.table, surface.mesh.positions, far::PatchKind::Biseptic);
+    const osd::EdgeGap gregoryGap =
+        osd::measureEdgeContinuity(*gregory, surface.mesh.positions, far::PatchKind::Gregory);
+    char line[160];
+    out << "continuity across patch edges at the extraordinary vertices (curvature-tensor test):\n";
+    std::snprintf(line, sizeof line, "  %-34s %16s %16s\n", "", "G2 caps", "Gregory caps");
+    out << line;
+    auto row = [&](const char* name, const std::string& a, const std::string& b) {
+        std::snprintf(line, sizeof line, "  %-34s %16s %16s\n", name, a.c_str(), b.c_str());
+        out << line;
+    };
+    row("edges measured", std::to_string(g2.edges), std::to_string(gregoryGap.edges));
+    row("samples", std::to_string(g2.samples), std::to_string(gregoryGap.samples));
+    row("position gap (of bbox diagonal)", formatGap(g2.position), formatGap(gregoryGap.position));
+    row("normal angle gap (radians)", formatGap(g2.normalAngle), formatGap(gregoryGap.normalAngle));
+    row("curvature gap (relative, G2 test)", formatGap(g2.curvature), formatGap(gregoryGap.curvature));
+}
+
+}  // namespace
+
 int runInfo(const std::vector<std::string>& args) {
     SurfaceOptions options;
-    for (std::size_t i = 0; i < args.size(); ++i)
-        if (!parseSurfaceOption(args, i, options)) throw UsageError("unknown argument '" + args[i] + "'");
+    bool continuity = false;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        if (args[i] == "--continuity")
+            continuity = true;
+        else if (!parseSurfaceOption(args, i, options))
+            throw UsageError("unknown argument '" + args[i] + "'");
+    }
     const Surface surface = loadSurface(options);
     const far::Mesh& mesh = surface.mesh;
     const far::PatchTable& table = *surface.table;
@@ -59,6 +107,7 @@ int runInfo(const std::vector<std::string>& args) {
         }
         out << ")\n"
             << "control points: " << table.GetNumControlPoints() << "\n";
+        if (continuity) writeContinuity(out, surface, options);
     });
     return 0;
 }

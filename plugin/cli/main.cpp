@@ -65,11 +65,17 @@ const char* kUsage =
     "  stencil --valence N [--variant loop04|fair|fair-limit|proxy] [--format json|text]\n"
     "          [--diagnostics] [--out FILE]     per-valence cap stencil table\n"
     "  bench stencil [--max-valence N]          time to build the stencil tables\n"
-    "  info MESH.obj [--variant V] [--level N]  cage, extraordinary vertices, caps and fallbacks, patches\n"
+    "  bench patches [--mesh FILE | --default] [--levels N] [--points N] [--isolation L] [--repeats R]\n"
+    "                                           G2 patch table vs OpenSubdiv's Gregory end caps on a ~1M-face cage\n"
+    "  info MESH.obj|--default [--variant V] [--level N] [--continuity]\n"
+    "                                           cage, extraordinary vertices, caps and fallbacks, patches;\n"
+    "                                           --continuity: measured G2 gap beside Gregory's\n"
     "  export MESH.obj [--bezier OUT.json] [--stencils OUT.json|OUT.bin] [--variant V] [--level N]\n"
     "                                           patches as Bezier points, or stencils + patch list\n"
     "  eval MESH.obj --points PTS.txt [--out OUT.txt] [--backend cpu|vulkan] [--variant V] [--level N]\n"
-    "                                           limit position, derivatives, normal, H, K per point\n";
+    "                                           limit position, derivatives, normal, H, K per point\n"
+    "  fairness MESH.obj [--variant V|all] [--level N] [--reference-level N]\n"
+    "                                           caps vs the Catmull-Clark limit, per valence, and Gregory's\n";
 
 }  // namespace
 
@@ -81,6 +87,7 @@ int main(int argc, char** argv) {
         {"info", runInfo},
         {"export", runExport},
         {"eval", runEval},
+        {"fairness", runFairness},
     };
     if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
         std::cout << kUsage;

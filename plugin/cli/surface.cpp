@@ -27,19 +27,25 @@ bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index
         options.table.isolationLevel = level;
         return true;
     }
+    if (arg == "--default") {
+        if (!options.meshPath.empty()) throw UsageError("--default: a mesh file was given too (one mesh only)");
+        options.defaultMesh = true;
+        return true;
+    }
     if (arg.empty() || arg.compare(0, 2, "--") == 0) return false;
-    if (!options.meshPath.empty()) throw UsageError("unexpected argument '" + arg + "' (one mesh only)");
+    if (!options.meshPath.empty() || options.defaultMesh)
+        throw UsageError("unexpected argument '" + arg + "' (one mesh only)");
     options.meshPath = arg;
     return true;
 }
 
 Surface loadSurface(const SurfaceOptions& options) {
-    if (options.meshPath.empty()) throw UsageError("MESH.obj is required");
+    if (options.meshPath.empty() && !options.defaultMesh) throw UsageError("MESH.obj (or --default) is required");
     Surface surface;
-    surface.mesh = far::readObj(options.meshPath);
+    surface.mesh = options.defaultMesh ? far::defaultMesh() : far::readObj(options.meshPath);
     const auto refiner = far::createTopologyRefiner(surface.mesh);
     surface.table = far::PatchTableFactory::Create(*refiner, options.table);
-    if (!surface.table) throw std::runtime_error(options.meshPath + ": could not build a patch table");
+    if (!surface.table) throw std::runtime_error(surface.mesh.name + ": could not build a patch table");
     return surface;
 }
 

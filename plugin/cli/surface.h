@@ -12,14 +12,16 @@
 namespace osdg2::cli {
 
 struct SurfaceOptions {
-    std::string meshPath;  // required positional argument
+    std::string meshPath;      // the positional argument
+    bool defaultMesh = false;  // --default: far::defaultMesh() instead of a file
     far::PatchTableOptions table;
 };
 
-// Consumes args[index] (and its value) when it is --variant V or --level N, or
-// the mesh path (the first argument not starting with "--"). Returns false for
-// anything else. Throws UsageError for bad values (the proxy variant
-// included: the patch table takes biseptic caps only) or a second mesh path.
+// Consumes args[index] (and its value) when it is --variant V, --level N,
+// --default, or the mesh path (the first argument not starting with "--").
+// Returns false for anything else. Throws UsageError for bad values (the proxy
+// variant included: the patch table takes biseptic caps only), a second mesh
+// path, or a mesh path together with --default.
 bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index, SurfaceOptions& options);
 
 struct Surface {
@@ -27,8 +29,8 @@ struct Surface {
     std::unique_ptr<far::PatchTable> table;
 };
 
-// Reads the OBJ and builds the patch table. Throws UsageError when no mesh was
-// given, far::InputError (exit 1) for a bad file, std::runtime_error when
+// Reads the OBJ (or takes the embedded default mesh) and builds the patch
+// table. Throws UsageError when no mesh was given, far::InputError (exit 1) for a bad file, std::runtime_error when
 // OpenSubdiv cannot build the table.
 Surface loadSurface(const SurfaceOptions& options);
 

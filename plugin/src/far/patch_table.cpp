@@ -273,6 +273,51 @@ StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVert
     return flat;
 }
 
+// An independent copy of the refiner's base level: TopologyRefinerFactory's
+// copy constructor shares the base level with its source, which would tie the
+// table's lifetime to the caller's refiner.
+std::unique_ptr<Far::TopologyRefiner> copyBaseLevel(const Far::TopologyRefiner& source) {
+    const Far::TopologyLevel& base = source.GetLevel(0);
+    std::vector<int> counts, indices, creasePairs, cornerVertices, holes;
+    std::vector<float> creaseWeights, cornerWeights;
+    for (Index f = 0; f < base.GetNumFaces(); ++f) {
+        const Far::ConstIndexArray fv = base.GetFaceVertices(f);
+        counts.push_back(fv.size());
+        indices.insert(indices.end(), fv.begin(), fv.end());
+        if (base.IsFaceHole(f)) holes.push_back(f);
+    }
+    for (Index e = 0; e < base.GetNumEdges(); ++e) {
+        if (base.GetEdgeSharpness(e) <= 0.0f) continue;
+        const Far::ConstIndexArray ev = base.GetEdgeVertices(e);
+        creasePairs.push_back(ev[0]);
+        creasePairs.push_back(ev[1]);
+        creaseWeights.push_back(base.GetEdgeSharpness(e));
+    }
+    for (Index v = 0; v < base.GetNumVertices(); ++v) {
+        if (base.GetVertexSharpness(v) <= 0.0f) continue;
+        cornerVertices.push_back(v);
+        cornerWeights.push_back(base.GetVertexSharpness(v));
+    }
+    Far::TopologyDescriptor descriptor;
+    descriptor.numVertices = base.GetNumVertices();
+    descriptor.numFaces = base.GetNumFaces();
+    descriptor.numVertsPerFace = counts.data();
+    descriptor.vertIndicesPerFace = indices.data();
+    descriptor.numCreases = static_cast<int>(creaseWeights.size());
+    descriptor.creaseVertexIndexPairs = creasePairs.data();
+    descriptor.creaseWeights = creaseWeights.data();
+    descriptor.numCorners = static_cast<int>(cornerWeights.size());
+    descriptor.cornerVertexIndices = cornerVertices.data();
+    descriptor.cornerWeights = cornerWeights.data();
+    descriptor.numHoles = static_cast<int>(holes.size());
+    descriptor.holeIndices = holes.data();
+    using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
+    std::unique_ptr<Far::TopologyRefiner> copy(
+        Factory::Create(descriptor, Factory::Options(source.GetSchemeType(), source.GetSchemeOptions())));
+    if (!copy) throw std::runtime_error("OpenSubdiv could not copy the base level");
+    return copy;
+}
+
 struct Attempt {
     std::unique_ptr<PatchTable> table;
     int depthFixable = 0;  // fallbacks that more isolation could remove
@@ -289,7 +334,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     Attempt attempt;
     auto table = std::make_unique<PatchTable>();
     PatchTable& out = *table;
-    out.refiner_.reset(Far::TopologyRefinerFactory<Far::TopologyDescriptor>::Create(source));
+    out.refiner_ = copyBaseLevel(source);
     Far::PatchTableFactory::Options patchOptions(isolationLevel);
     patchOptions.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
     patchOptions.shareEndCapPatchPoints = false;

@@ -11,6 +11,28 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
     src += srcDesc.offset;
     dst += dstDesc.offset;
     const bool useFloat = sizeof(REAL) == sizeof(float);
+    const int* sizes = stencils.sizes.data();
+    const int* offsets = stencils.offsets.data();
+    const int* indices = stencils.indices.data();
+    if (dstDesc.length == 3) {
+        // The general loop's order of summation, in registers: identical results.
+        for (int s = 0; s < stencils.GetNumStencils(); ++s) {
+            REAL x = 0, y = 0, z = 0;
+            for (int k = offsets[s], end = offsets[s] + sizes[s]; k < end; ++k) {
+                const REAL weight =
+                    useFloat ? static_cast<REAL>(stencils.weightsFloat[k]) : static_cast<REAL>(stencils.weights[k]);
+                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcDesc.stride;
+                x += weight * in[0];
+                y += weight * in[1];
+                z += weight * in[2];
+            }
+            REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
+            out[0] = x;
+            out[1] = y;
+            out[2] = z;
+        }
+        return true;
+    }
     for (int s = 0; s < stencils.GetNumStencils(); ++s) {
         REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
         for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
@@ -36,24 +58,72 @@ bool CpuEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& src
     const Osd::BufferDescriptor* descriptors[6] = {&dstDesc, &duDesc, &dvDesc, &duuDesc, &duvDesc, &dvvDesc};
     for (int o = 0; o < 6; ++o)
         if (outputs[o] && descriptors[o]->length != length) return false;
-    std::vector<REAL> weights(6 * 64);
+    // One weight buffer per call (not per point). Far's EvaluateBasis fills
+    // first derivatives only when both are asked for, and second derivatives
+    // only all three together, so request the whole group of any output.
+    REAL weights[6 * 64] = {};
     REAL* w[6];
-    for (int o = 0; o < 6; ++o) w[o] = outputs[o] ? weights.data() + 64 * o : nullptr;
+    const bool first = du || dv, second = duu || duv || dvv;
+    for (int o = 0; o < 6; ++o) w[o] = (o == 0 ? dst != nullptr : o < 3 ? first : second) ? weights + 64 * o : nullptr;
+    int active[6], numActive = 0;
+    for (int o = 0; o < 6; ++o)
+        if (outputs[o]) active[numActive++] = o;
     const int* indices = table.GetPatchControlPoints();
+    const REAL* source = src + srcDesc.offset;
     for (int i = 0; i < numPatchCoords; ++i) {
         const Osd::PatchCoord& coord = patchCoords[i];
         const int patchIndex = coord.handle.patchIndex;
         if (patchIndex < 0 || patchIndex >= table.GetNumPatches()) return false;
+        // Unsorted points are bound by memory latency: ask for the patch
+        // records a few points ahead, and the control point indices of the
+        // next point (its record was requested earlier).
+        if (i + 8 < numPatchCoords) {
+            const int ahead = patchCoords[i + 8].handle.patchIndex;
+            if (ahead >= 0 && ahead < table.GetNumPatches()) __builtin_prefetch(&table.GetPatch(ahead));
+        }
+        if (i + 2 < numPatchCoords) {
+            const int next = patchCoords[i + 2].handle.patchIndex;
+            if (next >= 0 && next < table.GetNumPatches()) {
+                const far::PatchTable::Patch& nextPatch = table.GetPatch(next);
+                __builtin_prefetch(indices + nextPatch.firstControlPoint);
+                __builtin_prefetch(indices + nextPatch.firstControlPoint + nextPatch.numControlPoints - 1);
+            }
+        }
         const far::PatchTable::Patch& patch = table.GetPatch(patchIndex);
         table.EvaluateBasis<REAL>(patchIndex, static_cast<REAL>(coord.s), static_cast<REAL>(coord.t), w[0], w[1],
                                   w[2], w[3], w[4], w[5]);
-        for (int o = 0; o < 6; ++o) {
-            if (!outputs[o]) continue;
+        const int* cvs = indices + patch.firstControlPoint;
+        if (length == 3) {
+            // Every output sums over k in the same order as the general loop
+            // below, so both give identical results; this one reads each
+            // control point once for all outputs.
+            REAL sum[6][3] = {};
+            for (int k = 0; k < patch.numControlPoints; ++k) {
+                const REAL* in = source + static_cast<std::size_t>(cvs[k]) * srcDesc.stride;
+                const REAL x = in[0], y = in[1], z = in[2];
+                for (int a = 0; a < numActive; ++a) {
+                    const int o = active[a];
+                    const REAL weight = w[o][k];
+                    sum[o][0] += weight * x;
+                    sum[o][1] += weight * y;
+                    sum[o][2] += weight * z;
+                }
+            }
+            for (int a = 0; a < numActive; ++a) {
+                const int o = active[a];
+                REAL* out = outputs[o] + descriptors[o]->offset + static_cast<std::size_t>(i) * descriptors[o]->stride;
+                out[0] = sum[o][0];
+                out[1] = sum[o][1];
+                out[2] = sum[o][2];
+            }
+            continue;
+        }
+        for (int a = 0; a < numActive; ++a) {
+            const int o = active[a];
             REAL* out = outputs[o] + descriptors[o]->offset + static_cast<std::size_t>(i) * descriptors[o]->stride;
             for (int c = 0; c < length; ++c) out[c] = 0;
             for (int k = 0; k < patch.numControlPoints; ++k) {
-                const REAL* in = src + srcDesc.offset +
-                                 static_cast<std::size_t>(indices[patch.firstControlPoint + k]) * srcDesc.stride;
+                const REAL* in = source + static_cast<std::size_t>(cvs[k]) * srcDesc.stride;
                 for (int c = 0; c < length; ++c) out[c] += w[o][k] * in[c];
             }
         }

@@ -116,7 +116,7 @@ public:
 
 private:
     friend struct PatchTableBuilder;
-    std::unique_ptr<Far::TopologyRefiner> refiner_;  // adaptively refined copy of the caller's
+    std::unique_ptr<Far::TopologyRefiner> refiner_;  // adaptively refined copy of the caller's base level
     std::unique_ptr<const Far::PatchTable> farTable_;
     std::shared_ptr<const FaceLocator> locator_;
     std::vector<Patch> patches_;
@@ -131,8 +131,10 @@ private:
 class PatchTableFactory {
 public:
     using Options = PatchTableOptions;
-    // Refines a copy of `refiner` adaptively and builds the table. Throws
-    // std::runtime_error when OpenSubdiv cannot build a patch table.
+    // Refines an independent copy of `refiner`'s base level adaptively and
+    // builds the table; the table does not refer to `refiner` afterwards.
+    // Throws std::invalid_argument for the Proxy variant, std::runtime_error
+    // when OpenSubdiv cannot build a patch table.
     static std::unique_ptr<PatchTable> Create(const Far::TopologyRefiner& refiner, Options options = Options());
 };
 
