@@ -38,3 +38,38 @@ target_link_libraries(osdg2 PRIVATE osdg2_far)
 
 # CPU tessellation (the reference for the Vulkan one).
 target_sources(osdg2_far PRIVATE src/osd/tessellation.cpp)
+
+# Vulkan compute back end. The shaders (../shaders) are compiled to SPIR-V at
+# build time and embedded as uint32_t arrays in generated headers (build dir
+# only). The loader is opened at run time (dlopen), so only the headers are
+# needed to build.
+find_program(OSDG2_GLSLANG_VALIDATOR glslangValidator REQUIRED)
+find_path(OSDG2_VULKAN_INCLUDE_DIR vulkan/vulkan.h REQUIRED)
+set(OSDG2_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
+set(OSDG2_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders)
+set(OSDG2_SPIRV_HEADERS)
+# Each shader in float (_f32) and double (_f64, -DOSDG2_DOUBLE).
+foreach(shader stencils eval_patches tessellate)
+  foreach(precision f32 f64)
+    set(defines)
+    if(precision STREQUAL "f64")
+      set(defines -DOSDG2_DOUBLE)
+    endif()
+    set(header ${OSDG2_SPIRV_DIR}/${shader}_${precision}.spv.h)
+    add_custom_command(
+      OUTPUT ${header}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${OSDG2_SPIRV_DIR}
+      COMMAND ${OSDG2_GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${defines} -I${OSDG2_SHADER_DIR}
+              --vn osdg2_spv_${shader}_${precision} -o ${header} ${OSDG2_SHADER_DIR}/${shader}.comp
+      DEPENDS ${OSDG2_SHADER_DIR}/${shader}.comp ${OSDG2_SHADER_DIR}/patch_eval.glsl
+      COMMENT "glslangValidator ${shader}.comp (${precision})"
+      VERBATIM)
+    list(APPEND OSDG2_SPIRV_HEADERS ${header})
+  endforeach()
+endforeach()
+add_library(osdg2_vk STATIC src/vk/context.cpp src/vk/evaluator.cpp ${OSDG2_SPIRV_HEADERS})
+target_include_directories(osdg2_vk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${OSDG2_VULKAN_INCLUDE_DIR}
+                           PRIVATE ${OSDG2_SPIRV_DIR})
+target_link_libraries(osdg2_vk PUBLIC osdg2_far ${CMAKE_DL_LIBS})
+target_link_libraries(osdg2 PRIVATE osdg2_vk)
+target_sources(osdg2 PRIVATE cli/tessellate_command.cpp cli/bench_vulkan_command.cpp)

@@ -42,5 +42,12 @@ target_link_libraries(cage_update_test PRIVATE osdg2_far)
 osdg2_add_test(malformed_corpus_test malformed_corpus_test.cpp)
 target_compile_definitions(malformed_corpus_test PRIVATE OSDG2_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(malformed_corpus_test osdg2)
+
+# Vulkan back end; the test selects lavapipe itself (VK_ICD_FILENAMES) unless
+# VK_ICD_FILENAMES, VK_DRIVER_FILES or OSDG2_VK_DEVICE is set.
+osdg2_add_test(vulkan_test vulkan_test.cpp)
+target_link_libraries(vulkan_test PRIVATE osdg2_vk)
+add_dependencies(vulkan_test osdg2)
+
 osdg2_add_test(fairness_test fairness_test.cpp)
 target_link_libraries(fairness_test PRIVATE osdg2_far)

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -123,10 +125,20 @@ TEST(MeshCommands, BadArgumentsExitTwoWithOneLine) {
     expectOneLineError(runTool("export " + cube + " --bezier"), 2, "missing value");
 }
 
-TEST(EvalCommand, VulkanBackendIsNotBuiltYet) {
+TEST(EvalCommand, VulkanBackendWithoutDeviceExits3) {
+    // A loader that finds no driver: one line, exit 3 (tests/vulkan_test.cpp covers the device).
     const std::string points = writeTemp("one.txt", "0 0.5 0.5\n");
-    expectOneLineError(runTool("eval " + meshPath("catmark_cube") + " --points " + points + " --backend vulkan"), 3,
-                       "vulkan backend not built yet");
+    const char* saved = std::getenv("VK_ICD_FILENAMES");
+    const std::string previous = saved ? saved : "";
+    setenv("VK_ICD_FILENAMES", "/nonexistent/osdg2_icd.json", 1);
+    setenv("VK_DRIVER_FILES", "/nonexistent/osdg2_icd.json", 1);
+    const auto result = runTool("eval " + meshPath("catmark_cube") + " --points " + points + " --backend vulkan");
+    if (saved)
+        setenv("VK_ICD_FILENAMES", previous.c_str(), 1);
+    else
+        unsetenv("VK_ICD_FILENAMES");
+    unsetenv("VK_DRIVER_FILES");
+    expectOneLineError(result, 3, "vulkan: no Vulkan");
 }
 
 TEST(EvalCommand, BadPointsNameFileAndLineAndWriteNothing) {

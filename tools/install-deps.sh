@@ -6,6 +6,9 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libosd-dev libgtest-dev
+  # osdg2-viewer (viewer/) and its tests
+  libglfw3-dev libxrandr-dev libglm-dev libstb-dev libimgui-dev libvulkan-dev
+  mesa-vulkan-drivers glslang-tools xvfb xauth
 )
 
 missing=()

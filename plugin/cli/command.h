@@ -32,6 +32,9 @@ int runBench(const std::vector<std::string>& args);
 int runInfo(const std::vector<std::string>& args);
 int runExport(const std::vector<std::string>& args);
 int runEval(const std::vector<std::string>& args);
+int runTessellate(const std::vector<std::string>& args);
+// `osdg2 bench vulkan` (bench_vulkan_command.cpp), routed from runBench.
+int benchVulkan(const std::vector<std::string>& args);
 int runFairness(const std::vector<std::string>& args);
 
 }  // namespace osdg2::cli

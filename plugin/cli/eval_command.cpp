@@ -4,7 +4,9 @@
 #include "command.h"
 #include "surface.h"
 
+#include "osdg2/far/export_table.h"
 #include "osdg2/osd/cpu_evaluator.h"
+#include "osdg2/vk/evaluator.h"
 
 #include <cerrno>
 #include <cmath>
@@ -16,6 +18,8 @@
 namespace osdg2::cli {
 
 namespace {
+
+namespace Osd = OpenSubdiv::Osd;
 
 struct EvalPoint {
     int face;
@@ -77,12 +81,8 @@ int runEval(const std::vector<std::string>& args) {
     }
     if (backend != "cpu" && backend != "vulkan")
         throw UsageError("--backend: unknown backend '" + backend + "' (expected cpu or vulkan)");
-    if (options.meshPath.empty()) throw UsageError("MESH.obj is required");
+    if (options.meshPath.empty() && !options.defaultMesh) throw UsageError("MESH.obj (or --default) is required");
     if (pointsPath.empty()) throw UsageError("--points PTS.txt is required");
-    if (backend == "vulkan") {
-        std::cerr << "osdg2 eval: vulkan backend not built yet\n";
-        return 3;
-    }
     const Surface surface = loadSurface(options);
     const far::PatchTable& table = *surface.table;
     const std::vector<EvalPoint> points = readPoints(pointsPath, table.GetNumPtexFaces());
@@ -93,6 +93,36 @@ int runEval(const std::vector<std::string>& args) {
         if (patches[p] < 0)
             throw std::runtime_error(pointsPath + ":" + std::to_string(points[p].line) + ": no patch on ptex face " +
                                      std::to_string(points[p].face) + " (a hole)");
+    }
+    if (backend == "vulkan") {
+        // Float on the device, from the export table's Bezier/Gregory form.
+        std::vector<vk::PointRecord> records(points.size());
+        try {
+            vk::VkEvaluator evaluator(vk::Context::create(), table, far::buildExportTable(table));
+            std::vector<Osd::PatchCoord> coords(points.size());
+            for (std::size_t p = 0; p < points.size(); ++p) {
+                coords[p].handle.patchIndex = patches[p];
+                coords[p].s = static_cast<float>(points[p].u);
+                coords[p].t = static_cast<float>(points[p].v);
+            }
+            evaluator.EvalStencils(surface.mesh.positions);
+            evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
+        } catch (const vk::Unavailable& error) {
+            std::cerr << "osdg2 eval: " << error.what() << "\n";
+            return 3;
+        }
+        writeOutput(output, [&](std::ostream& out) {
+            std::string line;
+            for (const vk::PointRecord& record : records) {
+                line.clear();
+                for (const float* vector : {record.position, record.du, record.dv, record.duu, record.duv, record.dvv,
+                                            record.normal})
+                    for (int c = 0; c < 3; ++c) line += formatNumber(vector[c]) + " ";
+                line += formatNumber(record.mean) + " " + formatNumber(record.gaussian) + "\n";
+                out << line;
+            }
+        });
+        return 0;
     }
     const std::vector<Eigen::Vector3d> controlPoints = osd::controlPoints(table, surface.mesh.positions);
     writeOutput(output, [&](std::ostream& out) {

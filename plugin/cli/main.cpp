@@ -74,8 +74,13 @@ const char* kUsage =
     "                                           patches as Bezier points, or stencils + patch list\n"
     "  eval MESH.obj --points PTS.txt [--out OUT.txt] [--backend cpu|vulkan] [--variant V] [--level N]\n"
     "                                           limit position, derivatives, normal, H, K per point\n"
+    "  tessellate MESH.obj --level N --out OUT.obj|OUT.ply [--backend cpu|vulkan] [--variant V] [--isolation N]\n"
+    "                                           every patch on an N x N grid; PLY with normals, H, K, k1, k2\n"
+    "  bench vulkan [--mesh FILE] [--refine N] [--points N] [--level N] [--repeats R]\n"
+    "                                           Vulkan vs CPU evaluators: points/s, stencil update, tessellation\n"
     "  fairness MESH.obj [--variant V|all] [--level N] [--reference-level N]\n"
-    "                                           caps vs the Catmull-Clark limit, per valence, and Gregory's\n";
+    "                                           caps vs the Catmull-Clark limit, per valence, and Gregory's\n"
+    "(--backend vulkan: exit 3 without a Vulkan device; OSDG2_VK_DEVICE=index|name picks the device)\n";
 
 }  // namespace
 
@@ -87,6 +92,7 @@ int main(int argc, char** argv) {
         {"info", runInfo},
         {"export", runExport},
         {"eval", runEval},
+        {"tessellate", runTessellate},
         {"fairness", runFairness},
     };
     if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {

@@ -1,0 +1,139 @@
+// osdg2 tessellate: every patch sampled on an N x N grid of its own (s, t)
+// (osd::tessellate on the CPU, vk::VkEvaluator::Tessellate on Vulkan), written
+// as OBJ (positions, normals) or binary PLY (positions, normals, H, K, k1, k2).
+#include "command.h"
+#include "surface.h"
+
+#include "osdg2/far/export_table.h"
+#include "osdg2/osd/tessellation.h"
+#include "osdg2/vk/evaluator.h"
+
+#include <cstdint>
+#include <iostream>
+
+namespace osdg2::cli {
+
+namespace {
+
+// One output vertex: position, normal, H, K, k1, k2 (float, as PLY stores them).
+struct OutputVertex {
+    float values[10];
+};
+
+bool endsWith(const std::string& text, const std::string& suffix) {
+    return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+void writeObj(std::ostream& out, const std::vector<OutputVertex>& vertices, const std::vector<std::uint32_t>& indices) {
+    char line[160];
+    for (const OutputVertex& v : vertices) {
+        std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", v.values[0], v.values[1], v.values[2]);
+        out << line;
+    }
+    for (const OutputVertex& v : vertices) {
+        std::snprintf(line, sizeof line, "vn %.9g %.9g %.9g\n", v.values[3], v.values[4], v.values[5]);
+        out << line;
+    }
+    for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+        const unsigned a = indices[t] + 1, b = indices[t + 1] + 1, c = indices[t + 2] + 1;
+        std::snprintf(line, sizeof line, "f %u//%u %u//%u %u//%u\n", a, a, b, b, c, c);
+        out << line;
+    }
+}
+
+// Binary little-endian PLY (the format's byte order is declared; x86 and ARM
+// hosts write it natively).
+void writePly(std::ostream& out, const std::vector<OutputVertex>& vertices, const std::vector<std::uint32_t>& indices) {
+    out << "ply\nformat binary_little_endian 1.0\ncomment osdg2 tessellate: limit surface, curvature w.r.t. the normal\n"
+        << "element vertex " << vertices.size() << "\n"
+        << "property float x\nproperty float y\nproperty float z\n"
+        << "property float nx\nproperty float ny\nproperty float nz\n"
+        << "property float mean_curvature\nproperty float gaussian_curvature\n"
+        << "property float k1\nproperty float k2\n"
+        << "element face " << indices.size() / 3 << "\n"
+        << "property list uchar uint vertex_indices\nend_header\n";
+    out.write(reinterpret_cast<const char*>(vertices.data()),
+              static_cast<std::streamsize>(vertices.size() * sizeof(OutputVertex)));
+    for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+        const unsigned char three = 3;
+        out.write(reinterpret_cast<const char*>(&three), 1);
+        out.write(reinterpret_cast<const char*>(&indices[t]), 3 * sizeof(std::uint32_t));
+    }
+}
+
+}  // namespace
+
+int runTessellate(const std::vector<std::string>& args) {
+    SurfaceOptions options;
+    std::string output, backend = "cpu";
+    int samples = 0;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        if (args[i] == "--level") {
+            samples = parseInteger("--level", optionValue(args, i));
+            if (samples < 2 || samples > 1024) throw UsageError("--level " + std::to_string(samples) + " is outside 2..1024");
+        } else if (args[i] == "--isolation") {
+            std::vector<std::string> alias = {"--level", optionValue(args, i)};
+            std::size_t index = 0;
+            parseSurfaceOption(alias, index, options);
+        } else if (args[i] == "--out") {
+            output = optionValue(args, i);
+        } else if (args[i] == "--backend") {
+            backend = optionValue(args, i);
+        } else if (!parseSurfaceOption(args, i, options)) {
+            throw UsageError("unknown argument '" + args[i] + "'");
+        }
+    }
+    if (backend != "cpu" && backend != "vulkan")
+        throw UsageError("--backend: unknown backend '" + backend + "' (expected cpu or vulkan)");
+    if (options.meshPath.empty()) throw UsageError("MESH.obj is required");
+    if (samples == 0) throw UsageError("--level N (samples per patch side) is required");
+    if (output.empty()) throw UsageError("--out OUT.obj|OUT.ply is required");
+    const bool ply = endsWith(output, ".ply");
+    if (!ply && !endsWith(output, ".obj")) throw UsageError("--out: expected a .obj or .ply file, got '" + output + "'");
+
+    const Surface surface = loadSurface(options);
+    const far::PatchTable& table = *surface.table;
+    std::vector<OutputVertex> vertices;
+    std::vector<std::uint32_t> indices;
+    if (backend == "vulkan") {
+        vk::Tessellation tessellation;
+        try {
+            vk::VkEvaluator evaluator(vk::Context::create(), table, far::buildExportTable(table));
+            evaluator.EvalStencils(surface.mesh.positions);
+            evaluator.Tessellate(samples, tessellation);
+        } catch (const vk::Unavailable& error) {
+            std::cerr << "osdg2 tessellate: " << error.what() << "\n";
+            return 3;
+        }
+        vertices.resize(tessellation.vertices.size());
+        for (std::size_t k = 0; k < vertices.size(); ++k) {
+            const vk::PointRecord& r = tessellation.vertices[k];
+            vertices[k] = {{r.position[0], r.position[1], r.position[2], r.normal[0], r.normal[1], r.normal[2], r.mean,
+                            r.gaussian, r.kMax, r.kMin}};
+        }
+        indices = std::move(tessellation.indices);
+    } else {
+        const osd::CpuTessellation tessellation = osd::tessellate(table, surface.mesh.positions, samples);
+        vertices.resize(tessellation.vertices.size());
+        for (std::size_t k = 0; k < vertices.size(); ++k) {
+            const Eigen::Vector3d& p = tessellation.vertices[k].position;
+            const osd::Curvature& c = tessellation.curvature[k];
+            vertices[k] = {{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()),
+                            static_cast<float>(c.normal.x()), static_cast<float>(c.normal.y()),
+                            static_cast<float>(c.normal.z()), static_cast<float>(c.mean),
+                            static_cast<float>(c.gaussian), static_cast<float>(c.kMax), static_cast<float>(c.kMin)}};
+        }
+        indices = tessellation.indices;
+    }
+    writeOutput(output, [&](std::ostream& out) {
+        if (ply)
+            writePly(out, vertices, indices);
+        else
+            writeObj(out, vertices, indices);
+    });
+    std::cerr << "osdg2 tessellate: " << table.GetNumPatches() << " patches, " << vertices.size() << " vertices, "
+              << indices.size() / 3 << " triangles -> " << output << "\n";
+    return 0;
+}
+
+}  // namespace osdg2::cli

@@ -1,0 +1,244 @@
+// Patch evaluation shared by eval_patches.comp and tessellate.comp: bicubic
+// and biseptic Bezier patches and OpenSubdiv's Gregory basis patches, with
+// first and second derivatives, unit normal and curvature.
+//
+// Bernstein values use a power table and binomial coefficients, never an
+// in-place de Casteljau loop: lavapipe silently miscompiled two such loops
+// (../shared/TOOLCHAIN.md). Every path is tested against the CPU evaluator
+// (tests/vulkan_test.cpp).
+//
+// Precision: compiled twice, with OSDG2_DOUBLE (control points and all
+// arithmetic in double; needs shaderFloat64) and without (float). Float
+// control points carry the rounding of the stencil sums at the scale of the
+// base cage, which the derivatives of deep (small) patches amplify by
+// 1/size and 1/size^2; double keeps the results at float storage precision.
+// The output records are float either way.
+//
+// Tables (flat, from far::buildExportTable):
+//   patches[4p..4p+3]       kind (0 regular bicubic Bezier, 1 biseptic, 2 Gregory),
+//                           first entry in controlPointIndices, anchor base vertex, unused
+//   patchRanges[4p..4p+3]   ptex u0, v0, size, derivative scale (d/du = scale d/ds)
+//   controlPoints[3c..3c+2] patch points relative to their patch's anchor base vertex
+//   basePositions           double: [3b..3b+2]; float: [6b..6b+5] = hi xyz, lo xyz (x = hi + lo)
+
+#ifdef OSDG2_DOUBLE
+#define REAL double
+#define VEC3 dvec3
+#else
+#define REAL float
+#define VEC3 vec3
+#endif
+
+layout(std430, binding = 0) readonly buffer Patches { int patches[]; };
+layout(std430, binding = 1) readonly buffer PatchRanges { float patchRanges[]; };
+layout(std430, binding = 2) readonly buffer ControlPointIndices { int controlPointIndices[]; };
+layout(std430, binding = 3) readonly buffer ControlPoints { REAL controlPoints[]; };
+#ifdef OSDG2_DOUBLE
+layout(std430, binding = 4) readonly buffer BasePositions { double basePositions[]; };
+#else
+layout(std430, binding = 4) readonly buffer BasePositions { float basePositions[]; };
+#endif
+
+// One output record per sample (kRecordFloats floats): position, du, dv, duu,
+// duv, dvv, normal (3 each), H, K, k1, k2, and the second fundamental form
+// L, M, N (normal . duu, duv, dvv). Must match vk::PointRecord.
+const int kRecordFloats = 28;
+
+struct Sample {
+    VEC3 position, du, dv, duu, duv, dvv;
+};
+
+// C(n, i) for n, i < 8, row n at 8n.
+const float kBinomial[64] = float[64](
+    1, 0, 0, 0, 0, 0, 0, 0,
+    1, 1, 0, 0, 0, 0, 0, 0,
+    1, 2, 1, 0, 0, 0, 0, 0,
+    1, 3, 3, 1, 0, 0, 0, 0,
+    1, 4, 6, 4, 1, 0, 0, 0,
+    1, 5, 10, 10, 5, 1, 0, 0,
+    1, 6, 15, 20, 15, 6, 1, 0,
+    1, 7, 21, 35, 35, 21, 7, 1);
+
+// Values, first and second derivatives of B_0^N .. B_N^N at x, for a
+// constant N: B_i^m(x) = C(m,i) x^i (1-x)^(m-i) from the power tables, the
+// derivatives from the degree N-1 and N-2 values. Every loop has constant
+// bounds and is unrolled, so that no local array is indexed dynamically:
+// llvmpipe turns dynamic indexing into per-lane code that takes minutes to
+// compile.
+#define OSDG2_BERNSTEIN(NAME, N)                                                                    \
+    void NAME(REAL x, out REAL value[N + 1], out REAL first[N + 1], out REAL second[N + 1]) {        \
+        REAL xPower[N + 1], yPower[N + 1];                                                          \
+        xPower[0] = 1.0;                                                                            \
+        yPower[0] = 1.0;                                                                            \
+        [[unroll]] for (int k = 1; k <= N; ++k) {                                                   \
+            xPower[k] = xPower[k - 1] * x;                                                          \
+            yPower[k] = yPower[k - 1] * (1.0 - x);                                                  \
+        }                                                                                           \
+        REAL lower1[N + 2], lower2[N + 3]; /* B^{N-1}_{i-1} at [i], B^{N-2}_{i-2} at [i] */        \
+        lower1[0] = 0.0;                                                                            \
+        lower1[N + 1] = 0.0;                                                                        \
+        [[unroll]] for (int i = 1; i <= N; ++i)                                                     \
+            lower1[i] = REAL(kBinomial[8 * (N - 1) + i - 1]) * xPower[i - 1] * yPower[N - i];       \
+        lower2[0] = 0.0;                                                                            \
+        lower2[1] = 0.0;                                                                            \
+        lower2[N + 1] = 0.0;                                                                        \
+        lower2[N + 2] = 0.0;                                                                        \
+        [[unroll]] for (int i = 2; i <= N; ++i)                                                     \
+            lower2[i] = REAL(kBinomial[8 * (N - 2) + i - 2]) * xPower[i - 2] * yPower[N - i];       \
+        [[unroll]] for (int i = 0; i <= N; ++i) {                                                   \
+            value[i] = REAL(kBinomial[8 * N + i]) * xPower[i] * yPower[N - i];                      \
+            first[i] = REAL(N) * (lower1[i] - lower1[i + 1]);                                       \
+            second[i] = REAL(N * (N - 1)) * (lower2[i] - 2.0 * lower2[i + 1] + lower2[i + 2]);      \
+        }                                                                                           \
+    }
+OSDG2_BERNSTEIN(bernstein3, 3)
+OSDG2_BERNSTEIN(bernstein7, 7)
+
+VEC3 controlPoint(int entry) {
+    const int c = controlPointIndices[entry];
+    return VEC3(controlPoints[3 * c], controlPoints[3 * c + 1], controlPoints[3 * c + 2]);
+}
+
+VEC3 anchorPosition(int vertex) {
+#ifdef OSDG2_DOUBLE
+    const int b = 3 * vertex;
+    return VEC3(basePositions[b], basePositions[b + 1], basePositions[b + 2]);
+#else
+    const int b = 6 * vertex;
+    return vec3(basePositions[b], basePositions[b + 1], basePositions[b + 2]) +
+           vec3(basePositions[b + 3], basePositions[b + 4], basePositions[b + 5]);
+#endif
+}
+
+// Tensor-product Bezier patch of bidegree (N, N), points row-major
+// i*(N+1)+j (i the s index), relative to the anchor; derivatives in (s, t).
+#define OSDG2_BEZIER(NAME, BERNSTEIN, N)                                      \
+    Sample NAME(int first, REAL s, REAL t) {                                  \
+        REAL bs[N + 1], ds[N + 1], dds[N + 1], bt[N + 1], dt[N + 1], ddt[N + 1]; \
+        BERNSTEIN(s, bs, ds, dds);                                            \
+        BERNSTEIN(t, bt, dt, ddt);                                            \
+        Sample r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0)); \
+        [[unroll]] for (int i = 0; i <= N; ++i) {                             \
+            /* the row's sums against bt, dt, ddt, then the s factors */     \
+            VEC3 row = VEC3(0), rowT = VEC3(0), rowTT = VEC3(0);              \
+            [[unroll]] for (int j = 0; j <= N; ++j) {                         \
+                const VEC3 c = controlPoint(first + i * (N + 1) + j);         \
+                row += bt[j] * c;                                             \
+                rowT += dt[j] * c;                                            \
+                rowTT += ddt[j] * c;                                          \
+            }                                                                 \
+            r.position += bs[i] * row;                                        \
+            r.du += ds[i] * row;                                              \
+            r.dv += bs[i] * rowT;                                             \
+            r.duu += dds[i] * row;                                            \
+            r.duv += ds[i] * rowT;                                            \
+            r.dvv += bs[i] * rowTT;                                           \
+        }                                                                     \
+        return r;                                                             \
+    }
+OSDG2_BEZIER(evalBicubic, bernstein3, 3)
+OSDG2_BEZIER(evalBiseptic, bernstein7, 7)
+
+// OpenSubdiv's Gregory basis patch (docs/export-format.md): the bicubic
+// Bezier patch whose interior points are the rational blends of the face
+// points at (s, t). Derivatives as Far::PatchTable::EvaluateBasis computes
+// them: the blends held fixed, only the Bernstein factors differentiated.
+Sample evalGregory(int first, REAL s, REAL t) {
+    // Gregory point of each Bezier point b[i][j] at 4i+j (boundary), and the
+    // two face points of each interior one.
+    const int boundary[16] = int[16](0, 2, 16, 15, 1, -1, -1, 17, 7, -1, -1, 11, 5, 6, 12, 10);
+    VEC3 b[16];
+    [[unroll]] for (int k = 0; k < 16; ++k) b[k] = boundary[k] >= 0 ? controlPoint(first + boundary[k]) : VEC3(0);
+    // The first face point's weight of each corner, the second's 1 minus it
+    // (as OpenSubdiv blends them): at the corner itself, where the
+    // denominator vanishes and 1 stands for its inverse, the weights are then
+    // 0 and 1, as in Far::PatchTable::EvaluateBasis.
+    const REAL e0 = s + t, e1 = (1.0 - s) + t, e2 = (1.0 - s) + (1.0 - t), e3 = s + (1.0 - t);
+    const REAL g0 = s * (e0 <= 0.0 ? 1.0 : 1.0 / e0);
+    const REAL g1 = t * (e1 <= 0.0 ? 1.0 : 1.0 / e1);
+    const REAL g2 = (1.0 - s) * (e2 <= 0.0 ? 1.0 : 1.0 / e2);
+    const REAL g3 = (1.0 - t) * (e3 <= 0.0 ? 1.0 : 1.0 / e3);
+    b[5] = g0 * controlPoint(first + 3) + (1.0 - g0) * controlPoint(first + 4);     // b11
+    b[9] = g1 * controlPoint(first + 8) + (1.0 - g1) * controlPoint(first + 9);     // b21
+    b[10] = g2 * controlPoint(first + 13) + (1.0 - g2) * controlPoint(first + 14);  // b22
+    b[6] = g3 * controlPoint(first + 18) + (1.0 - g3) * controlPoint(first + 19);   // b12
+    REAL bs[4], ds[4], dds[4], bt[4], dt[4], ddt[4];
+    bernstein3(s, bs, ds, dds);
+    bernstein3(t, bt, dt, ddt);
+    Sample r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0));
+    [[unroll]] for (int i = 0; i < 4; ++i) {
+        VEC3 row = VEC3(0), rowT = VEC3(0), rowTT = VEC3(0);
+        [[unroll]] for (int j = 0; j < 4; ++j) {
+            row += bt[j] * b[4 * i + j];
+            rowT += dt[j] * b[4 * i + j];
+            rowTT += ddt[j] * b[4 * i + j];
+        }
+        r.position += bs[i] * row;
+        r.du += ds[i] * row;
+        r.dv += bs[i] * rowT;
+        r.duu += dds[i] * row;
+        r.duv += ds[i] * rowT;
+        r.dvv += bs[i] * rowTT;
+    }
+    return r;
+}
+
+// Patch p at its own (s, t) in [0,1]^2; position in space, derivatives with
+// respect to the ptex face's (u, v): the (s, t) ones times the patch's
+// derivative scale (1/size, except where OpenSubdiv's EvaluateBasis uses
+// 2^depth: the sub-faces of non-quad faces; see VkEvaluator).
+Sample evalPatchLocal(int p, REAL s, REAL t) {
+    const int kind = patches[4 * p], first = patches[4 * p + 1], anchor = patches[4 * p + 2];
+    Sample r = kind == 2 ? evalGregory(first, s, t) : (kind == 1 ? evalBiseptic(first, s, t) : evalBicubic(first, s, t));
+    const REAL scale = REAL(patchRanges[4 * p + 3]);
+    r.position += anchorPosition(anchor);
+    r.du *= scale;
+    r.dv *= scale;
+    r.duu *= scale * scale;
+    r.duv *= scale * scale;
+    r.dvv *= scale * scale;
+    return r;
+}
+
+// Patch p at ptex (u, v) of its face.
+Sample evalPatchPtex(int p, float u, float v) {
+    const REAL size = REAL(patchRanges[4 * p + 2]);
+    return evalPatchLocal(p, (REAL(u) - REAL(patchRanges[4 * p])) / size, (REAL(v) - REAL(patchRanges[4 * p + 1])) / size);
+}
+
+// Writes the record of sample r at out[base..]: the normal is du x dv
+// normalized, the curvatures those of osd::curvatureOf (H, K with respect to
+// that normal, k1 >= k2). The shape operator is taken in the orthonormal frame
+// (du/|du|, normal x du/|du|), where it is symmetric, so that k1 - k2 comes
+// from a hypot instead of sqrt(H^2 - K), which loses half the float digits at
+// umbilics.
+#define OSDG2_WRITE_RECORD(out, base, r)                                                      \
+    {                                                                                         \
+        const VEC3 normal = normalize(cross(r.du, r.dv));                                     \
+        const REAL duLength = length(r.du);                                                   \
+        const VEC3 t1 = r.du / duLength, t2 = cross(normal, t1);                              \
+        const REAL a11 = duLength, a12 = dot(r.dv, t1), a22 = dot(r.dv, t2);                  \
+        const REAL l = dot(normal, r.duu), m = dot(normal, r.duv), n = dot(normal, r.dvv);    \
+        /* M = A^-T II A^-1 with A = [a11 a12; 0 a22] (du, dv in the frame). */               \
+        const REAL i11 = 1.0 / a11, i12 = -a12 / (a11 * a22), i22 = 1.0 / a22;                \
+        const REAL m00 = i11 * i11 * l;                                                       \
+        const REAL m01 = i11 * (i12 * l + i22 * m);                                           \
+        const REAL m11 = i12 * i12 * l + 2.0 * i12 * i22 * m + i22 * i22 * n;                 \
+        const REAL mean = 0.5 * (m00 + m11);                                                  \
+        const REAL halfGap = 0.5 * (m00 - m11);                                               \
+        const REAL radius = sqrt(halfGap * halfGap + m01 * m01);                              \
+        const REAL kMax = mean + radius, kMin = mean - radius;                                \
+        const VEC3 values[7] = VEC3[7](r.position, r.du, r.dv, r.duu, r.duv, r.dvv, normal);  \
+        [[unroll]] for (int q = 0; q < 7; ++q) {                                              \
+            out[base + 3 * q] = float(values[q].x);                                           \
+            out[base + 3 * q + 1] = float(values[q].y);                                       \
+            out[base + 3 * q + 2] = float(values[q].z);                                       \
+        }                                                                                     \
+        out[base + 21] = float(mean);                                                         \
+        out[base + 22] = float(kMax * kMin);                                                  \
+        out[base + 23] = float(kMax);                                                         \
+        out[base + 24] = float(kMin);                                                         \
+        out[base + 25] = float(l);                                                            \
+        out[base + 26] = float(m);                                                            \
+        out[base + 27] = float(n);                                                            \
+    }

@@ -1,0 +1,577 @@
+// The Vulkan back end (issue 4) against the CPU evaluator in double: every
+// shader is checked here, since lavapipe has silently miscompiled Bernstein
+// loops before (../shared/TOOLCHAIN.md). Runs on lavapipe (VK_ICD_FILENAMES
+// set by CTest); without a device the tests skip and say why, except under
+// CI=true, where they fail.
+#include "osdg2/far/export_table.h"
+#include "osdg2/far/mesh.h"
+#include "osdg2/far/patch_table.h"
+#include "osdg2/osd/cpu_evaluator.h"
+#include "osdg2/osd/tessellation.h"
+#include "osdg2/stencil/continuity.h"
+#include "osdg2/vk/evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+using namespace osdg2;
+namespace Far = OpenSubdiv::Far;
+namespace Osd = OpenSubdiv::Osd;
+
+namespace {
+
+bool inCI() {
+    const char* ci = std::getenv("CI");
+    return ci && std::string(ci) == "true";
+}
+
+// The shared context, or null with the reason in `why`.
+std::shared_ptr<vk::Context> context(std::string& why) {
+    static std::shared_ptr<vk::Context> shared;
+    static std::string reason;
+    static bool tried = false;
+    if (!tried) {
+        tried = true;
+        // lavapipe unless the caller chose a driver or device (other ICDs may be installed).
+        const char* lavapipe = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json";
+        if (!std::getenv("VK_ICD_FILENAMES") && !std::getenv("VK_DRIVER_FILES") && !std::getenv("OSDG2_VK_DEVICE")) {
+            if (FILE* file = std::fopen(lavapipe, "r")) {
+                std::fclose(file);
+                setenv("VK_ICD_FILENAMES", lavapipe, 0);
+            }
+        }
+        try {
+            shared = vk::Context::create();
+            std::printf("[ vulkan ] %s\n", shared->describe().c_str());
+        } catch (const std::exception& error) {
+            reason = error.what();
+        }
+    }
+    why = reason;
+    return shared;
+}
+
+#define REQUIRE_VULKAN(ctx)                                                                     \
+    std::string why;                                                                           \
+    const std::shared_ptr<vk::Context> ctx = context(why);                                     \
+    if (!ctx) {                                                                                \
+        if (inCI()) FAIL() << "no Vulkan device under CI=true: " << why;                       \
+        GTEST_SKIP() << "skipped, no Vulkan device: " << why;                                  \
+    }
+
+struct Built {
+    far::Mesh mesh;
+    std::unique_ptr<far::PatchTable> table;
+};
+
+Built build(const std::string& name, far::PatchTableOptions options = {}) {
+    Built built;
+    built.mesh = far::readObj(std::string(OSDG2_MESH_DIR) + "/" + name + ".obj");
+    built.table = far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh), options);
+    return built;
+}
+
+double diagonalOf(const std::vector<Eigen::Vector3d>& positions) {
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& p : positions) box.extend(p);
+    return box.diagonal().norm();
+}
+
+Eigen::Vector3d vec(const float v[3]) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+
+// Relative errors of one Vulkan record against the CPU in double: positions
+// against the model's bounding-box diagonal D, each derivative against the
+// largest derivative of its order at that point, the normal absolutely,
+// curvatures against max(|k1|, |k2|, 1/D) (K against its square).
+struct Errors {
+    static constexpr int kCount = 7;
+    double value[kCount] = {0, 0, 0, 0, 0, 0, 0};
+    static const char* name(int a) {
+        static const char* names[kCount] = {"position", "1st derivatives", "2nd derivatives", "normal",
+                                            "H", "K", "k1, k2"};
+        return names[a];
+    }
+    void add(const Errors& other) {
+        for (int a = 0; a < kCount; ++a) value[a] = std::max(value[a], other.value[a]);
+    }
+};
+
+Errors compare(const vk::PointRecord& r, const osd::LimitSample& s, double diagonal) {
+    const osd::Curvature c = osd::curvatureOf(s);
+    Errors e;
+    e.value[0] = (vec(r.position) - s.position).norm() / diagonal;
+    const double first = std::max(s.du.norm(), s.dv.norm());
+    e.value[1] = std::max((vec(r.du) - s.du).norm(), (vec(r.dv) - s.dv).norm()) / first;
+    const double second = std::max({s.duu.norm(), s.duv.norm(), s.dvv.norm(), first * first / diagonal});
+    e.value[2] = std::max({(vec(r.duu) - s.duu).norm(), (vec(r.duv) - s.duv).norm(), (vec(r.dvv) - s.dvv).norm()}) /
+                 second;
+    e.value[3] = (vec(r.normal) - c.normal).norm();
+    const double k = std::max({std::abs(c.kMax), std::abs(c.kMin), 1.0 / diagonal});
+    e.value[4] = std::abs(r.mean - c.mean) / k;
+    e.value[5] = std::abs(r.gaussian - c.gaussian) / (k * k);
+    e.value[6] = std::max(std::abs(r.kMax - c.kMax), std::abs(r.kMin - c.kMin)) / k;
+    return e;
+}
+
+constexpr double kTolerance = 1e-5;
+
+// The CPU reference in double: each patch from its points relative to its
+// anchor (as the shaders take them), so that the reference itself keeps the
+// digits that absolute coordinates lose on small patches (near-flat spots
+// of small patches amplify those in H and K).
+class Reference {
+public:
+    Reference(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions)
+        : table_(table), base_(basePositions) {}
+    osd::LimitSample operator()(int patch, double u, double v) {
+        auto found = points_.find(patch);
+        if (found == points_.end()) {
+            const Eigen::Vector3d anchor = osd::patchAnchor(table_, patch, base_);
+            found = points_.emplace(patch, std::make_pair(anchor, osd::patchPointsRelativeTo(table_, patch, base_, anchor))).first;
+        }
+        osd::LimitSample sample = osd::evaluatePatch(table_, patch, found->second.second.data(), u, v);
+        sample.position += found->second.first;
+        return sample;
+    }
+
+private:
+    const far::PatchTable& table_;
+    const std::vector<Eigen::Vector3d>& base_;
+    std::map<int, std::pair<Eigen::Vector3d, std::vector<Eigen::Vector3d>>> points_;
+};
+
+// === EvalPatches = CPU on OpenSubdiv's shapes, every patch kind
+
+class VulkanEval : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(VulkanEval, MatchesCpuPerPatchKind) {
+    REQUIRE_VULKAN(ctx);
+    const Built built = build(GetParam());
+    const far::PatchTable& table = *built.table;
+    const double diagonal = diagonalOf(built.mesh.positions);
+    vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
+    evaluator.EvalStencils(built.mesh.positions);
+    Reference reference(table, built.mesh.positions);
+
+    // Per patch: its corners, edge midpoints and random interior points; plus
+    // random ptex locations through the patch map.
+    std::mt19937 generator(4);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::vector<Osd::PatchCoord> coords;
+    auto add = [&](int patch, double u, double v) {
+        Osd::PatchCoord coord;
+        coord.handle.patchIndex = patch;
+        coord.s = static_cast<float>(u);
+        coord.t = static_cast<float>(v);
+        coords.push_back(coord);
+    };
+    for (int p = 0; p < table.GetNumPatches(); ++p) {
+        const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
+        const double st[][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.5, 0}, {1, 0.5}, {0.5, 1}, {0, 0.5},
+                                {unit(generator), unit(generator)}, {unit(generator), unit(generator)}};
+        for (const auto& q : st) add(p, range.u0 + q[0] * range.size, range.v0 + q[1] * range.size);
+    }
+    const far::PatchMap map(table);
+    for (int i = 0; i < 20000; ++i) {
+        const int face = static_cast<int>(unit(generator) * table.GetNumPtexFaces()) % table.GetNumPtexFaces();
+        const double u = unit(generator), v = unit(generator);
+        const int patch = map.FindPatch(face, u, v);
+        if (patch >= 0) add(patch, u, v);
+    }
+    std::vector<vk::PointRecord> records(coords.size());
+    evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
+
+    std::map<far::PatchKind, Errors> errors;
+    std::map<far::PatchKind, int> counts;
+    for (std::size_t i = 0; i < coords.size(); ++i) {
+        const int patch = coords[i].handle.patchIndex;
+        // The CPU at the same (float) parameters.
+        const osd::LimitSample sample = reference(patch, coords[i].s, coords[i].t);
+        const far::PatchKind kind = table.GetPatch(patch).kind;
+        errors[kind].add(compare(records[i], sample, diagonal));
+        ++counts[kind];
+    }
+    for (const auto& [kind, e] : errors) {
+        std::printf("[ %-14s ] %-8s %6d points, max relative error:", GetParam(), far::patchKindName(kind),
+                    counts[kind]);
+        for (int a = 0; a < Errors::kCount; ++a) std::printf(" %s %.1e%s", Errors::name(a), e.value[a],
+                                                            a + 1 < Errors::kCount ? "," : "\n");
+        for (int a = 0; a < Errors::kCount; ++a)
+            EXPECT_LE(e.value[a], kTolerance) << far::patchKindName(kind) << " " << Errors::name(a);
+    }
+    EXPECT_GT(counts[far::PatchKind::Regular], 0);
+    EXPECT_GT(counts[far::PatchKind::Biseptic], 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, VulkanEval,
+                         ::testing::Values("catmark_cube", "catmark_car", "catmark_pole8", "catmark_bishop"));
+
+TEST(VulkanEval, GregoryPatchesMatchCpu) {
+    // OpenSubdiv's Gregory end caps everywhere: every extraordinary vertex a Gregory patch.
+    REQUIRE_VULKAN(ctx);
+    far::PatchTableOptions options;
+    options.g2EndCaps = false;
+    for (const char* name : {"catmark_cube", "catmark_pole8"}) {
+        const Built built = build(name, options);
+        const far::PatchTable& table = *built.table;
+        const double diagonal = diagonalOf(built.mesh.positions);
+        vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
+        evaluator.EvalStencils(built.mesh.positions);
+        Reference reference(table, built.mesh.positions);
+        std::mt19937 generator(5);
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        std::vector<Osd::PatchCoord> coords;
+        for (int p = 0; p < table.GetNumPatches(); ++p) {
+            if (table.GetPatch(p).kind != far::PatchKind::Gregory) continue;
+            const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
+            for (int k = 0; k < 50; ++k) {
+                Osd::PatchCoord coord;
+                coord.handle.patchIndex = p;
+                coord.s = static_cast<float>(range.u0 + unit(generator) * range.size);
+                coord.t = static_cast<float>(range.v0 + unit(generator) * range.size);
+                coords.push_back(coord);
+            }
+        }
+        ASSERT_FALSE(coords.empty());
+        std::vector<vk::PointRecord> records(coords.size());
+        evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
+        Errors e;
+        for (std::size_t i = 0; i < coords.size(); ++i)
+            e.add(compare(records[i], reference(coords[i].handle.patchIndex, coords[i].s, coords[i].t), diagonal));
+        std::printf("[ %-14s ] gregory  %6zu points, max relative error:", name, coords.size());
+        for (int a = 0; a < Errors::kCount; ++a) std::printf(" %s %.1e%s", Errors::name(a), e.value[a],
+                                                            a + 1 < Errors::kCount ? "," : "\n");
+        for (int a = 0; a < Errors::kCount; ++a) EXPECT_LE(e.value[a], kTolerance) << name << " " << Errors::name(a);
+    }
+}
+
+TEST(VulkanEval, StencilsFollowTheCage) {
+    // A moved cage gives the CPU's surface of the moved cage (EvalStencils is per frame).
+    REQUIRE_VULKAN(ctx);
+    Built built = build("catmark_pole8");
+    const far::PatchTable& table = *built.table;
+    vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
+    evaluator.EvalStencils(built.mesh.positions);
+    for (Eigen::Vector3d& p : built.mesh.positions) p = 2.0 * p + Eigen::Vector3d(10, -3, 1);
+    evaluator.EvalStencils(built.mesh.positions);
+    Reference reference(table, built.mesh.positions);
+    std::vector<Osd::PatchCoord> coords(table.GetNumPatches());
+    for (int p = 0; p < table.GetNumPatches(); ++p) {
+        const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
+        coords[p].handle.patchIndex = p;
+        coords[p].s = static_cast<float>(range.u0 + 0.3 * range.size);
+        coords[p].t = static_cast<float>(range.v0 + 0.6 * range.size);
+    }
+    std::vector<vk::PointRecord> records(coords.size());
+    evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
+    Errors e;
+    for (int p = 0; p < table.GetNumPatches(); ++p)
+        e.add(compare(records[p], reference(p, coords[p].s, coords[p].t), diagonalOf(built.mesh.positions)));
+    for (int a = 0; a < Errors::kCount; ++a) EXPECT_LE(e.value[a], kTolerance) << Errors::name(a);
+}
+
+TEST(VulkanEval, FloatPrecisionPath) {
+    // The float shaders (for devices without shaderFloat64): positions and
+    // first derivatives to float precision; second derivatives and curvature
+    // lose digits on small patches (README), reported here and bounded loosely.
+    REQUIRE_VULKAN(ctx);
+    for (const char* name : {"catmark_cube", "catmark_pole8"}) {
+        const Built built = build(name);
+        const far::PatchTable& table = *built.table;
+        vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table), vk::Precision::Float);
+        ASSERT_EQ(evaluator.GetPrecision(), vk::Precision::Float);
+        evaluator.EvalStencils(built.mesh.positions);
+        Reference reference(table, built.mesh.positions);
+        std::vector<Osd::PatchCoord> coords;
+        for (int p = 0; p < table.GetNumPatches(); ++p) {
+            const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
+            for (const double q : {0.0, 0.25, 0.5, 1.0}) {
+                Osd::PatchCoord coord;
+                coord.handle.patchIndex = p;
+                coord.s = static_cast<float>(range.u0 + q * range.size);
+                coord.t = static_cast<float>(range.v0 + (1 - q) * range.size);
+                coords.push_back(coord);
+            }
+        }
+        std::vector<vk::PointRecord> records(coords.size());
+        evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
+        Errors e;
+        for (std::size_t i = 0; i < coords.size(); ++i)
+            e.add(compare(records[i], reference(coords[i].handle.patchIndex, coords[i].s, coords[i].t),
+                          diagonalOf(built.mesh.positions)));
+        std::printf("[ %-14s ] float shaders, %zu points, max relative error:", name, coords.size());
+        for (int a = 0; a < Errors::kCount; ++a) std::printf(" %s %.1e%s", Errors::name(a), e.value[a],
+                                                            a + 1 < Errors::kCount ? "," : "\n");
+        EXPECT_LE(e.value[0], 1e-6) << name;
+        EXPECT_LE(e.value[1], 1e-4) << name;
+        EXPECT_LE(e.value[2], 1e-2) << name;
+    }
+}
+
+// === Curvature continuity survives float
+
+// osd::measureEdgeContinuity's edges and samples, evaluated on the device;
+// curvature tensors from the Vulkan derivatives. Returns the largest relative
+// curvature gap over the edges that touch a patch of `kind`.
+double vulkanCurvatureGap(const std::shared_ptr<vk::Context>& ctx, const Built& built, far::PatchKind kind,
+                          int* numEdges) {
+    const far::PatchTable& table = *built.table;
+    const Far::TopologyRefiner& refiner = table.GetRefiner();
+    static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
+    constexpr int kSamples = 9;
+    std::vector<Osd::PatchCoord> coords;
+    auto add = [&](int patch, double u, double v) {
+        Osd::PatchCoord coord;
+        coord.handle.patchIndex = patch;
+        coord.s = static_cast<float>(u);
+        coord.t = static_cast<float>(v);
+        coords.push_back(coord);
+    };
+    for (int patch = 0; patch < table.GetNumPatches(); ++patch) {
+        const far::PatchTable::Patch& a = table.GetPatch(patch);
+        if (a.levelFace < 0) continue;
+        const Far::TopologyLevel& level = refiner.GetLevel(a.level);
+        const Far::ConstIndexArray faceVertices = level.GetFaceVertices(a.levelFace);
+        const far::PatchTable::FaceDomain da = table.GetFaceDomain(a.level, a.levelFace);
+        for (int e = 0; e < 4; ++e) {
+            const Far::Index v0 = faceVertices[e], v1 = faceVertices[(e + 1) % 4];
+            const Far::ConstIndexArray edgeFaces = level.GetEdgeFaces(level.FindEdge(v0, v1));
+            if (edgeFaces.size() != 2) continue;
+            const Far::Index other = edgeFaces[0] == a.levelFace ? edgeFaces[1] : edgeFaces[0];
+            const int neighbour = table.FindPatchOnFace(a.level, other);
+            if (neighbour < 0) continue;
+            const far::PatchTable::Patch& b = table.GetPatch(neighbour);
+            if (a.kind != kind && b.kind != kind) continue;
+            if (b.levelFace >= 0 && neighbour < patch) continue;
+            const Far::ConstIndexArray otherVertices = level.GetFaceVertices(other);
+            int c0 = 0, c1 = 0;
+            for (int i = 0; i < 4; ++i) {
+                if (otherVertices[i] == v0) c0 = i;
+                if (otherVertices[i] == v1) c1 = i;
+            }
+            const far::PatchTable::FaceDomain db = table.GetFaceDomain(a.level, other);
+            for (int s = 0; s < kSamples; ++s) {
+                const double t = static_cast<double>(s) / (kSamples - 1);
+                const int e1 = (e + 1) % 4;
+                add(patch, da.u0 + da.size * (cornerU[e] + t * (cornerU[e1] - cornerU[e])),
+                    da.v0 + da.size * (cornerV[e] + t * (cornerV[e1] - cornerV[e])));
+                add(neighbour, db.u0 + db.size * (cornerU[c0] + t * (cornerU[c1] - cornerU[c0])),
+                    db.v0 + db.size * (cornerV[c0] + t * (cornerV[c1] - cornerV[c0])));
+            }
+        }
+    }
+    *numEdges = static_cast<int>(coords.size() / (2 * kSamples));
+    vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
+    evaluator.EvalStencils(built.mesh.positions);
+    std::vector<vk::PointRecord> records(coords.size());
+    evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
+    const double diagonal = diagonalOf(built.mesh.positions);
+    // The tensor depends on the second derivatives only through their normal
+    // components: the device's L, M, N along its normal (see vk::PointRecord).
+    auto tensor = [&](const vk::PointRecord& r) {
+        const Eigen::Vector3d normal = vec(r.normal);
+        return stencil::curvatureTensor({vec(r.position), vec(r.du), vec(r.dv), r.secondForm[0] * normal,
+                                         r.secondForm[1] * normal, r.secondForm[2] * normal});
+    };
+    double worst = 0.0;
+    for (std::size_t edge = 0; edge < coords.size() / (2 * kSamples); ++edge) {
+        double scale = 1.0 / diagonal, gap = 0.0;
+        for (int s = 0; s < kSamples; ++s) {
+            const std::size_t i = edge * 2 * kSamples + 2 * s;
+            const stencil::CurvatureTensor ka = tensor(records[i]), kb = tensor(records[i + 1]);
+            scale = std::max({scale, ka.tensor.norm(), kb.tensor.norm()});
+            gap = std::max(gap, (ka.tensor - kb.tensor).norm());
+        }
+        worst = std::max(worst, gap / scale);
+    }
+    return worst;
+}
+
+TEST(VulkanContinuity, BisepticEdgesStayG2InFloat) {
+    REQUIRE_VULKAN(ctx);
+    for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop"}) {
+        const Built g2 = build(name);
+        int edges = 0;
+        const double gap = vulkanCurvatureGap(ctx, g2, far::PatchKind::Biseptic, &edges);
+        far::PatchTableOptions options;
+        options.g2EndCaps = false;
+        options.isolationLevel = g2.table->GetIsolationLevel();
+        const Built gregory = build(name, options);
+        int gregoryEdges = 0;
+        const double baseline = vulkanCurvatureGap(ctx, gregory, far::PatchKind::Gregory, &gregoryEdges);
+        std::printf("[ %-14s ] vulkan: %d biseptic edges, curvature gap %.2e | Gregory: %d edges, gap %.3f\n", name,
+                    edges, gap, gregoryEdges, baseline);
+        EXPECT_GT(edges, 0) << name;
+        EXPECT_LE(gap, 1e-4) << name;
+        EXPECT_GT(gregoryEdges, 0) << name;
+        EXPECT_GT(baseline, 1e-3) << name;
+    }
+}
+
+// === Tessellation: the CPU's, and watertight
+
+TEST(VulkanTessellation, MatchesCpuAndIsWatertight) {
+    REQUIRE_VULKAN(ctx);
+    for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car"}) {
+        const Built built = build(name);
+        const far::PatchTable& table = *built.table;
+        const double diagonal = diagonalOf(built.mesh.positions);
+        constexpr int kSamples = 5;
+        vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
+        evaluator.EvalStencils(built.mesh.positions);
+        vk::Tessellation gpu;
+        evaluator.Tessellate(kSamples, gpu);
+        const osd::CpuTessellation cpu =
+            osd::tessellate(table, built.mesh.positions, kSamples);
+        ASSERT_EQ(gpu.vertices.size(), cpu.vertices.size());
+        ASSERT_EQ(gpu.indices, cpu.indices) << name;
+        Errors e;
+        for (std::size_t k = 0; k < cpu.vertices.size(); ++k) e.add(compare(gpu.vertices[k], cpu.vertices[k], diagonal));
+        for (int a = 0; a < Errors::kCount; ++a) EXPECT_LE(e.value[a], kTolerance) << name << " " << Errors::name(a);
+
+        // Samples of different patches at the same limit point (CPU, within
+        // 1e-9 of D) carry the same Vulkan position to float precision.
+        std::map<std::array<long long, 3>, std::vector<std::size_t>> cells;
+        for (std::size_t k = 0; k < cpu.vertices.size(); ++k) {
+            std::array<long long, 3> key;
+            for (int c = 0; c < 3; ++c) key[c] = std::llround(cpu.vertices[k].position[c] / (1e-9 * diagonal));
+            cells[key].push_back(k);
+        }
+        const std::size_t perPatch = kSamples * kSamples;
+        int pairs = 0;
+        double worst = 0.0;
+        for (const auto& [key, members] : cells)
+            for (std::size_t a = 0; a < members.size(); ++a)
+                for (std::size_t b = a + 1; b < members.size(); ++b) {
+                    if (members[a] / perPatch == members[b] / perPatch) continue;
+                    ++pairs;
+                    worst = std::max(worst, (vec(gpu.vertices[members[a]].position) -
+                                             vec(gpu.vertices[members[b]].position)).norm());
+                }
+        std::printf("[ %-14s ] tessellation %d x %d: %zu vertices, %d shared edge samples, max position gap %.1e of D\n",
+                    name, kSamples, kSamples, cpu.vertices.size(), pairs, worst / diagonal);
+        EXPECT_GT(pairs, 0) << name;
+        // A few float ulps of the model's size.
+        EXPECT_LE(worst / diagonal, 1e-6) << name;
+    }
+}
+
+// === Command line
+
+std::string run(const std::string& command, int* status) {
+    std::string output;
+    FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+    char buffer[4096];
+    while (pipe && fgets(buffer, sizeof buffer, pipe)) output += buffer;
+    const int code = pipe ? pclose(pipe) : -1;
+    *status = WIFEXITED(code) ? WEXITSTATUS(code) : -1;
+    return output;
+}
+
+TEST(VulkanCli, EvalBackendVulkanMatchesCpu) {
+    REQUIRE_VULKAN(ctx);
+    const std::string points = ::testing::TempDir() + "vulkan_points.txt";
+    {
+        FILE* file = std::fopen(points.c_str(), "w");
+        ASSERT_TRUE(file);
+        std::fprintf(file, "# face u v\n0 0.5 0.5\n3 0.1 0.9\n\n5 1 0\n");
+        std::fclose(file);
+    }
+    const std::string mesh = std::string(OSDG2_MESH_DIR) + "/catmark_cube.obj";
+    int cpuStatus = 0, vkStatus = 0;
+    const std::string cpu = run(std::string(OSDG2_BINARY) + " eval " + mesh + " --points " + points, &cpuStatus);
+    const std::string gpu =
+        run(std::string(OSDG2_BINARY) + " eval " + mesh + " --points " + points + " --backend vulkan", &vkStatus);
+    ASSERT_EQ(cpuStatus, 0) << cpu;
+    ASSERT_EQ(vkStatus, 0) << gpu;
+    std::istringstream a(cpu), b(gpu);
+    std::string lineA, lineB;
+    int lines = 0;
+    while (std::getline(a, lineA)) {
+        ASSERT_TRUE(std::getline(b, lineB));
+        std::istringstream fa(lineA), fb(lineB);
+        std::vector<double> x, y;
+        for (double value; fa >> value;) x.push_back(value);
+        for (double value; fb >> value;) y.push_back(value);
+        ASSERT_EQ(x.size(), 23u);
+        ASSERT_EQ(y.size(), 23u);
+        for (int c = 0; c < 23; ++c) EXPECT_NEAR(x[c], y[c], 1e-4 * (1 + std::abs(x[c]))) << "line " << lines << " field " << c;
+        ++lines;
+    }
+    EXPECT_EQ(lines, 3);
+    EXPECT_FALSE(std::getline(b, lineB));
+}
+
+TEST(VulkanCli, TessellatePlyAndObj) {
+    REQUIRE_VULKAN(ctx);
+    const std::string mesh = std::string(OSDG2_MESH_DIR) + "/catmark_pole8.obj";
+    std::map<std::string, std::string> files;
+    for (const char* backend : {"cpu", "vulkan"})
+        for (const char* extension : {"ply", "obj"}) {
+            const std::string out = ::testing::TempDir() + "tess_" + backend + "." + extension;
+            int status = 0;
+            const std::string log = run(std::string(OSDG2_BINARY) + " tessellate " + mesh + " --level 4 --out " + out +
+                                            " --backend " + backend,
+                                        &status);
+            ASSERT_EQ(status, 0) << log;
+            std::FILE* file = std::fopen(out.c_str(), "rb");
+            ASSERT_TRUE(file) << out;
+            std::string bytes;
+            char buffer[65536];
+            for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, file)) > 0;) bytes.append(buffer, n);
+            std::fclose(file);
+            files[std::string(backend) + "." + extension] = bytes;
+        }
+    // 224 patches x 16 vertices, 224 x 18 triangles.
+    const std::string& ply = files["vulkan.ply"];
+    EXPECT_NE(ply.find("element vertex 3584\n"), std::string::npos);
+    EXPECT_NE(ply.find("element face 4032\n"), std::string::npos);
+    EXPECT_NE(ply.find("property float mean_curvature\n"), std::string::npos);
+    EXPECT_EQ(files["cpu.ply"].size(), ply.size());
+    const std::size_t header = ply.find("end_header\n") + 11;
+    EXPECT_EQ(ply.size(), header + 3584 * 40 + 4032 * 13);
+    // Same triangles; positions equal to float precision.
+    EXPECT_EQ(files["cpu.ply"].substr(header + 3584 * 40), ply.substr(header + 3584 * 40));
+    for (int v = 0; v < 3584; ++v) {
+        float a[3], b[3];
+        std::memcpy(a, files["cpu.ply"].data() + header + 40 * v, sizeof a);
+        std::memcpy(b, ply.data() + header + 40 * v, sizeof b);
+        for (int c = 0; c < 3; ++c) ASSERT_NEAR(a[c], b[c], 1e-6) << "vertex " << v;
+    }
+    const std::string& obj = files["vulkan.obj"];
+    int faces = 0;
+    for (std::size_t at = obj.find("\nf "); at != std::string::npos; at = obj.find("\nf ", at + 1)) ++faces;
+    EXPECT_EQ(faces, 4032);
+}
+
+TEST(VulkanCli, NoDeviceExits3WithOneLine) {
+    // A loader with no driver: a one-line error, exit 3, no crash.
+    const std::string points = ::testing::TempDir() + "vulkan_points1.txt";
+    {
+        FILE* file = std::fopen(points.c_str(), "w");
+        ASSERT_TRUE(file);
+        std::fprintf(file, "0 0.5 0.5\n");
+        std::fclose(file);
+    }
+    int status = 0;
+    const std::string output =
+        run("VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRIVER_FILES=/nonexistent/icd.json " + std::string(OSDG2_BINARY) +
+                " eval " + OSDG2_MESH_DIR + "/catmark_cube.obj --points " + points + " --backend vulkan",
+            &status);
+    EXPECT_EQ(status, 3) << output;
+    EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
+    EXPECT_NE(output.find("osdg2 eval: vulkan:"), std::string::npos) << output;
+}
+
+}  // namespace
