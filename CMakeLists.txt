@@ -14,6 +14,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/third_party/cmake)
 
 option(OSDG2_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(OSDG2_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(OSDG2_BUILD_VIEWER "Build osdg2-viewer (GLFW + Vulkan + Dear ImGui; viewer/)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-deprecated-copy)
 if(OSDG2_SANITIZE)
@@ -32,4 +33,8 @@ endif()
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/scratch/CMakeLists.txt AND OSDG2_SCRATCH)
   add_subdirectory(scratch)
+endif()
+
+if(OSDG2_BUILD_VIEWER)
+  add_subdirectory(viewer)
 endif()

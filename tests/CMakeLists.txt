@@ -51,3 +51,14 @@ add_dependencies(vulkan_test osdg2)
 
 osdg2_add_test(fairness_test fairness_test.cpp)
 target_link_libraries(fairness_test PRIVATE osdg2_far)
+
+# osdg2-viewer end to end (screenshots, golden images in tests/golden, window under xvfb-run).
+if(OSDG2_BUILD_VIEWER)
+  osdg2_add_test(viewer_test viewer_test.cpp)
+  find_path(OSDG2_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+  target_include_directories(viewer_test PRIVATE ${OSDG2_STB_INCLUDE_DIR})
+  target_compile_definitions(viewer_test PRIVATE
+    OSDG2_VIEWER_BINARY="$<TARGET_FILE:osdg2-viewer>"
+    OSDG2_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+  add_dependencies(viewer_test osdg2-viewer)
+endif()

@@ -1,0 +1,205 @@
+// osdg2-viewer end to end: headless screenshots on lavapipe (size, coverage,
+// modes differ, split view), golden images, and the window path under
+// xvfb-run. Regenerate the golden images with
+//   OSDG2_UPDATE_GOLDEN=1 build/bin/viewer_test --gtest_filter='*Golden*'
+#include <gtest/gtest.h>
+
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb_image.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace {
+
+const std::string kViewer = OSDG2_VIEWER_BINARY;
+const std::string kMeshDir = OSDG2_MESH_DIR;
+const std::string kGoldenDir = OSDG2_GOLDEN_DIR;
+
+struct Result {
+    int status = -1;
+    std::string output;
+};
+
+// Runs a shell command with lavapipe selected (unless the caller chose a
+// driver), stderr folded into the output.
+Result run(const std::string& command) {
+    if (!std::getenv("VK_ICD_FILENAMES") && !std::getenv("VK_DRIVER_FILES"))
+        setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+    Result result;
+    FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+    if (!pipe) return result;
+    char buffer[4096];
+    while (std::fgets(buffer, sizeof(buffer), pipe)) result.output += buffer;
+    const int status = pclose(pipe);
+    result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return result;
+}
+
+struct Image {
+    int width = 0, height = 0;
+    std::vector<unsigned char> rgb;
+    const unsigned char* at(int x, int y) const { return &rgb[3 * (static_cast<std::size_t>(y) * width + x)]; }
+};
+
+Image readPng(const std::string& path) {
+    Image image;
+    int channels = 0;
+    unsigned char* data = stbi_load(path.c_str(), &image.width, &image.height, &channels, 3);
+    if (!data) return image;
+    image.rgb.assign(data, data + static_cast<std::size_t>(image.width) * image.height * 3);
+    stbi_image_free(data);
+    return image;
+}
+
+std::string temporaryPath(const std::string& name) {
+    return (std::filesystem::temp_directory_path() / ("osdg2_viewer_test_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+// Renders `args` into a PNG of the given size and reads it back.
+Image screenshot(const std::string& args, const std::string& name, int width = 160, int height = 120) {
+    const std::string path = temporaryPath(name + ".png");
+    const Result result = run(kViewer + " " + args + " --screenshot " + path + " --size " + std::to_string(width) + "x" +
+                              std::to_string(height));
+    EXPECT_EQ(result.status, 0) << result.output;
+    Image image = readPng(path);
+    std::filesystem::remove(path);
+    return image;
+}
+
+// Mean absolute difference per channel (0..255) over a region of columns.
+double meanAbsDifference(const Image& a, const Image& b, int x0 = 0, int x1 = -1) {
+    if (a.width != b.width || a.height != b.height || a.rgb.empty()) return 255;
+    if (x1 < 0) x1 = a.width;
+    double sum = 0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = x0; x < x1; ++x)
+            for (int c = 0; c < 3; ++c) sum += std::abs(int(a.at(x, y)[c]) - int(b.at(x, y)[c]));
+    return sum / (3.0 * a.height * (x1 - x0));
+}
+
+// Share of pixels that differ from the corner pixel (the background).
+double coverage(const Image& image) {
+    const unsigned char* background = image.at(0, 0);
+    std::size_t covered = 0;
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) {
+            const unsigned char* p = image.at(x, y);
+            if (std::abs(p[0] - background[0]) + std::abs(p[1] - background[1]) + std::abs(p[2] - background[2]) > 6) ++covered;
+        }
+    return static_cast<double>(covered) / (static_cast<double>(image.width) * image.height);
+}
+
+// === Headless screenshots
+
+TEST(ViewerScreenshot, HasTheRequestedSize) {
+    const Image image = screenshot("--shading plain", "size", 203, 117);
+    EXPECT_EQ(image.width, 203);
+    EXPECT_EQ(image.height, 117);
+}
+
+TEST(ViewerScreenshot, ModelCoversAPlausibleShare) {
+    for (const std::string& mesh : {std::string(), kMeshDir + "/catmark_bishop.obj --up z", kMeshDir + "/catmark_torus.obj"}) {
+        const Image image = screenshot(mesh + " --shading plain", "coverage");
+        const double share = coverage(image);
+        EXPECT_GT(share, 0.08) << mesh;
+        EXPECT_LT(share, 0.9) << mesh;
+    }
+}
+
+TEST(ViewerScreenshot, ShadingModesDiffer) {
+    const std::vector<std::string> modes = {"plain", "mean", "gauss", "kmax", "zebra", "isophote", "patches"};
+    std::vector<Image> images;
+    for (const std::string& mode : modes) images.push_back(screenshot("--shading " + mode, mode));
+    for (std::size_t a = 0; a < modes.size(); ++a)
+        for (std::size_t b = a + 1; b < modes.size(); ++b)
+            EXPECT_GT(meanAbsDifference(images[a], images[b]), 1.0) << modes[a] << " vs " << modes[b];
+}
+
+TEST(ViewerScreenshot, CompareShowsBothSurfaces) {
+    // Split view, one camera: left osdg2, right Gregory. In patch colours the
+    // halves differ where the caps differ (biseptic vs Gregory).
+    const Image image = screenshot("--shading patches --compare gregory", "compare", 320, 120);
+    ASSERT_EQ(image.width, 320);
+    Image left, right;
+    left.width = right.width = 160;
+    left.height = right.height = 120;
+    for (int y = 0; y < 120; ++y)
+        for (int x = 0; x < 160; ++x)
+            for (int c = 0; c < 3; ++c) {
+                left.rgb.push_back(image.at(x, y)[c]);
+                right.rgb.push_back(image.at(x + 160, y)[c]);
+            }
+    EXPECT_GT(coverage(left), 0.08);
+    EXPECT_GT(coverage(right), 0.08);
+    EXPECT_GT(meanAbsDifference(left, right), 0.5);
+}
+
+TEST(ViewerScreenshot, OverlaysAndFocusChangeTheImage) {
+    const Image plain = screenshot("--shading plain", "plain");
+    const Image overlays = screenshot("--shading plain --cage --markers", "overlays");
+    EXPECT_GT(meanAbsDifference(plain, overlays), 0.5);
+    const Image focused = screenshot("--shading plain --focus-vertex 0", "focused");
+    EXPECT_GT(coverage(focused), 0.5);  // close up: the surface fills most of the view
+}
+
+TEST(ViewerScreenshot, BadArgumentsExit2) {
+    EXPECT_EQ(run(kViewer + " --shading nope --screenshot /dev/null").status, 2);
+    EXPECT_EQ(run(kViewer + " --size 10 --screenshot /dev/null").status, 2);
+    EXPECT_EQ(run(kViewer + " --camera 1,2 --screenshot /dev/null").status, 2);
+    EXPECT_EQ(run(kViewer + " /nonexistent.obj --screenshot /tmp/x.png").status, 1);
+}
+
+// === Golden images (160x120, tests/golden)
+
+struct Golden {
+    const char* name;
+    std::string args;
+};
+
+TEST(ViewerGolden, MatchWithinTolerance) {
+    const std::vector<Golden> goldens = {
+        {"default_zebra", "--shading zebra"},
+        {"default_mean", "--shading mean --range 2"},
+        {"bishop_patches", kMeshDir + "/catmark_bishop.obj --up z --shading patches --patch-edges"},
+        {"default_compare_isophote", "--shading isophote --compare gregory"},
+    };
+    const bool update = std::getenv("OSDG2_UPDATE_GOLDEN") != nullptr;
+    for (const Golden& golden : goldens) {
+        const std::string path = kGoldenDir + "/" + golden.name + ".png";
+        if (update) {
+            const Result result = run(kViewer + " " + golden.args + " --screenshot " + path + " --size 160x120");
+            EXPECT_EQ(result.status, 0) << result.output;
+            std::printf("updated %s\n", path.c_str());
+            continue;
+        }
+        const Image expected = readPng(path);
+        ASSERT_FALSE(expected.rgb.empty()) << "missing " << path << " (OSDG2_UPDATE_GOLDEN=1 regenerates it)";
+        const Image actual = screenshot(golden.args, golden.name);
+        // Tolerance: rasterization details (driver, LLVM version) move edge
+        // pixels; a change of shading or camera moves far more.
+        EXPECT_LT(meanAbsDifference(expected, actual), 3.0) << golden.name;
+    }
+}
+
+// === Window (xvfb-run)
+
+TEST(ViewerWindow, OpensRendersAndClosesUnderXvfb) {
+    const bool ci = std::getenv("CI") && std::string(std::getenv("CI")) == "true";
+    if (run("command -v xvfb-run").status != 0) {
+        if (ci) FAIL() << "xvfb-run is missing and CI=true";
+        GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb xauth)";
+    }
+    const Result result =
+        run("xvfb-run -a -s '-screen 0 1280x1024x24' " + kViewer + " --frames 8 --size 640x480 --shading zebra --compare gregory");
+    EXPECT_EQ(result.status, 0) << result.output;
+    EXPECT_NE(result.output.find("average frame time"), std::string::npos) << result.output;
+    const Result animated = run("xvfb-run -a -s '-screen 0 1280x1024x24' " + kViewer + " --frames 4 --animate --tess 4");
+    EXPECT_EQ(animated.status, 0) << animated.output;
+}
+
+}  // namespace

@@ -1,0 +1,40 @@
+// The viewer's command line (viewer/main.cpp parses it; window.cpp reads it).
+#pragma once
+
+#include "renderer.h"
+#include "scene.h"
+
+#include <optional>
+#include <string>
+
+namespace osdg2::viewer {
+
+struct Options {
+    std::string meshPath;  // empty: the embedded default mesh
+    SceneOptions scene;
+    DrawSettings draw;
+    bool rangeGiven = false;
+    std::string screenshot;  // empty: window mode
+    int width = 1280, height = 720;
+    // Camera: azimuth, elevation (degrees), distance relative to the framed distance.
+    std::optional<Eigen::Vector3d> camera;
+    std::optional<Eigen::Vector3d> lookAt;
+    int focusVertex = -1;
+    int frames = 0;  // window: render this many frames and exit
+    bool animate = false;
+    bool bench = false;
+    bool listExtraordinary = false;
+    bool validate = false;
+};
+
+// Loads the mesh and builds the scene (the Gregory table too: compare mode
+// and the window's toggle need it).
+far::Mesh loadMesh(const Options& options);
+// The camera the options ask for, framing the scene by default.
+Camera initialCamera(const Scene& scene, const Options& options, double aspect);
+// The curvature range: the flag's, or the scene's default for the mode.
+double colourRange(const Scene& scene, Shading shading);
+
+int runWindow(Options options);
+
+}  // namespace osdg2::viewer

@@ -1,0 +1,253 @@
+#include "scene.h"
+
+#include "osdg2/osd/tessellation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <future>
+#include <limits>
+#include <set>
+#include <stdexcept>
+#include <utility>
+
+namespace osdg2::viewer {
+
+namespace {
+
+// === Tessellation into the vertex layout
+
+TriangleMesh toTriangleMesh(const far::PatchTable& table, const osd::CpuTessellation& tessellation) {
+    TriangleMesh out;
+    const int samples = tessellation.samples;
+    const std::size_t perPatch = static_cast<std::size_t>(samples) * samples;
+    out.vertices.resize(tessellation.vertices.size());
+    for (int p = 0; p < table.GetNumPatches(); ++p) {
+        const float kind = static_cast<float>(static_cast<int>(table.GetPatch(p).kind));
+        for (int i = 0; i < samples; ++i)
+            for (int j = 0; j < samples; ++j) {
+                const std::size_t k = perPatch * p + static_cast<std::size_t>(i) * samples + j;
+                const osd::LimitSample& sample = tessellation.vertices[k];
+                const osd::Curvature& curvature = tessellation.curvature[k];
+                Vertex& vertex = out.vertices[k];
+                for (int c = 0; c < 3; ++c) {
+                    vertex.position[c] = static_cast<float>(sample.position[c]);
+                    vertex.normal[c] = static_cast<float>(curvature.normal[c]);
+                }
+                // Non-finite curvature (degenerate normals) would poison the
+                // interpolation; draw it as zero.
+                const double values[3] = {curvature.mean, curvature.gaussian, curvature.kMax};
+                for (int c = 0; c < 3; ++c)
+                    vertex.curvature[c] = std::isfinite(values[c]) ? static_cast<float>(values[c]) : 0.0f;
+                vertex.curvature[3] = kind;
+                vertex.patchCoord[0] = static_cast<float>(osd::tessellationParameter(i, samples));
+                vertex.patchCoord[1] = static_cast<float>(osd::tessellationParameter(j, samples));
+            }
+    }
+    out.indices = tessellation.indices;
+    return out;
+}
+
+Vertex flatVertex(const Eigen::Vector3d& position) {
+    Vertex vertex{};
+    for (int c = 0; c < 3; ++c) vertex.position[c] = static_cast<float>(position[c]);
+    vertex.normal[2] = 1;
+    return vertex;
+}
+
+}  // namespace
+
+// === Construction
+
+Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh)), options_(options) {
+    if (options_.samples < 2 || options_.samples > 64) throw std::invalid_argument("tessellation samples must lie in 2..64");
+    positions_ = mesh_.positions;
+    std::unique_ptr<far::Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh_);
+
+    far::PatchTableOptions tableOptions;
+    tableOptions.isolationLevel = options_.isolationLevel;
+    tableOptions.variant = options_.variant;
+    g2_ = far::PatchTableFactory::Create(*refiner, tableOptions);
+    if (options_.needGregory) {
+        // The same isolation level, so that the two differ only in the caps.
+        tableOptions.isolationLevel = g2_->GetIsolationLevel();
+        tableOptions.g2EndCaps = false;
+        gregory_ = far::PatchTableFactory::Create(*refiner, tableOptions);
+    }
+
+    const far::Far::TopologyLevel& base = refiner->GetLevel(0);
+    for (int v = 0; v < base.GetNumVertices(); ++v) {
+        const int valence = base.GetVertexEdges(v).size();
+        if (base.IsVertexBoundary(v) || valence == 4 || base.GetVertexFaces(v).size() == 0) continue;
+        bool onCrease = base.GetVertexSharpness(v) > 0;
+        for (far::Far::Index e : base.GetVertexEdges(v)) onCrease = onCrease || base.GetEdgeSharpness(e) > 0;
+        extraordinary_.push_back({v, valence, onCrease});
+    }
+    tessellateAll();
+
+    // Bounding sphere of the limit surface (the cage is larger): what the
+    // camera frames.
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
+    for (const Vertex& v : surfaces_[0].vertices) {
+        const Eigen::Vector3d p(v.position[0], v.position[1], v.position[2]);
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    center_ = 0.5 * (lo + hi);
+    radius_ = 0;
+    for (const Vertex& v : surfaces_[0].vertices)
+        radius_ = std::max(radius_, (Eigen::Vector3d(v.position[0], v.position[1], v.position[2]) - center_).norm());
+    if (!(radius_ > 0)) radius_ = 1;
+
+    // Nearest osdg2 sample to each extraordinary cage vertex, once: the
+    // markers follow these samples through the animation.
+    const std::vector<Vertex>& vertices = surfaces_[0].vertices;
+    for (const ExtraordinaryVertex& ev : extraordinary_) {
+        const Eigen::Vector3d p = positions_[ev.vertex];
+        std::uint32_t best = 0;
+        double bestDistance = std::numeric_limits<double>::max();
+        for (std::size_t k = 0; k < vertices.size(); ++k) {
+            const Eigen::Vector3d q(vertices[k].position[0], vertices[k].position[1], vertices[k].position[2]);
+            const double d = (q - p).squaredNorm();
+            if (d < bestDistance) bestDistance = d, best = static_cast<std::uint32_t>(k);
+        }
+        markerSample_.push_back(best);
+    }
+    buildOverlays();  // markers now that their samples are known
+}
+
+const far::PatchTable& Scene::table(Surface surface) const {
+    if (surface == Surface::Gregory) {
+        if (!gregory_) throw std::logic_error("scene built without the Gregory table");
+        return *gregory_;
+    }
+    return *g2_;
+}
+
+// === Tessellation, cage and markers
+
+void Scene::tessellateAll() {
+    // The two tables are independent: tessellate them on two threads.
+    std::future<osd::CpuTessellation> gregory;
+    if (gregory_)
+        gregory = std::async(std::launch::async, [this] { return osd::tessellate(*gregory_, positions_, options_.samples); });
+    surfaces_[0] = toTriangleMesh(*g2_, osd::tessellate(*g2_, positions_, options_.samples));
+    if (gregory_) surfaces_[1] = toTriangleMesh(*gregory_, gregory.get());
+    buildOverlays();
+}
+
+void Scene::buildOverlays() {
+    cage_.vertices.clear();
+    cage_.indices.clear();
+    std::set<std::pair<int, int>> edges;
+    int offset = 0;
+    for (int f = 0; f < mesh_.faceCount(); ++f) {
+        const int count = mesh_.faceVertexCounts[f];
+        for (int k = 0; k < count; ++k) {
+            int a = mesh_.faceVertexIndices[offset + k], b = mesh_.faceVertexIndices[offset + (k + 1) % count];
+            if (a > b) std::swap(a, b);
+            edges.insert({a, b});
+        }
+        offset += count;
+    }
+    for (const Eigen::Vector3d& p : positions_) cage_.vertices.push_back(flatVertex(p));
+    for (const auto& [a, b] : edges) {
+        cage_.indices.push_back(static_cast<std::uint32_t>(a));
+        cage_.indices.push_back(static_cast<std::uint32_t>(b));
+    }
+
+    markers_.vertices.clear();
+    markers_.indices.clear();
+    const double size = 0.012 * radius_;
+    static const int faces[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    for (std::uint32_t sample : markerSample_) {
+        const Vertex& v = surfaces_[0].vertices[sample];
+        const Eigen::Vector3d c(v.position[0], v.position[1], v.position[2]);
+        const auto base = static_cast<std::uint32_t>(markers_.vertices.size());
+        for (int axis = 0; axis < 3; ++axis)
+            for (double sign : {1.0, -1.0}) markers_.vertices.push_back(flatVertex(c + sign * size * Eigen::Vector3d::Unit(axis)));
+        for (const auto& face : faces)
+            for (int k : face) markers_.indices.push_back(base + static_cast<std::uint32_t>(k));
+    }
+}
+
+void Scene::setBasePositions(const std::vector<Eigen::Vector3d>& positions) {
+    if (positions.size() != positions_.size()) throw std::invalid_argument("setBasePositions: wrong vertex count");
+    positions_ = positions;
+    tessellateAll();
+}
+
+void Scene::setSamples(int samples) {
+    if (samples < 2 || samples > 64) throw std::invalid_argument("tessellation samples must lie in 2..64");
+    options_.samples = samples;
+    // Sample indices change with N: find the markers' samples again by
+    // scaling the patch-local grid index.
+    const int old = surfaces_[0].vertices.empty() ? samples : static_cast<int>(std::lround(std::sqrt(
+                        static_cast<double>(surfaces_[0].vertices.size()) / std::max(1, g2_->GetNumPatches()))));
+    for (std::uint32_t& sample : markerSample_) {
+        const std::uint32_t perPatch = static_cast<std::uint32_t>(old * old);
+        const std::uint32_t patch = sample / perPatch, i = (sample % perPatch) / old, j = sample % old;
+        const auto scale = [&](std::uint32_t index) {
+            return static_cast<std::uint32_t>(std::lround(static_cast<double>(index) * (samples - 1) / (old - 1)));
+        };
+        sample = patch * samples * samples + scale(i) * samples + scale(j);
+    }
+    tessellateAll();
+}
+
+// === Queries
+
+void Scene::limitFrame(int vertex, Eigen::Vector3d& position, Eigen::Vector3d& normal) const {
+    const Eigen::Vector3d p = positions_.at(vertex);
+    const std::vector<Vertex>& vertices = surfaces_[0].vertices;
+    std::size_t best = 0;
+    double bestDistance = std::numeric_limits<double>::max();
+    for (std::size_t k = 0; k < vertices.size(); ++k) {
+        const double d = (Eigen::Vector3d(vertices[k].position[0], vertices[k].position[1], vertices[k].position[2]) - p)
+                             .squaredNorm();
+        if (d < bestDistance) bestDistance = d, best = k;
+    }
+    const Vertex& v = vertices[best];
+    position = Eigen::Vector3d(v.position[0], v.position[1], v.position[2]);
+    normal = Eigen::Vector3d(v.normal[0], v.normal[1], v.normal[2]).normalized();
+    if (normal.dot(position - center_) < 0) normal = -normal;
+}
+
+std::array<int, 3> Scene::patchesByKind(Surface surface) const {
+    std::array<int, 3> counts{0, 0, 0};
+    const far::PatchTable& t = table(surface);
+    for (int p = 0; p < t.GetNumPatches(); ++p) ++counts[static_cast<int>(t.GetPatch(p).kind)];
+    return counts;
+}
+
+std::map<int, int> Scene::extraordinaryByValence() const {
+    std::map<int, int> counts;
+    for (const ExtraordinaryVertex& ev : extraordinary_) ++counts[ev.valence];
+    return counts;
+}
+
+double Scene::defaultRange(int component) const {
+    const std::vector<Vertex>& vertices = surfaces_[0].vertices;
+    std::vector<float> magnitudes;
+    magnitudes.reserve(vertices.size());
+    for (const Vertex& v : vertices) magnitudes.push_back(std::fabs(v.curvature[component]));
+    if (magnitudes.empty()) return 1;
+    const std::size_t k = magnitudes.size() * 95 / 100;
+    std::nth_element(magnitudes.begin(), magnitudes.begin() + static_cast<std::ptrdiff_t>(k), magnitudes.end());
+    const double range = magnitudes[k];
+    return range > 0 ? range : 1;
+}
+
+std::size_t Scene::vertexCount() const { return surfaces_[0].vertices.size() + surfaces_[1].vertices.size(); }
+
+std::vector<Eigen::Vector3d> animatedPositions(const std::vector<Eigen::Vector3d>& rest, const Eigen::Vector3d& center,
+                                               double radius, double seconds) {
+    std::vector<Eigen::Vector3d> out(rest.size());
+    for (std::size_t i = 0; i < rest.size(); ++i) {
+        const Eigen::Vector3d offset = rest[i] - center;
+        const double wave = std::sin(2.0 * seconds + 4.0 * offset.y() / radius + 3.0 * offset.x() / radius);
+        out[i] = rest[i] + 0.04 * wave * offset;
+    }
+    return out;
+}
+
+}  // namespace osdg2::viewer
