@@ -185,8 +185,8 @@ Sample evalGregory(int first, REAL s, REAL t) {
 
 // Patch p at its own (s, t) in [0,1]^2; position in space, derivatives with
 // respect to the ptex face's (u, v): the (s, t) ones times the patch's
-// derivative scale (1/size, except where OpenSubdiv's EvaluateBasis uses
-// 2^depth: the sub-faces of non-quad faces; see VkEvaluator).
+// derivative scale (2^depth as OpenSubdiv's EvaluateBasis: 1/size, except on
+// the sub-faces of non-quad faces, where it is 2/size; see VkEvaluator).
 Sample evalPatchLocal(int p, REAL s, REAL t) {
     const int kind = patches[4 * p], first = patches[4 * p + 1], anchor = patches[4 * p + 2];
     Sample r = kind == 2 ? evalGregory(first, s, t) : (kind == 1 ? evalBiseptic(first, s, t) : evalBicubic(first, s, t));

@@ -48,7 +48,10 @@ void PatchTable::EvaluateBasis(int patch, REAL u, REAL v, REAL wP[], REAL wDu[],
     }
     double s = u, t = v;
     p.param.Normalize(s, t);
-    const double scale = 1.0 / p.param.GetParamFraction();  // d/du(ptex) = scale * d/ds
+    // Derivative scale as OpenSubdiv's EvaluateBasis: 2^depth, which is
+    // 1/size except on the sub-faces of non-quad faces (2/size there), so that
+    // all patch kinds of one table share one convention.
+    const double scale = static_cast<double>(1 << p.param.GetDepth());
     const stencil::BernsteinValues bu = stencil::evaluateBernstein(7, s);
     const stencil::BernsteinValues bv = stencil::evaluateBernstein(7, t);
     for (int i = 0; i < 8; ++i)

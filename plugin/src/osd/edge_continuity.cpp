@@ -21,9 +21,12 @@ LimitSample evaluateForCurvature(const far::PatchTable& table, int patch, const 
     const double su = (u + h <= u0 + size) ? h : -h, sv = (v + h <= v0 + size) ? h : -h;
     const LimitSample atU = evaluatePatch(table, patch, points, u + su, v);
     const LimitSample atV = evaluatePatch(table, patch, points, u, v + sv);
-    sample.duu = (atU.du - sample.du) / su;
-    sample.duv = 0.5 * ((atU.dv - sample.dv) / su + (atV.du - sample.du) / sv);
-    sample.dvv = (atV.dv - sample.dv) / sv;
+    // Steps are in ptex units; the derivatives are with respect to
+    // EvaluateBasis's parameters, d/dw = r d/du with r = size * 2^depth.
+    const double r = size * (1 << p.param.GetDepth());
+    sample.duu = r * (atU.du - sample.du) / su;
+    sample.duv = 0.5 * r * ((atU.dv - sample.dv) / su + (atV.du - sample.du) / sv);
+    sample.dvv = r * (atV.dv - sample.dv) / sv;
     return sample;
 }
 

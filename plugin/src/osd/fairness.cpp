@@ -66,6 +66,8 @@ void integrate(const far::PatchTable& table, int patch, const std::vector<Eigen:
     const double size = p.param.GetParamFraction();
     const int m = 8;
     const double h = 1e-3 * size, cell = size / m;
+    // EvaluateBasis's derivatives are with respect to w, d/dw = r d/du(ptex).
+    const double r = size * (1 << p.param.GetDepth());
     auto curvature = [&](double u, double v) {
         return curvatureOf(evaluateForCurvature(table, patch, local.data(), u, v));
     };
@@ -74,12 +76,12 @@ void integrate(const far::PatchTable& table, int patch, const std::vector<Eigen:
             const double u = u0 + (i + 0.5) * cell, v = v0 + (j + 0.5) * cell;
             const LimitSample s = evaluateForCurvature(table, patch, local.data(), u, v);
             const Curvature c = curvatureOf(s);
-            const double hu = (curvature(u + h, v).mean - curvature(u - h, v).mean) / (2 * h);
-            const double hv = (curvature(u, v + h).mean - curvature(u, v - h).mean) / (2 * h);
+            const double hu = r * (curvature(u + h, v).mean - curvature(u - h, v).mean) / (2 * h);
+            const double hv = r * (curvature(u, v + h).mean - curvature(u, v - h).mean) / (2 * h);
             Eigen::Matrix2d first;
             first << s.du.dot(s.du), s.du.dot(s.dv), s.du.dot(s.dv), s.dv.dot(s.dv);
             const Eigen::Vector2d gradient(hu, hv);
-            const double dA = s.du.cross(s.dv).norm() * cell * cell;
+            const double dA = s.du.cross(s.dv).norm() * (cell / r) * (cell / r);
             out.gradient += gradient.dot(first.inverse() * gradient) * dA;
             out.area += dA;
             out.kMin = std::min(out.kMin, c.gaussian);

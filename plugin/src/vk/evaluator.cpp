@@ -76,14 +76,11 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
         ranges[4 * p] = static_cast<float>(patch.range.u0);
         ranges[4 * p + 1] = static_cast<float>(patch.range.v0);
         ranges[4 * p + 2] = static_cast<float>(patch.range.size);
-        // Far::PatchTable::EvaluateBasis scales derivatives by 2^depth, which
-        // on the sub-faces of a non-quad face is twice 1/size; the biseptic
-        // patches use 1/size (far::PatchTable::EvaluateBasis). Powers of two:
-        // exact in float.
+        // Derivatives as far::PatchTable::EvaluateBasis (OpenSubdiv's
+        // convention for every kind): scaled by 2^depth, which on the
+        // sub-faces of a non-quad face is twice 1/size. Exact in float.
         const Far::PatchParam& param = patchTable.GetPatch(p).param;
-        ranges[4 * p + 3] = patch.kind == far::PatchKind::Biseptic
-                                ? static_cast<float>(1.0 / patch.range.size)
-                                : static_cast<float>(1 << param.GetDepth());
+        ranges[4 * p + 3] = static_cast<float>(1 << param.GetDepth());
         patchKinds_.push_back(patchWords[4 * p]);
         for (int k = 0; k < patch.numControlPoints; ++k) {
             const int c = table.controlPoints[patch.firstControlPoint + k];
