@@ -202,4 +202,25 @@ TEST(ViewerWindow, OpensRendersAndClosesUnderXvfb) {
     EXPECT_EQ(animated.status, 0) << animated.output;
 }
 
+// Both paths under VK_LAYER_KHRONOS_validation: exit 4 and an
+// "osdg2-viewer: validation:" line on any validation message.
+TEST(ViewerValidation, NoValidationErrorsOffscreenAndInAWindow) {
+    const bool ci = std::getenv("CI") && std::string(std::getenv("CI")) == "true";
+    const Result offscreen = run(kViewer + " --validate --shading zebra --compare gregory --cage --markers"
+                                 " --size 320x200 --screenshot " + ::testing::TempDir() + "validated.png");
+    if (offscreen.output.find("is not installed") != std::string::npos) {
+        if (ci) FAIL() << "VK_LAYER_KHRONOS_validation is missing and CI=true: " << offscreen.output;
+        GTEST_SKIP() << "VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers)";
+    }
+    EXPECT_EQ(offscreen.status, 0) << offscreen.output;
+    EXPECT_EQ(offscreen.output.find("validation:"), std::string::npos) << offscreen.output;
+    if (run("command -v xvfb-run").status != 0) {
+        if (ci) FAIL() << "xvfb-run is missing and CI=true";
+        GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb xauth)";
+    }
+    const Result window = run("xvfb-run -a -s '-screen 0 1280x1024x24' " + kViewer + " --validate --frames 4 --size 640x480");
+    EXPECT_EQ(window.status, 0) << window.output;
+    EXPECT_EQ(window.output.find("validation:"), std::string::npos) << window.output;
+}
+
 }  // namespace

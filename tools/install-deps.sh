@@ -9,6 +9,8 @@ packages=(
   # osdg2-viewer (viewer/) and its tests
   libglfw3-dev libxrandr-dev libglm-dev libstb-dev libimgui-dev libvulkan-dev
   mesa-vulkan-drivers glslang-tools xvfb xauth
+  # Vulkan validation for the viewer's and the compute back end's tests
+  vulkan-validationlayers
 )
 
 missing=()

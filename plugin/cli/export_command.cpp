@@ -55,8 +55,11 @@ std::string headerJson(const Surface& surface) {
 
 void writeBezierJson(std::ostream& out, const Surface& surface, const far::ExportTable& exported) {
     std::vector<Eigen::Vector3d> points(exported.stencils.GetNumStencils());
-    if (!points.empty())
-        exported.stencils.UpdateValues(surface.mesh.positions.front().data(), points.front().data());
+    if (!points.empty()) {
+        const osd::Osd::BufferDescriptor desc(0, 3, 3);
+        osd::CpuEvaluator::EvalStencils<double>(surface.mesh.positions.front().data(), desc, points.front().data(),
+                                                desc, exported.stencils);
+    }
     out << "{" << headerJson(surface) << ",\n \"patches\": [";
     for (std::size_t p = 0; p < exported.patches.size(); ++p) {
         const far::ExportPatch& patch = exported.patches[p];

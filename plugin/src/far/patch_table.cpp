@@ -27,17 +27,6 @@ const char* patchKindName(PatchKind kind) {
     return "?";
 }
 
-void StencilTable::UpdateValues(const double* src, double* dst, int length, int stride) const {
-    for (int s = 0; s < GetNumStencils(); ++s) {
-        double* out = dst + static_cast<std::size_t>(s) * stride;
-        for (int c = 0; c < length; ++c) out[c] = 0.0;
-        for (int k = offsets[s]; k < offsets[s] + sizes[s]; ++k) {
-            const double* in = src + static_cast<std::size_t>(indices[k]) * stride;
-            for (int c = 0; c < length; ++c) out[c] += weights[k] * in[c];
-        }
-    }
-}
-
 template <class REAL>
 void PatchTable::EvaluateBasis(int patch, REAL u, REAL v, REAL wP[], REAL wDu[], REAL wDv[], REAL wDuu[],
                                REAL wDuv[], REAL wDvv[]) const {
@@ -273,6 +262,11 @@ StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVert
     flat.offsets = table.GetOffsets();
     flat.indices = table.GetControlIndices();
     flat.weights = table.GetWeights();
+    while (flat.numCopies < flat.GetNumStencils() && flat.numCopies < numBaseVertices) {
+        const int s = flat.numCopies;
+        if (flat.sizes[s] != 1 || flat.indices[flat.offsets[s]] != s || flat.weights[flat.offsets[s]] != 1.0) break;
+        ++flat.numCopies;
+    }
     return flat;
 }
 

@@ -14,9 +14,15 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
     const int* sizes = stencils.sizes.data();
     const int* offsets = stencils.offsets.data();
     const int* indices = stencils.indices.data();
+    // Identity stencils (the base vertices themselves): a copy, exact.
+    for (int s = 0; s < stencils.numCopies; ++s) {
+        const REAL* in = src + static_cast<std::size_t>(s) * srcDesc.stride;
+        REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
+        for (int c = 0; c < dstDesc.length; ++c) out[c] = in[c];
+    }
     if (dstDesc.length == 3) {
         // The general loop's order of summation, in registers: identical results.
-        for (int s = 0; s < stencils.GetNumStencils(); ++s) {
+        for (int s = stencils.numCopies; s < stencils.GetNumStencils(); ++s) {
             REAL x = 0, y = 0, z = 0;
             for (int k = offsets[s], end = offsets[s] + sizes[s]; k < end; ++k) {
                 const REAL weight =
@@ -33,7 +39,7 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
         }
         return true;
     }
-    for (int s = 0; s < stencils.GetNumStencils(); ++s) {
+    for (int s = stencils.numCopies; s < stencils.GetNumStencils(); ++s) {
         REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
         for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
         for (int k = stencils.offsets[s]; k < stencils.offsets[s] + stencils.sizes[s]; ++k) {

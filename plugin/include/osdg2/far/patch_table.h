@@ -32,14 +32,15 @@ const char* patchKindName(PatchKind kind);
 // as they are (use weightsFloat for float buffers).
 struct StencilTable {
     int numBaseVertices = 0;
+    // The first numCopies stencils are the identity (stencil s = base vertex
+    // s, weight 1): evaluators may copy them instead of summing.
+    int numCopies = 0;
     std::vector<int> sizes, offsets, indices;
     std::vector<double> weights;
     std::vector<float> weightsFloat;
 
     int GetNumStencils() const { return static_cast<int>(sizes.size()); }
-    // dst[s] = sum_k weights * src[indices]; both buffers interleaved with
-    // `stride` doubles per vertex, the first `length` of which are combined.
-    void UpdateValues(const double* src, double* dst, int length = 3, int stride = 3) const;
+    // Applied by osd::CpuEvaluator::EvalStencils (or Osd::CpuEvaluator's raw-array overload).
 };
 
 struct PatchTableOptions {
