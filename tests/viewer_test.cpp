@@ -30,8 +30,19 @@ struct Result {
 Result run(const std::string& command) {
     if (!std::getenv("VK_ICD_FILENAMES") && !std::getenv("VK_DRIVER_FILES"))
         setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+    // In the ASan build the viewer would report the allocations of the Vulkan
+    // driver, which the loader unloads at vkDestroyInstance, so they cannot be
+    // attributed or suppressed: leak checking is off for the viewer process
+    // (address errors still abort it); this test process keeps it.
+    static const bool leakCheckOff = [] {
+        const char* options = std::getenv("ASAN_OPTIONS");
+        setenv("OSDG2_VIEWER_ASAN_OPTIONS", ((options ? std::string(options) + ":" : "") + "detect_leaks=0").c_str(), 1);
+        return true;
+    }();
+    (void)leakCheckOff;
+    const std::string environment = "ASAN_OPTIONS=\"$OSDG2_VIEWER_ASAN_OPTIONS\" ";
     Result result;
-    FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+    FILE* pipe = popen((environment + command + " 2>&1").c_str(), "r");
     if (!pipe) return result;
     char buffer[4096];
     while (std::fgets(buffer, sizeof(buffer), pipe)) result.output += buffer;
