@@ -1,5 +1,6 @@
 # osdg2-viewer: GLFW + Vulkan graphics (linked against libvulkan), Dear ImGui
-# panel, headless screenshots. The CPU tessellation (osdg2_far) feeds it.
+# panel, headless screenshots. The Vulkan compute tessellation (osdg2_vk, its
+# own compute context) feeds it, the CPU one (osdg2_far) as the fallback.
 find_package(Vulkan REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSDG2_VIEWER_DEPS REQUIRED IMPORTED_TARGET glfw3 imgui)
@@ -23,7 +24,7 @@ endforeach()
 
 add_executable(osdg2-viewer main.cpp scene.cpp renderer.cpp window.cpp ${spirv_headers})
 target_include_directories(osdg2-viewer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${spirv_dir})
-target_link_libraries(osdg2-viewer PRIVATE osdg2_far Vulkan::Vulkan PkgConfig::OSDG2_VIEWER_DEPS)
+target_link_libraries(osdg2-viewer PRIVATE osdg2_vk osdg2_far Vulkan::Vulkan PkgConfig::OSDG2_VIEWER_DEPS)
 # `VkFooInfo info{VK_STRUCTURE_TYPE_FOO_INFO};` (sType set, the rest zero) is
 # the Vulkan idiom; -Wextra would flag every one.
 target_compile_options(osdg2-viewer PRIVATE -Wno-missing-field-initializers)

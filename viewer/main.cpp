@@ -33,7 +33,7 @@ const char* kUsage =
     "usage: osdg2-viewer [MESH.obj] [--shading plain|mean|gauss|kmax|zebra|isophote|patches]\n"
     "                    [--screenshot OUT.png] [--size WxH] [--compare gregory] [--surface g2|gregory]\n"
     "                    [--camera AZ,EL,DIST] [--look-at X,Y,Z | --focus-vertex V] [--fov DEG] [--up y|z]\n"
-    "                    [--level N] [--variant V] [--tess N] [--range R] [--stripes K]\n"
+    "                    [--level N] [--variant V] [--tess N] [--tessellator cpu|vulkan] [--range R] [--stripes K]\n"
     "                    [--stripe-direction X,Y,Z] [--bands N] [--cage] [--markers] [--patch-edges]\n"
     "                    [--no-legend] [--animate] [--frames N] [--list-evs] [--validate]\n"
     "       osdg2-viewer --bench [MESH.obj]\n";
@@ -116,6 +116,11 @@ Options parseOptions(int argc, char** argv) {
             options.scene.variant = *variant;
         } else if (arg == "--tess") {
             options.scene.samples = parseInt(value(), arg, 2, 64);
+        } else if (arg == "--tessellator") {
+            const std::string name = value();
+            if (name == "cpu") options.scene.tessellator = Tessellator::Cpu;
+            else if (name == "vulkan") options.scene.tessellator = Tessellator::Vulkan;
+            else throw UsageError("--tessellator: expected cpu or vulkan");
         } else if (arg == "--range") {
             options.draw.range = parseNumbers(value(), 1, arg)[0];
             if (!(options.draw.range > 0)) throw UsageError("--range: must be positive");
@@ -194,9 +199,10 @@ void writePng(const std::string& path, int width, int height, const std::vector<
 
 void printStatistics(const Scene& scene) {
     const std::array<int, 3> kinds = scene.patchesByKind(Surface::G2);
-    std::printf("mesh: %s (%d faces, %zu vertices), isolation level %d, tessellation %d x %d per patch\n",
+    std::printf("mesh: %s (%d faces, %zu vertices), isolation level %d, tessellation %d x %d per patch (%s)\n",
                 scene.mesh().name.c_str(), scene.mesh().faceCount(), scene.mesh().positions.size(),
-                scene.table(Surface::G2).GetIsolationLevel(), scene.options().samples, scene.options().samples);
+                scene.table(Surface::G2).GetIsolationLevel(), scene.options().samples, scene.options().samples,
+                tessellatorName(scene.tessellator()));
     std::printf("patches: %d (regular %d, biseptic %d, gregory %d)\n", kinds[0] + kinds[1] + kinds[2], kinds[0], kinds[1],
                 kinds[2]);
     std::printf("extraordinary vertices:");
@@ -224,7 +230,8 @@ int runScreenshot(const Options& options) {
 }
 
 // Frames per second at 1280x720, offscreen, at a few tessellation levels,
-// without and with cage animation (CPU re-tessellation + upload per frame).
+// without and with cage animation (re-tessellation, Vulkan compute or CPU, +
+// upload per frame).
 int runBench(Options options) {
     if (options.meshPath.empty()) options.meshPath = findSharedMesh("catmark_car.obj");
     using Clock = std::chrono::steady_clock;
@@ -238,6 +245,9 @@ int runBench(Options options) {
         sceneOptions.samples = samples;
         sceneOptions.needGregory = false;
         Scene scene(mesh, sceneOptions);
+        if (samples == 4)
+            std::printf("tessellator: %s%s%s\n", tessellatorName(scene.tessellator()),
+                        scene.tessellatorDevice().empty() ? "" : ", compute device ", scene.tessellatorDevice().c_str());
         renderer.upload(scene);
         DrawSettings draw = options.draw;
         draw.shading = Shading::Zebra;

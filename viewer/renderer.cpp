@@ -274,6 +274,76 @@ void Renderer::uploadMesh(GpuMesh& mesh, const TriangleMesh& data) {
     mesh.indexCount = static_cast<std::uint32_t>(data.indices.size());
 }
 
+namespace {
+
+// A 5x7 bitmap font for the legend's numbers: rows top to bottom, bit 4 the
+// leftmost column.
+const std::uint8_t* glyph(char c) {
+    static const std::uint8_t digits[10][7] = {
+        {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}, {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E},
+        {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}, {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E},
+        {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}, {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E},
+        {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}, {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08},
+        {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}, {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}};
+    static const std::uint8_t plus[7] = {0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00};
+    static const std::uint8_t minus[7] = {0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00};
+    static const std::uint8_t dot[7] = {0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C};
+    static const std::uint8_t e[7] = {0x00, 0x00, 0x0E, 0x11, 0x1F, 0x10, 0x0E};
+    static const std::uint8_t blank[7] = {};
+    if (c >= '0' && c <= '9') return digits[c - '0'];
+    switch (c) {
+    case '+': return plus;
+    case '-': return minus;
+    case '.': return dot;
+    case 'e': return e;
+    default: return blank;
+    }
+}
+
+// The labels "-R" left of the legend bar and "+R" right of it, as clip-space
+// quads (one per glyph pixel, `scale` screen pixels wide) for a view of
+// width x height pixels.
+TriangleMesh legendText(double range, std::uint32_t width, std::uint32_t height) {
+    char number[32];
+    std::snprintf(number, sizeof number, "%.3g", range);
+    const std::string labels[2] = {std::string("-") + number, std::string("+") + number};
+    const int scale = std::max(1, static_cast<int>(std::lround(height / 240.0)));
+    const int advance = 6 * scale, gap = 3 * scale;
+    // The bar spans clip x -0.4..0.4, y -0.95..-0.89 (Renderer::upload).
+    const double barLeft = 0.3 * width, barRight = 0.7 * width, barMiddle = 0.04 * height;
+    const int bottom = static_cast<int>(std::lround(barMiddle - 3.5 * scale));
+    TriangleMesh out;
+    for (int side = 0; side < 2; ++side) {
+        const int length = static_cast<int>(labels[side].size());
+        int x = side == 0 ? static_cast<int>(std::lround(barLeft)) - gap - length * advance + scale
+                          : static_cast<int>(std::lround(barRight)) + gap;
+        for (char c : labels[side]) {
+            const std::uint8_t* rows = glyph(c);
+            for (int row = 0; row < 7; ++row)
+                for (int column = 0; column < 5; ++column) {
+                    if (!(rows[row] & (0x10 >> column))) continue;
+                    const double px = x + column * scale, py = bottom + (6 - row) * scale;
+                    const auto corner = [&](double cx, double cy) {
+                        Vertex v{};
+                        v.position[0] = static_cast<float>(-1 + 2 * cx / width);
+                        v.position[1] = static_cast<float>(-1 + 2 * cy / height);
+                        return v;
+                    };
+                    const auto base = static_cast<std::uint32_t>(out.vertices.size());
+                    out.vertices.push_back(corner(px, py));
+                    out.vertices.push_back(corner(px + scale, py));
+                    out.vertices.push_back(corner(px + scale, py + scale));
+                    out.vertices.push_back(corner(px, py + scale));
+                    for (std::uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) out.indices.push_back(base + k);
+                }
+            x += advance;
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
 void Renderer::upload(const Scene& scene) {
     uploadMesh(meshes_[SlotG2], scene.surface(Surface::G2));
     if (scene.hasSurface(Surface::Gregory)) uploadMesh(meshes_[SlotGregory], scene.surface(Surface::Gregory));
@@ -586,6 +656,16 @@ void Renderer::record(VkCommandBuffer cmd, const Scene& scene, const DrawSetting
             constants.colour[0] = constants.colour[1] = constants.colour[2] = 0.02f;
             constants.eyeMode[3] = 9;  // MODE_LEGEND_LINES
             drawMesh(cmd, overlayLinePipeline_, meshes_[SlotLegendLines], constants);
+            // The numeric range beside the bar, light on the background.
+            char key[64];
+            std::snprintf(key, sizeof key, "%.3g %u %u", settings.range, w, height_);
+            GpuMesh& text = meshes_[view == 0 ? SlotLegendText0 : SlotLegendText1];
+            if (legendTextKey_[view] != key) {
+                uploadMesh(text, legendText(settings.range, w, height_));
+                legendTextKey_[view] = key;
+            }
+            constants.colour[0] = constants.colour[1] = constants.colour[2] = 0.92f;
+            drawMesh(cmd, overlayPipeline_, text, constants);
         }
     }
     vkCmdEndRenderPass(cmd);

@@ -125,7 +125,7 @@ private:
         Buffer vertices, indices;
         std::uint32_t indexCount = 0;
     };
-    enum Slot { SlotG2, SlotGregory, SlotCage, SlotMarkers, SlotLegend, SlotLegendLines, SlotCount };
+    enum Slot { SlotG2, SlotGregory, SlotCage, SlotMarkers, SlotLegend, SlotLegendLines, SlotLegendText0, SlotLegendText1, SlotCount };
 
     std::uint32_t memoryType(std::uint32_t bits, VkMemoryPropertyFlags flags) const;
     void ensureBuffer(Buffer& buffer, VkDeviceSize size, VkBufferUsageFlags usage);
@@ -156,6 +156,8 @@ private:
     VkPipeline surfacePipeline_ = VK_NULL_HANDLE, linePipeline_ = VK_NULL_HANDLE, overlayPipeline_ = VK_NULL_HANDLE,
                overlayLinePipeline_ = VK_NULL_HANDLE;
     std::array<GpuMesh, SlotCount> meshes_;
+    // The legend's "-R" / "+R" labels per view, rebuilt when this key changes.
+    std::array<std::string, 2> legendTextKey_;
     Buffer readback_;
 };
 

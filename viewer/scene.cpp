@@ -1,9 +1,13 @@
 #include "scene.h"
 
+#include "osdg2/far/export_table.h"
 #include "osdg2/osd/tessellation.h"
+#include "osdg2/vk/context.h"
+#include "osdg2/vk/evaluator.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <future>
 #include <limits>
 #include <set>
@@ -47,6 +51,47 @@ TriangleMesh toTriangleMesh(const far::PatchTable& table, const osd::CpuTessella
     return out;
 }
 
+// The same from the compute shaders' records (float; curvature with respect
+// to the normal du x dv, as osd::curvatureOf).
+TriangleMesh toTriangleMesh(const far::PatchTable& table, vk::Tessellation&& tessellation) {
+    TriangleMesh out;
+    const int samples = tessellation.samples;
+    const std::size_t perPatch = static_cast<std::size_t>(samples) * samples;
+    out.vertices.resize(tessellation.vertices.size());
+    for (int p = 0; p < table.GetNumPatches(); ++p) {
+        const float kind = static_cast<float>(static_cast<int>(table.GetPatch(p).kind));
+        for (int i = 0; i < samples; ++i)
+            for (int j = 0; j < samples; ++j) {
+                const std::size_t k = perPatch * p + static_cast<std::size_t>(i) * samples + j;
+                const vk::PointRecord& record = tessellation.vertices[k];
+                Vertex& vertex = out.vertices[k];
+                for (int c = 0; c < 3; ++c) {
+                    vertex.position[c] = record.position[c];
+                    vertex.normal[c] = record.normal[c];
+                }
+                const float values[3] = {record.mean, record.gaussian, record.kMax};
+                for (int c = 0; c < 3; ++c) vertex.curvature[c] = std::isfinite(values[c]) ? values[c] : 0.0f;
+                vertex.curvature[3] = kind;
+                vertex.patchCoord[0] = static_cast<float>(osd::tessellationParameter(i, samples));
+                vertex.patchCoord[1] = static_cast<float>(osd::tessellationParameter(j, samples));
+            }
+    }
+    out.indices = std::move(tessellation.indices);
+    return out;
+}
+
+// One compute context for every scene alive at a time (the window's reload
+// builds the new scene before dropping the old one).
+std::shared_ptr<vk::Context> sharedComputeContext() {
+    static std::weak_ptr<vk::Context> cache;
+    std::shared_ptr<vk::Context> context = cache.lock();
+    if (!context) {
+        context = vk::Context::create();
+        cache = context;
+    }
+    return context;
+}
+
 Vertex flatVertex(const Eigen::Vector3d& position) {
     Vertex vertex{};
     for (int c = 0; c < 3; ++c) vertex.position[c] = static_cast<float>(position[c]);
@@ -57,6 +102,26 @@ Vertex flatVertex(const Eigen::Vector3d& position) {
 }  // namespace
 
 // === Construction
+
+const char* tessellatorName(Tessellator tessellator) { return tessellator == Tessellator::Cpu ? "cpu" : "vulkan"; }
+
+Scene::~Scene() = default;
+
+std::string Scene::tessellatorDevice() const { return compute_ ? compute_->deviceName() : std::string(); }
+
+void Scene::initVulkan() {
+    try {
+        compute_ = sharedComputeContext();
+    } catch (const vk::Unavailable& error) {
+        static bool noted = false;
+        if (!noted) std::fprintf(stderr, "osdg2-viewer: no Vulkan compute (%s); tessellating on the CPU\n", error.what());
+        noted = true;
+        options_.tessellator = Tessellator::Cpu;
+        return;
+    }
+    evaluators_[0] = std::make_unique<vk::VkEvaluator>(compute_, *g2_, far::buildExportTable(*g2_));
+    if (gregory_) evaluators_[1] = std::make_unique<vk::VkEvaluator>(compute_, *gregory_, far::buildExportTable(*gregory_));
+}
 
 Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh)), options_(options) {
     if (options_.samples < 2 || options_.samples > 64) throw std::invalid_argument("tessellation samples must lie in 2..64");
@@ -82,6 +147,7 @@ Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh
         for (far::Far::Index e : base.GetVertexEdges(v)) onCrease = onCrease || base.GetEdgeSharpness(e) > 0;
         extraordinary_.push_back({v, valence, onCrease});
     }
+    if (options_.tessellator == Tessellator::Vulkan) initVulkan();
     tessellateAll();
 
     // Bounding sphere of the limit surface (the cage is larger): what the
@@ -126,6 +192,19 @@ const far::PatchTable& Scene::table(Surface surface) const {
 // === Tessellation, cage and markers
 
 void Scene::tessellateAll() {
+    if (compute_) {
+        // Compute shaders: stencils from the (deformed) base positions, then
+        // every patch on the N x N grid, read back into the vertex arrays.
+        for (int s = 0; s < 2; ++s) {
+            if (!evaluators_[s]) continue;
+            vk::Tessellation tessellation;
+            evaluators_[s]->EvalStencils(positions_);
+            evaluators_[s]->Tessellate(options_.samples, tessellation);
+            surfaces_[s] = toTriangleMesh(table(static_cast<Surface>(s)), std::move(tessellation));
+        }
+        buildOverlays();
+        return;
+    }
     // The two tables are independent: tessellate them on two threads.
     std::future<osd::CpuTessellation> gregory;
     if (gregory_)

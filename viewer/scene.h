@@ -1,13 +1,21 @@
-// What the viewer draws, on the CPU: a base cage, its two patch tables (osdg2's
-// biseptic G2 end caps and OpenSubdiv's Gregory end caps at the same level),
-// their uniform tessellations as vertex arrays, the cage lines and the
-// extraordinary-vertex markers. No Vulkan here.
+// What the viewer draws: a base cage, its two patch tables (osdg2's biseptic
+// G2 end caps and OpenSubdiv's Gregory end caps at the same level), their
+// uniform tessellations as vertex arrays, the cage lines and the
+// extraordinary-vertex markers. The tessellation runs on Vulkan compute
+// (vk::VkEvaluator, its own compute context, separate from the renderer's
+// graphics device, read back into these arrays) or on the CPU
+// (osd::tessellate), the fallback when there is no Vulkan.
 #pragma once
 
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
 
 #include <Eigen/Dense>
+
+namespace osdg2::vk {
+class Context;
+class VkEvaluator;
+}  // namespace osdg2::vk
 
 #include <array>
 #include <cstdint>
@@ -34,17 +42,32 @@ struct TriangleMesh {
 
 enum class Surface { G2 = 0, Gregory = 1 };
 
+// Who tessellates: Vulkan compute shaders (the default) or the CPU.
+enum class Tessellator { Cpu, Vulkan };
+const char* tessellatorName(Tessellator tessellator);  // "cpu", "vulkan"
+
 struct SceneOptions {
     int isolationLevel = 0;  // 0: automatic
     stencil::Variant variant = stencil::kDefaultVariant;
     int samples = 8;  // tessellation: samples per patch edge (2..64)
     bool needGregory = true;
+    // Vulkan falls back to Cpu (with a one-line note on stderr) when
+    // vk::Context::create() throws vk::Unavailable.
+    Tessellator tessellator = Tessellator::Vulkan;
 };
 
 class Scene {
 public:
     // Builds both tables and tessellates. Throws far::InputError for bad meshes.
     Scene(far::Mesh mesh, const SceneOptions& options);
+    ~Scene();
+    Scene(const Scene&) = delete;
+    Scene& operator=(const Scene&) = delete;
+
+    // The tessellator in use (Cpu after a fallback) and, for Vulkan, the
+    // compute device's name.
+    Tessellator tessellator() const { return options_.tessellator; }
+    std::string tessellatorDevice() const;
 
     const far::Mesh& mesh() const { return mesh_; }
     const SceneOptions& options() const { return options_; }
@@ -90,12 +113,15 @@ public:
 
 private:
     void tessellateAll();
+    void initVulkan();
     void buildOverlays();
 
     far::Mesh mesh_;
     SceneOptions options_;
     std::vector<Eigen::Vector3d> positions_;
     std::unique_ptr<far::PatchTable> g2_, gregory_;
+    std::shared_ptr<vk::Context> compute_;
+    std::array<std::unique_ptr<vk::VkEvaluator>, 2> evaluators_;
     std::array<TriangleMesh, 2> surfaces_;
     TriangleMesh cage_, markers_;
     std::vector<ExtraordinaryVertex> extraordinary_;

@@ -434,6 +434,10 @@ void App::drawPanel(double frameSeconds) {
     const std::array<int, 3> g2 = scene_->patchesByKind(Surface::G2);
     ImGui::Text("isolation level %d, %zu vertices drawn", scene_->table(Surface::G2).GetIsolationLevel(),
                 scene_->surface(Surface::G2).vertices.size());
+    if (scene_->tessellator() == Tessellator::Vulkan)
+        ImGui::TextWrapped("tessellation: Vulkan compute on %s", scene_->tessellatorDevice().c_str());
+    else
+        ImGui::Text("tessellation: CPU");
     ImGui::Text("osdg2 patches: %d regular, %d biseptic, %d Gregory", g2[0], g2[1], g2[2]);
     if (scene_->hasSurface(Surface::Gregory)) {
         const std::array<int, 3> gregory = scene_->patchesByKind(Surface::Gregory);
