@@ -3,6 +3,7 @@
 // input files, never a crash or a half-written output.
 #include "osdg2/far/mesh.h"
 #include "osdg2/osd/cpu_evaluator.h"
+#include "run_tool.h"
 
 #include <gtest/gtest.h>
 
@@ -21,22 +22,8 @@ namespace {
 
 using namespace osdg2;
 
-struct ToolRun {
-    int exitCode;        // -1 when killed by a signal
-    std::string output;  // stdout and stderr together
-};
-
-ToolRun runTool(const std::string& arguments) {
-    const std::string command = std::string(OSDG2_BINARY) + " " + arguments + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return {-1, ""};
-    std::string output;
-    char buffer[4096];
-    std::size_t count;
-    while ((count = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, count);
-    const int status = pclose(pipe);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using osdg2::test::ToolRun;
+using osdg2::test::runTool;
 
 std::string meshPath(const std::string& shape) { return std::string(OSDG2_MESH_DIR) + "/" + shape + ".obj"; }
 

@@ -1,6 +1,7 @@
 // `osdg2 stencil`: the JSON round-trips into the same table; bad arguments
 // print one line naming the problem and exit 2.
 #include "json.h"
+#include "run_tool.h"
 
 #include "osdg2/stencil/cap_stencil.h"
 
@@ -16,22 +17,8 @@ using osdg2::test::Json;
 
 namespace {
 
-struct ToolRun {
-    int exitCode;
-    std::string output;  // stdout and stderr together
-};
-
-ToolRun runTool(const std::string& arguments) {
-    const std::string command = std::string(OSDG2_BINARY) + " " + arguments + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return {-1, ""};
-    std::string output;
-    char buffer[4096];
-    std::size_t count;
-    while ((count = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, count);
-    const int status = pclose(pipe);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using osdg2::test::ToolRun;
+using osdg2::test::runTool;
 
 std::string readFile(const std::string& path) {
     std::ifstream in(path);

@@ -2,6 +2,8 @@
 // `osdg2 info` (OBJ files) or `osdg2 eval` (PTS files, on a good cage) exit 1
 // with exactly one line of output that names the file and, where the file has
 // lines, the offending line ("file:line: message").
+#include "run_tool.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,22 +15,8 @@
 
 namespace {
 
-struct ToolRun {
-    int exitCode;        // -1 when killed by a signal
-    std::string output;  // stdout and stderr together
-};
-
-ToolRun runTool(const std::string& arguments) {
-    const std::string command = std::string(OSDG2_BINARY) + " " + arguments + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return {-1, ""};
-    std::string output;
-    char buffer[4096];
-    std::size_t count;
-    while ((count = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, count);
-    const int status = pclose(pipe);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using osdg2::test::ToolRun;
+using osdg2::test::runTool;
 
 const std::string kCorpus = std::string(OSDG2_TEST_DATA_DIR) + "/malformed/";
 

@@ -1,0 +1,27 @@
+// Runs the osdg2 command-line tool (OSDG2_BINARY) for the CLI tests.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+
+namespace osdg2::test {
+
+struct ToolRun {
+    int exitCode;        // -1 when killed by a signal
+    std::string output;  // stdout and stderr together
+};
+
+inline ToolRun runTool(const std::string& arguments) {
+    const std::string command = std::string(OSDG2_BINARY) + " " + arguments + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return {-1, ""};
+    std::string output;
+    char buffer[4096];
+    std::size_t count;
+    while ((count = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, count);
+    const int status = pclose(pipe);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+}  // namespace osdg2::test
