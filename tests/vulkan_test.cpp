@@ -7,6 +7,7 @@
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
 #include "osdg2/osd/cpu_evaluator.h"
+#include "osdg2/osd/edge_continuity.h"
 #include "osdg2/osd/tessellation.h"
 #include "osdg2/stencil/continuity.h"
 #include "osdg2/vk/evaluator.h"
@@ -327,50 +328,20 @@ TEST(VulkanEval, FloatPrecisionPath) {
 double vulkanCurvatureGap(const std::shared_ptr<vk::Context>& ctx, const Built& built, far::PatchKind kind,
                           int* numEdges) {
     const far::PatchTable& table = *built.table;
-    const Far::TopologyRefiner& refiner = table.GetRefiner();
-    static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
     constexpr int kSamples = 9;
     std::vector<Osd::PatchCoord> coords;
-    auto add = [&](int patch, double u, double v) {
+    auto add = [&](int patch, const Eigen::Vector2d& uv) {
         Osd::PatchCoord coord;
         coord.handle.patchIndex = patch;
-        coord.s = static_cast<float>(u);
-        coord.t = static_cast<float>(v);
+        coord.s = static_cast<float>(uv.x());
+        coord.t = static_cast<float>(uv.y());
         coords.push_back(coord);
     };
-    for (int patch = 0; patch < table.GetNumPatches(); ++patch) {
-        const far::PatchTable::Patch& a = table.GetPatch(patch);
-        if (a.levelFace < 0) continue;
-        const Far::TopologyLevel& level = refiner.GetLevel(a.level);
-        const Far::ConstIndexArray faceVertices = level.GetFaceVertices(a.levelFace);
-        const far::PatchTable::FaceDomain da = table.GetFaceDomain(a.level, a.levelFace);
-        for (int e = 0; e < 4; ++e) {
-            const Far::Index v0 = faceVertices[e], v1 = faceVertices[(e + 1) % 4];
-            const Far::ConstIndexArray edgeFaces = level.GetEdgeFaces(level.FindEdge(v0, v1));
-            if (edgeFaces.size() != 2) continue;
-            const Far::Index other = edgeFaces[0] == a.levelFace ? edgeFaces[1] : edgeFaces[0];
-            const int neighbour = table.FindPatchOnFace(a.level, other);
-            if (neighbour < 0) continue;
-            const far::PatchTable::Patch& b = table.GetPatch(neighbour);
-            if (a.kind != kind && b.kind != kind) continue;
-            if (b.levelFace >= 0 && neighbour < patch) continue;
-            const Far::ConstIndexArray otherVertices = level.GetFaceVertices(other);
-            int c0 = 0, c1 = 0;
-            for (int i = 0; i < 4; ++i) {
-                if (otherVertices[i] == v0) c0 = i;
-                if (otherVertices[i] == v1) c1 = i;
-            }
-            const far::PatchTable::FaceDomain db = table.GetFaceDomain(a.level, other);
-            for (int s = 0; s < kSamples; ++s) {
-                const double t = static_cast<double>(s) / (kSamples - 1);
-                const int e1 = (e + 1) % 4;
-                add(patch, da.u0 + da.size * (cornerU[e] + t * (cornerU[e1] - cornerU[e])),
-                    da.v0 + da.size * (cornerV[e] + t * (cornerV[e1] - cornerV[e])));
-                add(neighbour, db.u0 + db.size * (cornerU[c0] + t * (cornerU[c1] - cornerU[c0])),
-                    db.v0 + db.size * (cornerV[c0] + t * (cornerV[c1] - cornerV[c0])));
-            }
+    for (const osd::SharedEdge& edge : osd::sharedEdges(table, kind, kSamples))
+        for (int s = 0; s < kSamples; ++s) {
+            add(edge.patchA, edge.a[s]);
+            add(edge.patchB, edge.b[s]);
         }
-    }
     *numEdges = static_cast<int>(coords.size() / (2 * kSamples));
     vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
     evaluator.EvalStencils(built.mesh.positions);

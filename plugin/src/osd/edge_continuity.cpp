@@ -30,12 +30,9 @@ LimitSample evaluateForCurvature(const far::PatchTable& table, int patch, const 
     return sample;
 }
 
-EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
-                              far::PatchKind kind, int samplesPerEdge, bool bothSides) {
-    EdgeGap gap;
-    Eigen::AlignedBox3d box;
-    for (const Eigen::Vector3d& p : basePositions) box.extend(p);
-    const double diagonal = std::max(box.diagonal().norm(), 1e-300);
+std::vector<SharedEdge> sharedEdges(const far::PatchTable& table, far::PatchKind kind, int samplesPerEdge,
+                                    bool bothSides) {
+    std::vector<SharedEdge> edges;
     const Far::TopologyRefiner& refiner = table.GetRefiner();
     static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
     for (int patch = 0; patch < table.GetNumPatches(); ++patch) {
@@ -46,8 +43,7 @@ EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Ei
         const far::PatchTable::FaceDomain da = table.GetFaceDomain(a.level, a.levelFace);
         for (int e = 0; e < 4; ++e) {
             const Far::Index v0 = faceVertices[e], v1 = faceVertices[(e + 1) % 4];
-            const Far::Index edge = level.FindEdge(v0, v1);
-            const Far::ConstIndexArray edgeFaces = level.GetEdgeFaces(edge);
+            const Far::ConstIndexArray edgeFaces = level.GetEdgeFaces(level.FindEdge(v0, v1));
             if (edgeFaces.size() != 2) continue;
             const Far::Index other = edgeFaces[0] == a.levelFace ? edgeFaces[1] : edgeFaces[0];
             const int neighbour = table.FindPatchOnFace(a.level, other);
@@ -62,34 +58,53 @@ EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Ei
                 if (otherVertices[i] == v1) c1 = i;
             }
             const far::PatchTable::FaceDomain db = table.GetFaceDomain(a.level, other);
-            const Eigen::Vector3d origin = basePositions[table.GetControlPointStencilTable().indices[
-                table.GetControlPointStencilTable().offsets[table.GetPatchControlPoints()[a.firstControlPoint]]]];
-            const std::vector<Eigen::Vector3d> pointsA = patchPointsRelativeTo(table, patch, basePositions, origin);
-            const std::vector<Eigen::Vector3d> pointsB = patchPointsRelativeTo(table, neighbour, basePositions, origin);
-            ++gap.edges;
-            // The gap is relative to the curvature along this edge (both sides,
-            // every sample), floored by 1/D on flat regions.
-            double edgeScale = 1.0 / diagonal, edgeGap = 0.0;
+            SharedEdge shared;
+            shared.patchA = patch;
+            shared.patchB = neighbour;
+            const int e1 = (e + 1) % 4;
             for (int s = 0; s < samplesPerEdge; ++s) {
                 const double t = static_cast<double>(s) / (samplesPerEdge - 1);
-                const int e1 = (e + 1) % 4;
-                const double ua = da.u0 + da.size * (cornerU[e] + t * (cornerU[e1] - cornerU[e]));
-                const double va = da.v0 + da.size * (cornerV[e] + t * (cornerV[e1] - cornerV[e]));
-                const double ub = db.u0 + db.size * (cornerU[c0] + t * (cornerU[c1] - cornerU[c0]));
-                const double vb = db.v0 + db.size * (cornerV[c0] + t * (cornerV[c1] - cornerV[c0]));
-                const LimitSample sa = evaluateForCurvature(table, patch, pointsA.data(), ua, va);
-                const LimitSample sb = evaluateForCurvature(table, neighbour, pointsB.data(), ub, vb);
-                const auto ka = stencil::curvatureTensor({sa.position, sa.du, sa.dv, sa.duu, sa.duv, sa.dvv});
-                const auto kb = stencil::curvatureTensor({sb.position, sb.du, sb.dv, sb.duu, sb.duv, sb.dvv});
-                edgeScale = std::max({edgeScale, ka.tensor.norm(), kb.tensor.norm()});
-                edgeGap = std::max(edgeGap, (ka.tensor - kb.tensor).norm());
-                gap.position = std::max(gap.position, (sa.position - sb.position).norm() / diagonal);
-                gap.normalAngle = std::max(gap.normalAngle, std::atan2(ka.normal.cross(kb.normal).norm(),
-                                                                       ka.normal.dot(kb.normal)));
-                ++gap.samples;
+                shared.a.emplace_back(da.u0 + da.size * (cornerU[e] + t * (cornerU[e1] - cornerU[e])),
+                                      da.v0 + da.size * (cornerV[e] + t * (cornerV[e1] - cornerV[e])));
+                shared.b.emplace_back(db.u0 + db.size * (cornerU[c0] + t * (cornerU[c1] - cornerU[c0])),
+                                      db.v0 + db.size * (cornerV[c0] + t * (cornerV[c1] - cornerV[c0])));
             }
-            gap.curvature = std::max(gap.curvature, edgeGap / edgeScale);
+            edges.push_back(std::move(shared));
         }
+    }
+    return edges;
+}
+
+EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
+                              far::PatchKind kind, int samplesPerEdge, bool bothSides) {
+    EdgeGap gap;
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& p : basePositions) box.extend(p);
+    const double diagonal = std::max(box.diagonal().norm(), 1e-300);
+    const far::StencilTable& stencils = table.GetControlPointStencilTable();
+    for (const SharedEdge& edge : sharedEdges(table, kind, samplesPerEdge, bothSides)) {
+        const far::PatchTable::Patch& a = table.GetPatch(edge.patchA);
+        const Eigen::Vector3d origin =
+            basePositions[stencils.indices[stencils.offsets[table.GetPatchControlPoints()[a.firstControlPoint]]]];
+        const std::vector<Eigen::Vector3d> pointsA = patchPointsRelativeTo(table, edge.patchA, basePositions, origin);
+        const std::vector<Eigen::Vector3d> pointsB = patchPointsRelativeTo(table, edge.patchB, basePositions, origin);
+        ++gap.edges;
+        // The gap is relative to the curvature along this edge (both sides,
+        // every sample), floored by 1/D on flat regions.
+        double edgeScale = 1.0 / diagonal, edgeGap = 0.0;
+        for (std::size_t s = 0; s < edge.a.size(); ++s) {
+            const LimitSample sa = evaluateForCurvature(table, edge.patchA, pointsA.data(), edge.a[s].x(), edge.a[s].y());
+            const LimitSample sb = evaluateForCurvature(table, edge.patchB, pointsB.data(), edge.b[s].x(), edge.b[s].y());
+            const auto ka = stencil::curvatureTensor({sa.position, sa.du, sa.dv, sa.duu, sa.duv, sa.dvv});
+            const auto kb = stencil::curvatureTensor({sb.position, sb.du, sb.dv, sb.duu, sb.duv, sb.dvv});
+            edgeScale = std::max({edgeScale, ka.tensor.norm(), kb.tensor.norm()});
+            edgeGap = std::max(edgeGap, (ka.tensor - kb.tensor).norm());
+            gap.position = std::max(gap.position, (sa.position - sb.position).norm() / diagonal);
+            gap.normalAngle = std::max(gap.normalAngle, std::atan2(ka.normal.cross(kb.normal).norm(),
+                                                                   ka.normal.dot(kb.normal)));
+            ++gap.samples;
+        }
+        gap.curvature = std::max(gap.curvature, edgeGap / edgeScale);
     }
     return gap;
 }

@@ -22,7 +22,19 @@ struct EdgeGap {
     int edges = 0, samples = 0;
 };
 
-// Compares both sides of every edge between two patches that lie on refined
+// An edge between two patches on refined faces the factory located
+// (Patch::levelFace >= 0), sampled at t = s/(samples-1): a[s] on patchA and
+// b[s] on patchB (ptex coordinates) are the same point of the edge.
+struct SharedEdge {
+    int patchA = -1, patchB = -1;
+    std::vector<Eigen::Vector2d> a, b;
+};
+// Every such edge where at least one side (both sides, with `bothSides`) is
+// of `kind`, each once.
+std::vector<SharedEdge> sharedEdges(const far::PatchTable& table, far::PatchKind kind, int samplesPerEdge = 9,
+                                    bool bothSides = false);
+
+// Compares both sides of every shared edge (sharedEdges) between two patches on refined
 // faces the factory located (Patch::levelFace >= 0: the patches at and around
 // each examined extraordinary vertex), where at least one side (both sides,
 // with `bothSides`) is of `kind`,
