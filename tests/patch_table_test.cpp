@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <map>
 #include <random>
+#include <set>
 
 using namespace osdg2;
 namespace Far = OpenSubdiv::Far;
@@ -270,6 +271,27 @@ TEST(PatchTable, ReportsCoverageAndFallbackReasons) {
     EXPECT_GT(covered, 0);
     EXPECT_GT(creases, 0);
     EXPECT_GT(count(*car.table, far::PatchKind::Gregory), 0);
+}
+
+// Neighbouring caps share the points of their common edge (and all share the
+// centre), so a valence-n cap has 56n + 1 distinct points instead of 64n.
+TEST(PatchTable, CapsShareTheirCommonBoundaryPoints) {
+    for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_lefthanded"}) {
+        const Built built = build(shape(name));
+        const far::PatchTable& table = *built.table;
+        std::set<int> points;
+        int expected = 0;
+        for (const auto& c : table.GetCoverage())
+            if (c.covered) expected += 56 * c.valence + 1;
+        for (int p = 0; p < table.GetNumPatches(); ++p) {
+            const far::PatchTable::Patch& patch = table.GetPatch(p);
+            if (patch.kind != far::PatchKind::Biseptic) continue;
+            points.insert(table.GetPatchControlPoints() + patch.firstControlPoint,
+                          table.GetPatchControlPoints() + patch.firstControlPoint + 64);
+        }
+        EXPECT_GT(expected, 0) << name;
+        EXPECT_EQ(static_cast<int>(points.size()), expected) << name;
+    }
 }
 
 TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {

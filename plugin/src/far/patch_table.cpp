@@ -11,6 +11,7 @@
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -255,62 +256,126 @@ std::vector<Candidate> extraordinaryVertices(const Far::TopologyRefiner& refiner
     return candidates;
 }
 
+// The flat table: the base vertices as identity stencils (so that the table
+// alone maps the cage to every control point), then OpenSubdiv's stencils of
+// the refined vertices and local points, whose indices already count the base
+// vertices first.
 StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVertices) {
     StencilTable flat;
     flat.numBaseVertices = numBaseVertices;
-    flat.sizes = table.GetSizes();
-    flat.offsets = table.GetOffsets();
-    flat.indices = table.GetControlIndices();
-    flat.weights = table.GetWeights();
-    while (flat.numCopies < flat.GetNumStencils() && flat.numCopies < numBaseVertices) {
-        const int s = flat.numCopies;
-        if (flat.sizes[s] != 1 || flat.indices[flat.offsets[s]] != s || flat.weights[flat.offsets[s]] != 1.0) break;
-        ++flat.numCopies;
-    }
+    flat.numCopies = numBaseVertices;
+    const std::size_t rows = numBaseVertices + table.GetNumStencils();
+    const std::size_t entries = numBaseVertices + table.GetControlIndices().size();
+    flat.sizes.reserve(rows);
+    flat.offsets.reserve(rows);
+    flat.indices.reserve(entries);
+    flat.weights.reserve(entries);
+    flat.sizes.assign(numBaseVertices, 1);
+    flat.offsets.resize(numBaseVertices);
+    for (int v = 0; v < numBaseVertices; ++v) flat.offsets[v] = v;
+    flat.indices = flat.offsets;
+    flat.weights.assign(numBaseVertices, 1.0);
+    flat.sizes.insert(flat.sizes.end(), table.GetSizes().begin(), table.GetSizes().end());
+    for (const Far::Index offset : table.GetOffsets()) flat.offsets.push_back(numBaseVertices + offset);
+    flat.indices.insert(flat.indices.end(), table.GetControlIndices().begin(), table.GetControlIndices().end());
+    flat.weights.insert(flat.weights.end(), table.GetWeights().begin(), table.GetWeights().end());
     return flat;
 }
 
-// An independent copy of the refiner's base level: TopologyRefinerFactory's
-// copy constructor shares the base level with its source, which would tie the
-// table's lifetime to the caller's refiner.
+// An independent copy of a refiner's base level with its full topology (every
+// relation, local index and tag copied as it is), so that OpenSubdiv skips
+// rebuilding edges and orderings from the face-vertices: on a 1M-face cage
+// that rebuild costs more than the adaptive refinement itself. The factory's
+// specializations follow, outside this namespace.
+struct BaseLevelSource {
+    const Far::TopologyLevel& level;
+};
+
+}  // namespace
+}  // namespace osdg2::far
+
+namespace OpenSubdiv {
+namespace OPENSUBDIV_VERSION {
+namespace Far {
+
+using osdg2::far::BaseLevelSource;
+
+template <>
+bool TopologyRefinerFactory<BaseLevelSource>::resizeComponentTopology(TopologyRefiner& refiner,
+                                                                      const BaseLevelSource& source) {
+    const TopologyLevel& level = source.level;
+    setNumBaseVertices(refiner, level.GetNumVertices());
+    setNumBaseFaces(refiner, level.GetNumFaces());
+    setNumBaseEdges(refiner, level.GetNumEdges());
+    for (Index f = 0; f < level.GetNumFaces(); ++f) setNumBaseFaceVertices(refiner, f, level.GetFaceVertices(f).size());
+    for (Index e = 0; e < level.GetNumEdges(); ++e) setNumBaseEdgeFaces(refiner, e, level.GetEdgeFaces(e).size());
+    for (Index v = 0; v < level.GetNumVertices(); ++v) {
+        setNumBaseVertexFaces(refiner, v, level.GetVertexFaces(v).size());
+        setNumBaseVertexEdges(refiner, v, level.GetVertexEdges(v).size());
+    }
+    return true;
+}
+
+template <>
+bool TopologyRefinerFactory<BaseLevelSource>::assignComponentTopology(TopologyRefiner& refiner,
+                                                                      const BaseLevelSource& source) {
+    const TopologyLevel& level = source.level;
+    auto copy = [](auto from, auto to) { std::copy(from.begin(), from.end(), to.begin()); };
+    for (Index f = 0; f < level.GetNumFaces(); ++f) {
+        copy(level.GetFaceVertices(f), getBaseFaceVertices(refiner, f));
+        copy(level.GetFaceEdges(f), getBaseFaceEdges(refiner, f));
+    }
+    for (Index e = 0; e < level.GetNumEdges(); ++e) {
+        copy(level.GetEdgeVertices(e), getBaseEdgeVertices(refiner, e));
+        copy(level.GetEdgeFaces(e), getBaseEdgeFaces(refiner, e));
+        copy(level.GetEdgeFaceLocalIndices(e), getBaseEdgeFaceLocalIndices(refiner, e));
+        if (level.IsEdgeNonManifold(e)) setBaseEdgeNonManifold(refiner, e, true);
+    }
+    for (Index v = 0; v < level.GetNumVertices(); ++v) {
+        copy(level.GetVertexFaces(v), getBaseVertexFaces(refiner, v));
+        copy(level.GetVertexEdges(v), getBaseVertexEdges(refiner, v));
+        copy(level.GetVertexFaceLocalIndices(v), getBaseVertexFaceLocalIndices(refiner, v));
+        copy(level.GetVertexEdgeLocalIndices(v), getBaseVertexEdgeLocalIndices(refiner, v));
+        if (level.IsVertexNonManifold(v)) setBaseVertexNonManifold(refiner, v, true);
+    }
+    return true;
+}
+
+template <>
+bool TopologyRefinerFactory<BaseLevelSource>::assignComponentTags(TopologyRefiner& refiner,
+                                                                  const BaseLevelSource& source) {
+    const TopologyLevel& level = source.level;
+    for (Index e = 0; e < level.GetNumEdges(); ++e)
+        if (level.GetEdgeSharpness(e) > 0.0f) setBaseEdgeSharpness(refiner, e, level.GetEdgeSharpness(e));
+    for (Index v = 0; v < level.GetNumVertices(); ++v)
+        if (level.GetVertexSharpness(v) > 0.0f) setBaseVertexSharpness(refiner, v, level.GetVertexSharpness(v));
+    for (Index f = 0; f < level.GetNumFaces(); ++f)
+        if (level.IsFaceHole(f)) setBaseFaceHole(refiner, f, true);
+    return true;
+}
+
+template <>
+bool TopologyRefinerFactory<BaseLevelSource>::assignFaceVaryingTopology(TopologyRefiner&, const BaseLevelSource&) {
+    return true;
+}
+
+template <>
+void TopologyRefinerFactory<BaseLevelSource>::reportInvalidTopology(TopologyError, const char*,
+                                                                    const BaseLevelSource&) {}
+
+}  // namespace Far
+}  // namespace OPENSUBDIV_VERSION
+}  // namespace OpenSubdiv
+
+namespace osdg2::far {
+namespace {
+
+// TopologyRefinerFactory's copy constructor shares the base level with its
+// source, which would tie the table's lifetime to the caller's refiner.
 std::unique_ptr<Far::TopologyRefiner> copyBaseLevel(const Far::TopologyRefiner& source) {
-    const Far::TopologyLevel& base = source.GetLevel(0);
-    std::vector<int> counts, indices, creasePairs, cornerVertices, holes;
-    std::vector<float> creaseWeights, cornerWeights;
-    for (Index f = 0; f < base.GetNumFaces(); ++f) {
-        const Far::ConstIndexArray fv = base.GetFaceVertices(f);
-        counts.push_back(fv.size());
-        indices.insert(indices.end(), fv.begin(), fv.end());
-        if (base.IsFaceHole(f)) holes.push_back(f);
-    }
-    for (Index e = 0; e < base.GetNumEdges(); ++e) {
-        if (base.GetEdgeSharpness(e) <= 0.0f) continue;
-        const Far::ConstIndexArray ev = base.GetEdgeVertices(e);
-        creasePairs.push_back(ev[0]);
-        creasePairs.push_back(ev[1]);
-        creaseWeights.push_back(base.GetEdgeSharpness(e));
-    }
-    for (Index v = 0; v < base.GetNumVertices(); ++v) {
-        if (base.GetVertexSharpness(v) <= 0.0f) continue;
-        cornerVertices.push_back(v);
-        cornerWeights.push_back(base.GetVertexSharpness(v));
-    }
-    Far::TopologyDescriptor descriptor;
-    descriptor.numVertices = base.GetNumVertices();
-    descriptor.numFaces = base.GetNumFaces();
-    descriptor.numVertsPerFace = counts.data();
-    descriptor.vertIndicesPerFace = indices.data();
-    descriptor.numCreases = static_cast<int>(creaseWeights.size());
-    descriptor.creaseVertexIndexPairs = creasePairs.data();
-    descriptor.creaseWeights = creaseWeights.data();
-    descriptor.numCorners = static_cast<int>(cornerWeights.size());
-    descriptor.cornerVertexIndices = cornerVertices.data();
-    descriptor.cornerWeights = cornerWeights.data();
-    descriptor.numHoles = static_cast<int>(holes.size());
-    descriptor.holeIndices = holes.data();
-    using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
-    std::unique_ptr<Far::TopologyRefiner> copy(
-        Factory::Create(descriptor, Factory::Options(source.GetSchemeType(), source.GetSchemeOptions())));
+    using Factory = Far::TopologyRefinerFactory<BaseLevelSource>;
+    std::unique_ptr<Far::TopologyRefiner> copy(Factory::Create(
+        BaseLevelSource{source.GetLevel(0)}, Factory::Options(source.GetSchemeType(), source.GetSchemeOptions())));
     if (!copy) throw std::runtime_error("OpenSubdiv could not copy the base level");
     return copy;
 }
@@ -348,7 +413,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     {
         Far::StencilTableFactoryReal<double>::Options stencilOptions;
         stencilOptions.generateIntermediateLevels = true;
-        stencilOptions.generateControlVerts = true;
+        stencilOptions.generateControlVerts = false;  // flatten adds them as identity rows
         stencilOptions.generateOffsets = true;
         std::unique_ptr<const Far::StencilTableReal<double>> vertices(
             Far::StencilTableFactoryReal<double>::Create(refiner, stencilOptions));
@@ -366,39 +431,40 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     const FaceLocator& isolation = *out.locator_;
     out.numPtexFaces_ = isolation.numPtexFaces();
 
-    // Patches in OpenSubdiv's global order.
+    // Patches in OpenSubdiv's global order; the control point indices start
+    // as Far's (one block, arrays in order), the biseptic ones are appended.
+    const std::vector<Far::Index>& farVertices = farTable.GetPatchControlVerticesTable();
+    out.controlPointIndices_.assign(farVertices.begin(), farVertices.end());
+    out.patches_.reserve(farTable.GetNumPatchesTotal());
     for (int array = 0, global = 0; array < farTable.GetNumPatchArrays(); ++array) {
         const Far::PatchDescriptor descriptor = farTable.GetPatchArrayDescriptor(array);
-        PatchKind kind;
-        int degree;
+        PatchTable::Patch patch;
         if (descriptor.GetType() == Far::PatchDescriptor::REGULAR) {
-            kind = PatchKind::Regular;
-            degree = 3;
+            patch.kind = PatchKind::Regular;
+            patch.degree = 3;
         } else if (descriptor.GetType() == Far::PatchDescriptor::GREGORY_BASIS) {
-            kind = PatchKind::Gregory;
-            degree = -1;
+            patch.kind = PatchKind::Gregory;
+            patch.degree = -1;
         } else {
             throw std::runtime_error("unexpected OpenSubdiv patch type " + std::to_string(descriptor.GetType()));
         }
+        patch.numControlPoints = descriptor.GetNumControlVertices();
+        patch.farHandle.arrayIndex = array;
+        const int arrayStart = farTable.GetNumPatches(array) > 0
+                                   ? static_cast<int>(farTable.GetPatchArrayVertices(array).begin() - farVertices.data())
+                                   : 0;
         for (int p = 0; p < farTable.GetNumPatches(array); ++p, ++global) {
-            PatchTable::Patch patch;
-            patch.kind = kind;
-            patch.degree = degree;
             patch.param = farTable.GetPatchParam(array, p);
-            patch.farHandle.arrayIndex = array;
             patch.farHandle.patchIndex = global;
-            patch.farHandle.vertIndex = p * descriptor.GetNumControlVertices();
-            const Far::ConstIndexArray cvs = farTable.GetPatchVertices(array, p);
-            patch.firstControlPoint = static_cast<int>(out.controlPointIndices_.size());
-            patch.numControlPoints = cvs.size();
-            out.controlPointIndices_.insert(out.controlPointIndices_.end(), cvs.begin(), cvs.end());
+            patch.farHandle.vertIndex = p * patch.numControlPoints;
+            patch.firstControlPoint = arrayStart + patch.farHandle.vertIndex;
             out.patches_.push_back(patch);
         }
     }
 
     // Extraordinary vertices: cover, or record why not.
-    std::vector<double> accumulator(numBase, 0.0);
-    std::vector<int> touched;
+    // Base vertex -> its slot in the support of the 2-ring being composed, -1 elsewhere.
+    std::vector<int> supportSlot(numBase, -1);
     for (const Candidate& candidate : extraordinaryVertices(refiner)) {
         const Far::TopologyLevel& level = refiner.GetLevel(candidate.level);
         VertexCoverage coverage;
@@ -449,8 +515,40 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
             out.coverage_.push_back(coverage);
             continue;
         }
-        // Cover: compose the cap stencil with the level's vertex stencils.
+        // Cover: compose the cap stencil with the level's vertex stencils,
+        // over the union of the 2-ring points' supports in the base cage.
         const stencil::CapStencil& cap = *stencil::capStencil(ring.valence, options.variant);
+        const StencilTable& levelStencils = out.stencils_;
+        std::vector<int> support;  // base vertices, in order of first appearance
+        std::vector<int> columnStart(cap.columns() + 1, 0), columnSlot;
+        std::vector<double> columnWeight;
+        for (int column = 0; column < cap.columns(); ++column) {
+            const int cv = isolation.controlVertex(candidate.level, ring.points[column]);
+            for (int e = levelStencils.offsets[cv]; e < levelStencils.offsets[cv] + levelStencils.sizes[cv]; ++e) {
+                int& slot = supportSlot[levelStencils.indices[e]];
+                if (slot < 0) {
+                    slot = static_cast<int>(support.size());
+                    support.push_back(levelStencils.indices[e]);
+                }
+                columnSlot.push_back(slot);
+                columnWeight.push_back(levelStencils.weights[e]);
+            }
+            columnStart[column + 1] = static_cast<int>(columnSlot.size());
+        }
+        for (int base : support) supportSlot[base] = -1;
+        std::vector<double> row(support.size());
+        // Neighbouring sectors share their common boundary: C^k(u,0) =
+        // C^(k+1)(0,u), point (i,0) of patch k is point (0,i) of patch k+1
+        // (CapStencil's convention), and the centre is common to all. Those
+        // points get one stencil, so the caps meet exactly (bitwise) and the
+        // update does not compute them twice. Checked on the weights first.
+        double sharingGap = 0.0;
+        for (int i = 0; i < 8; ++i)
+            for (int column = 0; column < cap.columns(); ++column)
+                sharingGap = std::max(sharingGap, std::abs(cap.sectorWeight(0, i * 8, column) -
+                                                           cap.sectorWeight(1, i, column)));
+        const bool shareEdges = sharingGap <= 1e-12;
+        std::vector<int> stencilOf(64 * static_cast<std::size_t>(ring.valence), -1);  // (sector, point) -> stencil
         static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
         for (int k = 0; k < ring.valence; ++k) {
             PatchTable::Patch& patch = out.patches_[capPatches[k]];
@@ -458,47 +556,45 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
             patch.degree = 7;
             patch.firstControlPoint = static_cast<int>(out.controlPointIndices_.size());
             patch.numControlPoints = 64;
-            const int firstStencil = out.stencils_.GetNumStencils();
             out.controlPointIndices_.resize(out.controlPointIndices_.size() + 64);
-            std::vector<std::vector<std::pair<int, double>>> rows(64);
+            if (shareEdges && k > 0)
+                for (int i = 0; i < 8; ++i) stencilOf[64 * k + i] = stencilOf[64 * (k - 1) + i * 8];
+            if (shareEdges && k == ring.valence - 1 && k > 0)
+                for (int i = 1; i < 8; ++i) stencilOf[64 * k + i * 8] = stencilOf[i];
             const int c = ring.corners[k];
-            for (int row = 0; row < 64; ++row) {
-                for (int column = 0; column < cap.columns(); ++column) {
-                    const double w = cap.sectorWeight(k, row, column);
-                    if (w == 0.0) continue;
-                    const int cv = isolation.controlVertex(candidate.level, ring.points[column]);
-                    const StencilTable& s = out.stencils_;
-                    for (int e = s.offsets[cv]; e < s.offsets[cv] + s.sizes[cv]; ++e) {
-                        if (accumulator[s.indices[e]] == 0.0) touched.push_back(s.indices[e]);
-                        accumulator[s.indices[e]] += w * s.weights[e];
+            for (int r = 0; r < 64; ++r) {
+                int& stencilIndex = stencilOf[64 * k + r];
+                if (stencilIndex < 0) {
+                    std::fill(row.begin(), row.end(), 0.0);
+                    for (int column = 0; column < cap.columns(); ++column) {
+                        const double w = cap.sectorWeight(k, r, column);
+                        if (w == 0.0) continue;
+                        for (int e = columnStart[column]; e < columnStart[column + 1]; ++e)
+                            row[columnSlot[e]] += w * columnWeight[e];
                     }
+                    StencilTable& stencils = out.stencils_;
+                    stencilIndex = stencils.GetNumStencils();
+                    stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
+                    for (std::size_t slot = 0; slot < support.size(); ++slot) {
+                        if (row[slot] == 0.0) continue;
+                        stencils.indices.push_back(support[slot]);
+                        stencils.weights.push_back(row[slot]);
+                    }
+                    stencils.sizes.push_back(static_cast<int>(stencils.indices.size()) - stencils.offsets.back());
                 }
-                for (int base : touched) {
-                    rows[row].push_back({base, accumulator[base]});
-                    accumulator[base] = 0.0;
-                }
-                touched.clear();
                 // Cap (u,v) = (i/7, j/7) -> the face's ptex frame, EV at corner c.
-                const int i = row / 8, j = row % 8;
+                const int i = r / 8, j = r % 8;
                 const int du1 = cornerU[(c + 1) % 4] - cornerU[c], dv1 = cornerV[(c + 1) % 4] - cornerV[c];
                 const int du3 = cornerU[(c + 3) % 4] - cornerU[c], dv3 = cornerV[(c + 3) % 4] - cornerV[c];
                 const int I = 7 * cornerU[c] + i * du1 + j * du3, J = 7 * cornerV[c] + i * dv1 + j * dv3;
-                out.controlPointIndices_[patch.firstControlPoint + I * 8 + J] = firstStencil + row;
-            }
-            for (const auto& row : rows) {
-                out.stencils_.offsets.push_back(static_cast<int>(out.stencils_.indices.size()));
-                out.stencils_.sizes.push_back(static_cast<int>(row.size()));
-                for (const auto& [base, weight] : row) {
-                    out.stencils_.indices.push_back(base);
-                    out.stencils_.weights.push_back(weight);
-                }
+                out.controlPointIndices_[patch.firstControlPoint + I * 8 + J] = stencilIndex;
             }
         }
         coverage.covered = true;
         out.coverage_.push_back(coverage);
     }
-    out.stencils_.weightsFloat.assign(out.stencils_.weights.begin(), out.stencils_.weights.end());
-    attempt.table = std::move(table);
+        out.stencils_.weightsFloat.assign(out.stencils_.weights.begin(), out.stencils_.weights.end());
+        attempt.table = std::move(table);
     return attempt;
 }
 

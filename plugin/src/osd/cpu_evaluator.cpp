@@ -1,6 +1,8 @@
 #include "osdg2/osd/cpu_evaluator.h"
 
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace osdg2::osd {
 
@@ -10,23 +12,31 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
     if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
     src += srcDesc.offset;
     dst += dstDesc.offset;
-    const bool useFloat = sizeof(REAL) == sizeof(float);
+    const REAL* weights = nullptr;  // float weights for float buffers
+    if constexpr (std::is_same_v<REAL, float>)
+        weights = stencils.weightsFloat.data();
+    else
+        weights = stencils.weights.data();
     const int* sizes = stencils.sizes.data();
     const int* offsets = stencils.offsets.data();
     const int* indices = stencils.indices.data();
-    // Identity stencils (the base vertices themselves): a copy, exact.
-    for (int s = 0; s < stencils.numCopies; ++s) {
-        const REAL* in = src + static_cast<std::size_t>(s) * srcDesc.stride;
-        REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
-        for (int c = 0; c < dstDesc.length; ++c) out[c] = in[c];
+    // Identity stencils (the base vertices themselves): a copy, exact; one
+    // block copy for packed buffers (on a large cage it is a third of the update).
+    if (srcDesc.stride == srcDesc.length && dstDesc.stride == dstDesc.length) {
+        std::copy(src, src + static_cast<std::size_t>(stencils.numCopies) * srcDesc.length, dst);
+    } else {
+        for (int s = 0; s < stencils.numCopies; ++s) {
+            const REAL* in = src + static_cast<std::size_t>(s) * srcDesc.stride;
+            REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
+            for (int c = 0; c < dstDesc.length; ++c) out[c] = in[c];
+        }
     }
     if (dstDesc.length == 3) {
         // The general loop's order of summation, in registers: identical results.
         for (int s = stencils.numCopies; s < stencils.GetNumStencils(); ++s) {
             REAL x = 0, y = 0, z = 0;
             for (int k = offsets[s], end = offsets[s] + sizes[s]; k < end; ++k) {
-                const REAL weight =
-                    useFloat ? static_cast<REAL>(stencils.weightsFloat[k]) : static_cast<REAL>(stencils.weights[k]);
+                const REAL weight = weights[k];
                 const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcDesc.stride;
                 x += weight * in[0];
                 y += weight * in[1];
@@ -43,7 +53,7 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
         REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
         for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
         for (int k = stencils.offsets[s]; k < stencils.offsets[s] + stencils.sizes[s]; ++k) {
-            const REAL weight = useFloat ? static_cast<REAL>(stencils.weightsFloat[k]) : static_cast<REAL>(stencils.weights[k]);
+            const REAL weight = weights[k];
             const REAL* in = src + static_cast<std::size_t>(stencils.indices[k]) * srcDesc.stride;
             for (int c = 0; c < dstDesc.length; ++c) out[c] += weight * in[c];
         }
