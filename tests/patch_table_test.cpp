@@ -294,6 +294,40 @@ TEST(PatchTable, CapsShareTheirCommonBoundaryPoints) {
     }
 }
 
+// Without its topology the table is the same (stencils, patches, surface) and
+// outlives the caller's refiner; the topology queries say what is missing.
+TEST(PatchTable, TablesOnlyWithoutTopologyAreTheSame) {
+    const far::Mesh mesh = shape("catmark_car");
+    far::PatchTableOptions lean;
+    lean.keepTopology = false;
+    std::unique_ptr<far::PatchTable> table;
+    {
+        const auto refiner = far::createTopologyRefiner(mesh);
+        table = far::PatchTableFactory::Create(*refiner, lean);
+    }  // the caller's refiner is gone; the table must not refer to it
+    const Built full = build(mesh);
+    const far::StencilTable& a = table->GetControlPointStencilTable();
+    const far::StencilTable& b = full.table->GetControlPointStencilTable();
+    EXPECT_EQ(a.indices, b.indices);
+    EXPECT_EQ(a.weights, b.weights);
+    ASSERT_EQ(table->GetNumPatches(), full.table->GetNumPatches());
+    const std::vector<Eigen::Vector3d> pointsA = osd::controlPoints(*table, mesh.positions);
+    const std::vector<Eigen::Vector3d> pointsB = osd::controlPoints(*full.table, mesh.positions);
+    for (int p = 0; p < table->GetNumPatches(); p += 7) {
+        EXPECT_EQ(table->GetPatch(p).kind, full.table->GetPatch(p).kind);
+        const Far::PatchParam param = table->GetPatch(p).param;
+        double u = 0.3, v = 0.6;
+        param.Unnormalize(u, v);
+        const osd::LimitSample sa = osd::evaluate(*table, pointsA, p, u, v);
+        const osd::LimitSample sb = osd::evaluate(*full.table, pointsB, p, u, v);
+        EXPECT_EQ(sa.position, sb.position);
+        EXPECT_EQ(sa.duu, sb.duu);
+    }
+    EXPECT_THROW(table->GetRefiner(), std::logic_error);
+    EXPECT_THROW(table->GetFaceDomain(1, 0), std::logic_error);
+    EXPECT_THROW(table->FindPatchOnFace(1, 0), std::logic_error);
+}
+
 TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
     const Built car = build(shape("catmark_pole8"));
     const far::StencilTable& stencils = car.table->GetControlPointStencilTable();

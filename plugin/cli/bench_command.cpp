@@ -310,20 +310,42 @@ int benchPatches(const std::vector<std::string>& args) {
     std::vector<Row> rows;
     OpenSubdivTables osd;
     std::unique_ptr<far::PatchTable> g2;
+    // Like Far::PatchTable, the evaluation tables only (no topology kept).
     far::PatchTableOptions g2Options;
     g2Options.isolationLevel = isolation;
+    g2Options.keepTopology = false;
     const auto build = bestOfAlternating(
         repeats, [&] { osd = buildOpenSubdiv(*baseRefiner, isolation); },
         [&] { g2 = far::PatchTableFactory::Create(*baseRefiner, g2Options); });
-    rows.push_back({"construction, isolation level " + std::to_string(isolation), "s", build.first, build.second, false});
+    rows.push_back({"construction, level " + std::to_string(isolation) + ", tables only", "s", build.first,
+                    build.second, false});
     {
-        // The level osdg2 picks by itself, and OpenSubdiv at that level.
+        far::PatchTableOptions keeping = g2Options;
+        keeping.keepTopology = true;
+        const auto kept = bestOfAlternating(
+            repeats, [&] { buildOpenSubdiv(*baseRefiner, isolation); },
+            [&] { far::PatchTableFactory::Create(*baseRefiner, keeping); });
+        rows.push_back({"construction, level " + std::to_string(isolation) + ", keepTopology (default)", "s",
+                        kept.first, kept.second, false});
+    }
+    {
+        // The level osdg2 picks by itself (default options), and OpenSubdiv at that level.
         int level = far::PatchTableFactory::Create(*baseRefiner)->GetIsolationLevel();
         const auto automatic = bestOfAlternating(
             repeats, [&] { buildOpenSubdiv(*baseRefiner, level); },
             [&] { level = far::PatchTableFactory::Create(*baseRefiner)->GetIsolationLevel(); });
         rows.push_back({"construction, osdg2 automatic (level " + std::to_string(level) + ")", "s", automatic.first,
                         automatic.second, false});
+    }
+
+    {
+        // What a user pays from the mesh: the base refiner from the cage's
+        // topology (the same call for both), then the tables.
+        const auto fromMesh = bestOfAlternating(
+            repeats, [&] { buildOpenSubdiv(*far::createTopologyRefiner(cage), isolation); },
+            [&] { far::PatchTableFactory::Create(*far::createTopologyRefiner(cage), g2Options); });
+        rows.push_back({"construction from the mesh (refiner + tables only)", "s", fromMesh.first, fromMesh.second,
+                        false});
     }
 
     // Counts of the table at the fixed level.

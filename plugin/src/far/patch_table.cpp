@@ -128,9 +128,26 @@ private:
     std::vector<int> levelOffsets_;
 };
 
-PatchTable::FaceDomain PatchTable::GetFaceDomain(int level, int face) const { return locator_->domain(level, face); }
+namespace {
+void requireTopology(bool kept, const char* call) {
+    if (!kept)
+        throw std::logic_error(std::string("PatchTable::") + call +
+                               " needs the table's topology: build it with Options::keepTopology = true");
+}
+}  // namespace
+
+const Far::TopologyRefiner& PatchTable::GetRefiner() const {
+    requireTopology(refiner_ != nullptr, "GetRefiner");
+    return *refiner_;
+}
+
+PatchTable::FaceDomain PatchTable::GetFaceDomain(int level, int face) const {
+    requireTopology(locator_ != nullptr, "GetFaceDomain");
+    return locator_->domain(level, face);
+}
 
 int PatchTable::FindPatchOnFace(int level, int face) const {
+    requireTopology(locator_ != nullptr, "FindPatchOnFace");
     const Far::PatchTable::PatchHandle* handle = locator_->patchOn(level, face);
     return handle ? handle->patchIndex : -1;
 }
@@ -370,12 +387,20 @@ void TopologyRefinerFactory<BaseLevelSource>::reportInvalidTopology(TopologyErro
 namespace osdg2::far {
 namespace {
 
-// TopologyRefinerFactory's copy constructor shares the base level with its
-// source, which would tie the table's lifetime to the caller's refiner.
-std::unique_ptr<Far::TopologyRefiner> copyBaseLevel(const Far::TopologyRefiner& source) {
-    using Factory = Far::TopologyRefinerFactory<BaseLevelSource>;
-    std::unique_ptr<Far::TopologyRefiner> copy(Factory::Create(
-        BaseLevelSource{source.GetLevel(0)}, Factory::Options(source.GetSchemeType(), source.GetSchemeOptions())));
+// A refiner to refine adaptively: an independent copy of the base level when
+// the table keeps it (TopologyRefinerFactory's copy constructor shares the
+// base level with its source, which would tie the table's lifetime to the
+// caller's refiner), else that shared copy, used during construction only
+// (refinement leaves the shared base level as it is).
+std::unique_ptr<Far::TopologyRefiner> refinerToRefine(const Far::TopologyRefiner& source, bool independent) {
+    std::unique_ptr<Far::TopologyRefiner> copy;
+    if (independent) {
+        using Factory = Far::TopologyRefinerFactory<BaseLevelSource>;
+        copy.reset(Factory::Create(BaseLevelSource{source.GetLevel(0)},
+                                   Factory::Options(source.GetSchemeType(), source.GetSchemeOptions())));
+    } else {
+        copy.reset(Far::TopologyRefinerFactory<Far::TopologyDescriptor>::Create(source));
+    }
     if (!copy) throw std::runtime_error("OpenSubdiv could not copy the base level");
     return copy;
 }
@@ -396,19 +421,19 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     Attempt attempt;
     auto table = std::make_unique<PatchTable>();
     PatchTable& out = *table;
-    out.refiner_ = copyBaseLevel(source);
+    std::unique_ptr<Far::TopologyRefiner> refined = refinerToRefine(source, options.keepTopology);
     Far::PatchTableFactory::Options patchOptions(isolationLevel);
     patchOptions.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
     patchOptions.shareEndCapPatchPoints = false;
     patchOptions.generateVaryingTables = false;
     patchOptions.SetPatchPrecision<double>();
-    out.refiner_->RefineAdaptive(patchOptions.GetRefineAdaptiveOptions());
-    out.farTable_.reset(Far::PatchTableFactory::Create(*out.refiner_, patchOptions));
+    refined->RefineAdaptive(patchOptions.GetRefineAdaptiveOptions());
+    out.farTable_.reset(Far::PatchTableFactory::Create(*refined, patchOptions));
     if (!out.farTable_) throw std::runtime_error("OpenSubdiv could not build a patch table");
     out.isolationLevel_ = isolationLevel;
     out.variant_ = options.variant;
 
-    const Far::TopologyRefiner& refiner = *out.refiner_;
+    const Far::TopologyRefiner& refiner = *refined;
     const int numBase = refiner.GetLevel(0).GetNumVertices();
     {
         Far::StencilTableFactoryReal<double>::Options stencilOptions;
@@ -593,8 +618,12 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         coverage.covered = true;
         out.coverage_.push_back(coverage);
     }
-        out.stencils_.weightsFloat.assign(out.stencils_.weights.begin(), out.stencils_.weights.end());
-        attempt.table = std::move(table);
+    out.stencils_.weightsFloat.assign(out.stencils_.weights.begin(), out.stencils_.weights.end());
+    if (options.keepTopology)
+        out.refiner_ = std::move(refined);
+    else
+        out.locator_.reset();  // it refers to the refiner, which goes now
+    attempt.table = std::move(table);
     return attempt;
 }
 

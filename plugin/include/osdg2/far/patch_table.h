@@ -50,6 +50,14 @@ struct PatchTableOptions {
     stencil::Variant variant = stencil::kDefaultVariant;
     // false: keep OpenSubdiv's Gregory end caps everywhere (the baseline).
     bool g2EndCaps = true;
+    // true: the table keeps its own adaptively refined copy of the base
+    // level, for GetRefiner, GetFaceDomain and FindPatchOnFace (and what uses
+    // them: osd::sharedEdges, measureEdgeContinuity, measureFairness).
+    // false: like Far::PatchTable, the table keeps no topology; construction
+    // refines a copy that shares the caller's base level (as
+    // Far::TopologyRefinerFactory's copy does) and drops it, which saves the
+    // copy of the base level; those three calls then throw std::logic_error.
+    bool keepTopology = true;
     static constexpr int kMaxAutomaticLevel = 5;
 };
 
@@ -113,11 +121,12 @@ public:
     // The OpenSubdiv table (Gregory end caps) this one extends; its global
     // patch indices equal this table's.
     const Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
-    const Far::TopologyRefiner& GetRefiner() const { return *refiner_; }
+    // The adaptively refined refiner (Options::keepTopology).
+    const Far::TopologyRefiner& GetRefiner() const;
 
 private:
     friend struct PatchTableBuilder;
-    std::unique_ptr<Far::TopologyRefiner> refiner_;  // adaptively refined copy of the caller's base level
+    std::unique_ptr<Far::TopologyRefiner> refiner_;  // adaptively refined copy of the caller's base level, or null
     std::unique_ptr<const Far::PatchTable> farTable_;
     std::shared_ptr<const FaceLocator> locator_;
     std::vector<Patch> patches_;
@@ -132,8 +141,8 @@ private:
 class PatchTableFactory {
 public:
     using Options = PatchTableOptions;
-    // Refines an independent copy of `refiner`'s base level adaptively and
-    // builds the table; the table does not refer to `refiner` afterwards.
+    // Refines a copy of `refiner`'s base level adaptively and builds the
+    // table; the table does not refer to `refiner` afterwards.
     // Throws std::invalid_argument for the Proxy variant, std::runtime_error
     // when OpenSubdiv cannot build a patch table.
     static std::unique_ptr<PatchTable> Create(const Far::TopologyRefiner& refiner, Options options = Options());
