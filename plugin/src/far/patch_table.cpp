@@ -487,9 +487,21 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         }
     }
 
-    // Extraordinary vertices: cover, or record why not.
-    // Base vertex -> its slot in the support of the 2-ring being composed, -1 elsewhere.
-    std::vector<int> supportSlot(numBase, -1);
+    // Extraordinary vertices: cover, or record why not. First every vertex's
+    // coverage and, for those covered, the support of its 2-ring in the base
+    // cage, so that the table grows once; then the caps are composed.
+    struct Cover {
+        std::shared_ptr<const stencil::CapStencil> cap;
+        TwoRing ring;
+        std::vector<int> capPatches;
+        std::vector<int> support;           // base vertices, in order of first appearance
+        std::vector<int> columnStart;       // 2-ring column c's entries: [columnStart[c], columnStart[c+1])
+        std::vector<int> columnSlot;        // entry -> slot in support
+        std::vector<double> columnWeight;   // entry -> weight of that base vertex
+    };
+    std::vector<Cover> covers;
+    std::vector<int> supportSlot(numBase, -1);  // base vertex -> slot in the current support, -1 elsewhere
+    std::size_t newRows = 0, newEntries = 0;
     for (const Candidate& candidate : extraordinaryVertices(refiner)) {
         const Far::TopologyLevel& level = refiner.GetLevel(candidate.level);
         VertexCoverage coverage;
@@ -508,7 +520,8 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
             coverage.reason = gatherTwoRing(level, candidate.vertex, ring);
             if (!coverage.reason.empty()) ++attempt.depthFixable;
         }
-        std::vector<int> capPatches;
+        Cover cover;
+        std::vector<int>& capPatches = cover.capPatches;
         if (coverage.reason.empty()) {
             for (int k = 0; k < ring.valence && coverage.reason.empty(); ++k) {
                 const auto* cap = isolation.patchOn(candidate.level, ring.faces[k]);
@@ -540,28 +553,49 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
             out.coverage_.push_back(coverage);
             continue;
         }
-        // Cover: compose the cap stencil with the level's vertex stencils,
-        // over the union of the 2-ring points' supports in the base cage.
-        const stencil::CapStencil& cap = *stencil::capStencil(ring.valence, options.variant);
+        cover.cap = stencil::capStencil(ring.valence, options.variant);
         const StencilTable& levelStencils = out.stencils_;
-        std::vector<int> support;  // base vertices, in order of first appearance
-        std::vector<int> columnStart(cap.columns() + 1, 0), columnSlot;
-        std::vector<double> columnWeight;
-        for (int column = 0; column < cap.columns(); ++column) {
+        cover.columnStart.assign(cover.cap->columns() + 1, 0);
+        for (int column = 0; column < cover.cap->columns(); ++column) {
             const int cv = isolation.controlVertex(candidate.level, ring.points[column]);
             for (int e = levelStencils.offsets[cv]; e < levelStencils.offsets[cv] + levelStencils.sizes[cv]; ++e) {
                 int& slot = supportSlot[levelStencils.indices[e]];
                 if (slot < 0) {
-                    slot = static_cast<int>(support.size());
-                    support.push_back(levelStencils.indices[e]);
+                    slot = static_cast<int>(cover.support.size());
+                    cover.support.push_back(levelStencils.indices[e]);
                 }
-                columnSlot.push_back(slot);
-                columnWeight.push_back(levelStencils.weights[e]);
+                cover.columnSlot.push_back(slot);
+                cover.columnWeight.push_back(levelStencils.weights[e]);
             }
-            columnStart[column + 1] = static_cast<int>(columnSlot.size());
+            cover.columnStart[column + 1] = static_cast<int>(cover.columnSlot.size());
         }
-        for (int base : support) supportSlot[base] = -1;
-        std::vector<double> row(support.size());
+        for (int base : cover.support) supportSlot[base] = -1;
+        newRows += 64 * static_cast<std::size_t>(ring.valence);
+        newEntries += 64 * static_cast<std::size_t>(ring.valence) * cover.support.size();
+        cover.ring = std::move(ring);
+        covers.push_back(std::move(cover));
+        coverage.covered = true;
+        out.coverage_.push_back(coverage);
+    }
+    {
+        StencilTable& stencils = out.stencils_;
+        stencils.sizes.reserve(stencils.sizes.size() + newRows);
+        stencils.offsets.reserve(stencils.offsets.size() + newRows);
+        stencils.indices.reserve(stencils.indices.size() + newEntries);
+        stencils.weights.reserve(stencils.weights.size() + newEntries);
+        out.controlPointIndices_.reserve(out.controlPointIndices_.size() + newRows);
+    }
+
+    // Compose each cap stencil with the level's vertex stencils. Row r of
+    // sector k is sum_c W(r, c) S(rot_k^-1(c)), W the sector-0 weights
+    // (CapStencil::sectorWeight) and S(c) the base stencil of 2-ring column
+    // c; summed for all 64 rows at once, rows contiguous.
+    static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
+    std::vector<double> sums;  // [slot * 64 + r]
+    for (const Cover& cover : covers) {
+        const stencil::CapStencil& cap = *cover.cap;
+        const TwoRing& ring = cover.ring;
+        const int n = ring.valence;
         // Neighbouring sectors share their common boundary: C^k(u,0) =
         // C^(k+1)(0,u), point (i,0) of patch k is point (0,i) of patch k+1
         // (CapStencil's convention), and the centre is common to all. Those
@@ -570,13 +604,23 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         double sharingGap = 0.0;
         for (int i = 0; i < 8; ++i)
             for (int column = 0; column < cap.columns(); ++column)
-                sharingGap = std::max(sharingGap, std::abs(cap.sectorWeight(0, i * 8, column) -
-                                                           cap.sectorWeight(1, i, column)));
+                sharingGap = std::max(sharingGap,
+                                      std::abs(cap.sectorWeight(0, i * 8, column) - cap.sectorWeight(1, i, column)));
         const bool shareEdges = sharingGap <= 1e-12;
-        std::vector<int> stencilOf(64 * static_cast<std::size_t>(ring.valence), -1);  // (sector, point) -> stencil
-        static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
-        for (int k = 0; k < ring.valence; ++k) {
-            PatchTable::Patch& patch = out.patches_[capPatches[k]];
+        std::vector<int> stencilOf(64 * static_cast<std::size_t>(n), -1);  // (sector, point) -> stencil
+        const std::size_t m = cover.support.size();
+        for (int k = 0; k < n; ++k) {
+            sums.assign(64 * m, 0.0);
+            for (int column = 0; column < cap.columns(); ++column) {
+                const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
+                const double* w = cap.weights.col(column).data();
+                for (int e = cover.columnStart[label]; e < cover.columnStart[label + 1]; ++e) {
+                    double* sum = &sums[64 * static_cast<std::size_t>(cover.columnSlot[e])];
+                    const double scale = cover.columnWeight[e];
+                    for (int r = 0; r < 64; ++r) sum[r] += scale * w[r];
+                }
+            }
+            PatchTable::Patch& patch = out.patches_[cover.capPatches[k]];
             patch.kind = PatchKind::Biseptic;
             patch.degree = 7;
             patch.firstControlPoint = static_cast<int>(out.controlPointIndices_.size());
@@ -584,26 +628,20 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
             out.controlPointIndices_.resize(out.controlPointIndices_.size() + 64);
             if (shareEdges && k > 0)
                 for (int i = 0; i < 8; ++i) stencilOf[64 * k + i] = stencilOf[64 * (k - 1) + i * 8];
-            if (shareEdges && k == ring.valence - 1 && k > 0)
+            if (shareEdges && k == n - 1 && k > 0)
                 for (int i = 1; i < 8; ++i) stencilOf[64 * k + i * 8] = stencilOf[i];
             const int c = ring.corners[k];
             for (int r = 0; r < 64; ++r) {
                 int& stencilIndex = stencilOf[64 * k + r];
                 if (stencilIndex < 0) {
-                    std::fill(row.begin(), row.end(), 0.0);
-                    for (int column = 0; column < cap.columns(); ++column) {
-                        const double w = cap.sectorWeight(k, r, column);
-                        if (w == 0.0) continue;
-                        for (int e = columnStart[column]; e < columnStart[column + 1]; ++e)
-                            row[columnSlot[e]] += w * columnWeight[e];
-                    }
                     StencilTable& stencils = out.stencils_;
                     stencilIndex = stencils.GetNumStencils();
                     stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
-                    for (std::size_t slot = 0; slot < support.size(); ++slot) {
-                        if (row[slot] == 0.0) continue;
-                        stencils.indices.push_back(support[slot]);
-                        stencils.weights.push_back(row[slot]);
+                    for (std::size_t slot = 0; slot < m; ++slot) {
+                        const double weight = sums[64 * slot + r];
+                        if (weight == 0.0) continue;
+                        stencils.indices.push_back(cover.support[slot]);
+                        stencils.weights.push_back(weight);
                     }
                     stencils.sizes.push_back(static_cast<int>(stencils.indices.size()) - stencils.offsets.back());
                 }
@@ -615,8 +653,6 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
                 out.controlPointIndices_[patch.firstControlPoint + I * 8 + J] = stencilIndex;
             }
         }
-        coverage.covered = true;
-        out.coverage_.push_back(coverage);
     }
     out.stencils_.weightsFloat.assign(out.stencils_.weights.begin(), out.stencils_.weights.end());
     if (options.keepTopology)
