@@ -121,7 +121,10 @@ void validateMesh(const Mesh& mesh, const SourceLines* lines) {
         fail(mesh.name + ": faceVertexIndices has " + std::to_string(mesh.faceVertexIndices.size()) +
              " entries, faceVertexCounts sum to " + std::to_string(indexTotal));
 
+    // The edges, only to check the creases against (a hash set of a
+    // million-face cage's edges costs more than refining it).
     std::unordered_set<uint64_t> edges;
+    const bool needEdges = !mesh.creases.empty();
     std::vector<int> sorted;
     size_t offset = 0;
     for (size_t f = 0; f < mesh.faceVertexCounts.size(); ++f) {
@@ -140,7 +143,8 @@ void validateMesh(const Mesh& mesh, const SourceLines* lines) {
         if (repeated != sorted.end())
             fail(where("face", faceLines, f) + "degenerate face: vertex " + std::to_string(*repeated + (lines ? 1 : 0)) +
                  " appears twice");
-        for (int i = 0; i < count; ++i) edges.insert(edgeKey(face[i], face[(i + 1) % count]));
+        if (needEdges)
+            for (int i = 0; i < count; ++i) edges.insert(edgeKey(face[i], face[(i + 1) % count]));
     }
 
     auto checkSharpness = [&](const std::string& at, float sharpness) {
