@@ -8,8 +8,8 @@ layout(local_size_x = 64) in;
 
 #include "patch_eval.glsl"
 
-layout(std430, binding = 5) readonly buffer Coords { uint coords[]; };
-layout(std430, binding = 6) writeonly buffer Results { float results[]; };
+layout(std430, binding = 4) readonly buffer Coords { uint coords[]; };
+layout(std430, binding = 5) writeonly buffer Results { float results[]; };
 
 layout(push_constant) uniform Push { int numCoords; int rowLength; } push;
 

@@ -1,6 +1,8 @@
-// Patch evaluation shared by eval_patches.comp and tessellate.comp: bicubic
-// and biseptic Bezier patches and OpenSubdiv's Gregory basis patches, with
-// first and second derivatives, unit normal and curvature.
+// Patch evaluation shared by eval_patches.comp and tessellate.comp, on the
+// tables of far::PatchTable itself (the ones osd::CpuEvaluator uses):
+// regular patches as OpenSubdiv's bicubic B-spline patches with its boundary
+// rule, biseptic Bezier patches (64 points) and OpenSubdiv's Gregory basis
+// patches (20 points); first and second derivatives, unit normal, curvature.
 //
 // Bernstein values use a power table and binomial coefficients, never an
 // in-place de Casteljau loop: lavapipe silently miscompiled two such loops
@@ -8,18 +10,18 @@
 // (tests/vulkan_test.cpp).
 //
 // Precision: compiled twice, with OSDG2_DOUBLE (control points and all
-// arithmetic in double; needs shaderFloat64) and without (float). Float
-// control points carry the rounding of the stencil sums at the scale of the
-// base cage, which the derivatives of deep (small) patches amplify by
-// 1/size and 1/size^2; double keeps the results at float storage precision.
-// The output records are float either way.
+// arithmetic in double; needs shaderFloat64) and without (float). Either
+// way the control points are (hi, lo) pairs (stencils.comp) and a patch is
+// evaluated relative to its first control point, the differences taken
+// before rounding, so that the rounding of the sums is at the scale of the
+// patch, not of the model. The output records are float either way.
 //
-// Tables (flat, from far::buildExportTable):
-//   patches[4p..4p+3]       kind (0 regular bicubic Bezier, 1 biseptic, 2 Gregory),
-//                           first entry in controlPointIndices, anchor base vertex, unused
-//   patchRanges[4p..4p+3]   ptex u0, v0, size, derivative scale (d/du = scale d/ds)
-//   controlPoints[3c..3c+2] patch points relative to their patch's anchor base vertex
-//   basePositions           double: [3b..3b+2]; float: [6b..6b+5] = hi xyz, lo xyz (x = hi + lo)
+// Tables (flat):
+//   patches[4p..4p+3]       kind (0 regular, 1 biseptic, 2 Gregory), first entry of the patch in
+//                           controlPointIndices, boundary mask (Far::PatchParam::GetBoundary()), unused
+//   patchRanges[4p..4p+3]   ptex u0, v0, size, derivative scale 2^depth (d/du = scale d/ds)
+//   controlPointIndices     far::PatchTable::GetPatchControlPoints()
+//   controlPoints           EvalStencils output, [6c..6c+5] = hi xyz, lo xyz (x = hi + lo)
 
 #ifdef OSDG2_DOUBLE
 #define REAL double
@@ -33,11 +35,6 @@ layout(std430, binding = 0) readonly buffer Patches { int patches[]; };
 layout(std430, binding = 1) readonly buffer PatchRanges { float patchRanges[]; };
 layout(std430, binding = 2) readonly buffer ControlPointIndices { int controlPointIndices[]; };
 layout(std430, binding = 3) readonly buffer ControlPoints { REAL controlPoints[]; };
-#ifdef OSDG2_DOUBLE
-layout(std430, binding = 4) readonly buffer BasePositions { double basePositions[]; };
-#else
-layout(std430, binding = 4) readonly buffer BasePositions { float basePositions[]; };
-#endif
 
 // One output record per sample (kRecordFloats floats): position, du, dv, duu,
 // duv, dvv, normal (3 each), H, K, k1, k2, and the second fundamental form
@@ -94,26 +91,20 @@ const float kBinomial[64] = float[64](
 OSDG2_BERNSTEIN(bernstein3, 3)
 OSDG2_BERNSTEIN(bernstein7, 7)
 
-VEC3 controlPoint(int entry) {
-    const int c = controlPointIndices[entry];
-    return VEC3(controlPoints[3 * c], controlPoints[3 * c + 1], controlPoints[3 * c + 2]);
-}
-
-VEC3 anchorPosition(int vertex) {
-#ifdef OSDG2_DOUBLE
-    const int b = 3 * vertex;
-    return VEC3(basePositions[b], basePositions[b + 1], basePositions[b + 2]);
-#else
-    const int b = 6 * vertex;
-    return vec3(basePositions[b], basePositions[b + 1], basePositions[b + 2]) +
-           vec3(basePositions[b + 3], basePositions[b + 4], basePositions[b + 5]);
-#endif
-}
+// Control point c relative to control point `origin` (both indices into
+// controlPoints, hi + lo pairs): the difference of the pairs, rounded once,
+// so that it keeps the precision of the difference, not of the coordinates.
+VEC3 pointHi(int c) { return VEC3(controlPoints[6 * c], controlPoints[6 * c + 1], controlPoints[6 * c + 2]); }
+VEC3 pointLo(int c) { return VEC3(controlPoints[6 * c + 3], controlPoints[6 * c + 4], controlPoints[6 * c + 5]); }
+VEC3 relativePoint(int c, int origin) { return (pointHi(c) - pointHi(origin)) + (pointLo(c) - pointLo(origin)); }
+VEC3 originPosition(int origin, VEC3 relative) { return pointHi(origin) + (pointLo(origin) + relative); }
+// The patch's control point `entry` (an index into controlPointIndices).
+VEC3 controlPoint(int entry, int origin) { return relativePoint(controlPointIndices[entry], origin); }
 
 // Tensor-product Bezier patch of bidegree (N, N), points row-major
-// i*(N+1)+j (i the s index), relative to the anchor; derivatives in (s, t).
+// i*(N+1)+j (i the s index); derivatives in (s, t).
 #define OSDG2_BEZIER(NAME, BERNSTEIN, N)                                      \
-    Sample NAME(int first, REAL s, REAL t) {                                  \
+    Sample NAME(int first, int origin, REAL s, REAL t) {                      \
         REAL bs[N + 1], ds[N + 1], dds[N + 1], bt[N + 1], dt[N + 1], ddt[N + 1]; \
         BERNSTEIN(s, bs, ds, dds);                                            \
         BERNSTEIN(t, bt, dt, ddt);                                            \
@@ -122,7 +113,7 @@ VEC3 anchorPosition(int vertex) {
             /* the row's sums against bt, dt, ddt, then the s factors */     \
             VEC3 row = VEC3(0), rowT = VEC3(0), rowTT = VEC3(0);              \
             [[unroll]] for (int j = 0; j <= N; ++j) {                         \
-                const VEC3 c = controlPoint(first + i * (N + 1) + j);         \
+                const VEC3 c = controlPoint(first + i * (N + 1) + j, origin); \
                 row += bt[j] * c;                                             \
                 rowT += dt[j] * c;                                            \
                 rowTT += ddt[j] * c;                                          \
@@ -136,19 +127,87 @@ VEC3 anchorPosition(int vertex) {
         }                                                                     \
         return r;                                                             \
     }
-OSDG2_BEZIER(evalBicubic, bernstein3, 3)
 OSDG2_BEZIER(evalBiseptic, bernstein7, 7)
+
+// The uniform cubic B-spline basis at x (values, first and second
+// derivatives), as Far::PatchTable::EvaluateBasis computes it.
+void bspline(REAL x, out REAL value[4], out REAL first[4], out REAL second[4]) {
+    const REAL x2 = x * x, x3 = x2 * x;
+    value[0] = (1.0 - 3.0 * (x - x2) - x3) / 6.0;
+    value[1] = (4.0 - 6.0 * x2 + 3.0 * x3) / 6.0;
+    value[2] = (1.0 + 3.0 * (x + x2 - x3)) / 6.0;
+    value[3] = x3 / 6.0;
+    first[0] = -0.5 * x2 + x - 0.5;
+    first[1] = 1.5 * x2 - 2.0 * x;
+    first[2] = -1.5 * x2 + x + 0.5;
+    first[3] = 0.5 * x2;
+    second[0] = 1.0 - x;
+    second[1] = 3.0 * x - 2.0;
+    second[2] = 1.0 - 3.0 * x;
+    second[3] = x;
+}
+
+// OpenSubdiv's boundary rule for regular patches: beyond a boundary edge the
+// missing row of points is the reflection 2 P1 - P2, folded into the weights
+// of one direction (low: the row at index 0 is missing, high: index 3).
+void foldBoundary(bool low, bool high, inout REAL w[4]) {
+    if (low) {
+        w[2] -= w[0];
+        w[1] += 2.0 * w[0];
+        w[0] = 0.0;
+    }
+    if (high) {
+        w[1] -= w[3];
+        w[2] += 2.0 * w[3];
+        w[3] = 0.0;
+    }
+}
+
+// Regular patch: 16 B-spline control points 4i+j, j along s, i along t (Far's
+// order), boundary mask bits 1: t = 0, 2: s = 1, 4: t = 1, 8: s = 0.
+Sample evalRegular(int first, int origin, int boundary, REAL s, REAL t) {
+    REAL ws[4], ds[4], dds[4], wt[4], dt[4], ddt[4];
+    bspline(s, ws, ds, dds);
+    bspline(t, wt, dt, ddt);
+    if (boundary != 0) {
+        const bool s0 = (boundary & 8) != 0, s1 = (boundary & 2) != 0;
+        const bool t0 = (boundary & 1) != 0, t1 = (boundary & 4) != 0;
+        foldBoundary(s0, s1, ws);
+        foldBoundary(s0, s1, ds);
+        foldBoundary(s0, s1, dds);
+        foldBoundary(t0, t1, wt);
+        foldBoundary(t0, t1, dt);
+        foldBoundary(t0, t1, ddt);
+    }
+    Sample r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0));
+    [[unroll]] for (int i = 0; i < 4; ++i) {
+        VEC3 row = VEC3(0), rowS = VEC3(0), rowSS = VEC3(0);
+        [[unroll]] for (int j = 0; j < 4; ++j) {
+            const VEC3 c = controlPoint(first + 4 * i + j, origin);
+            row += ws[j] * c;
+            rowS += ds[j] * c;
+            rowSS += dds[j] * c;
+        }
+        r.position += wt[i] * row;
+        r.du += wt[i] * rowS;
+        r.dv += dt[i] * row;
+        r.duu += wt[i] * rowSS;
+        r.duv += dt[i] * rowS;
+        r.dvv += ddt[i] * row;
+    }
+    return r;
+}
 
 // OpenSubdiv's Gregory basis patch (docs/export-format.md): the bicubic
 // Bezier patch whose interior points are the rational blends of the face
 // points at (s, t). Derivatives as Far::PatchTable::EvaluateBasis computes
 // them: the blends held fixed, only the Bernstein factors differentiated.
-Sample evalGregory(int first, REAL s, REAL t) {
+Sample evalGregory(int first, int origin, REAL s, REAL t) {
     // Gregory point of each Bezier point b[i][j] at 4i+j (boundary), and the
     // two face points of each interior one.
     const int boundary[16] = int[16](0, 2, 16, 15, 1, -1, -1, 17, 7, -1, -1, 11, 5, 6, 12, 10);
     VEC3 b[16];
-    [[unroll]] for (int k = 0; k < 16; ++k) b[k] = boundary[k] >= 0 ? controlPoint(first + boundary[k]) : VEC3(0);
+    [[unroll]] for (int k = 0; k < 16; ++k) b[k] = boundary[k] >= 0 ? controlPoint(first + boundary[k], origin) : VEC3(0);
     // The first face point's weight of each corner, the second's 1 minus it
     // (as OpenSubdiv blends them): at the corner itself, where the
     // denominator vanishes and 1 stands for its inverse, the weights are then
@@ -158,10 +217,10 @@ Sample evalGregory(int first, REAL s, REAL t) {
     const REAL g1 = t * (e1 <= 0.0 ? 1.0 : 1.0 / e1);
     const REAL g2 = (1.0 - s) * (e2 <= 0.0 ? 1.0 : 1.0 / e2);
     const REAL g3 = (1.0 - t) * (e3 <= 0.0 ? 1.0 : 1.0 / e3);
-    b[5] = g0 * controlPoint(first + 3) + (1.0 - g0) * controlPoint(first + 4);     // b11
-    b[9] = g1 * controlPoint(first + 8) + (1.0 - g1) * controlPoint(first + 9);     // b21
-    b[10] = g2 * controlPoint(first + 13) + (1.0 - g2) * controlPoint(first + 14);  // b22
-    b[6] = g3 * controlPoint(first + 18) + (1.0 - g3) * controlPoint(first + 19);   // b12
+    b[5] = g0 * controlPoint(first + 3, origin) + (1.0 - g0) * controlPoint(first + 4, origin);     // b11
+    b[9] = g1 * controlPoint(first + 8, origin) + (1.0 - g1) * controlPoint(first + 9, origin);     // b21
+    b[10] = g2 * controlPoint(first + 13, origin) + (1.0 - g2) * controlPoint(first + 14, origin);  // b22
+    b[6] = g3 * controlPoint(first + 18, origin) + (1.0 - g3) * controlPoint(first + 19, origin);   // b12
     REAL bs[4], ds[4], dds[4], bt[4], dt[4], ddt[4];
     bernstein3(s, bs, ds, dds);
     bernstein3(t, bt, dt, ddt);
@@ -185,13 +244,19 @@ Sample evalGregory(int first, REAL s, REAL t) {
 
 // Patch p at its own (s, t) in [0,1]^2; position in space, derivatives with
 // respect to the ptex face's (u, v): the (s, t) ones times the patch's
-// derivative scale (2^depth as OpenSubdiv's EvaluateBasis: 1/size, except on
-// the sub-faces of non-quad faces, where it is 2/size; see VkEvaluator).
+// derivative scale (2^depth, as Far::PatchTable::EvaluateBasis for every kind).
 Sample evalPatchLocal(int p, REAL s, REAL t) {
-    const int kind = patches[4 * p], first = patches[4 * p + 1], anchor = patches[4 * p + 2];
-    Sample r = kind == 2 ? evalGregory(first, s, t) : (kind == 1 ? evalBiseptic(first, s, t) : evalBicubic(first, s, t));
+    const int kind = patches[4 * p], first = patches[4 * p + 1], boundary = patches[4 * p + 2];
+    const int origin = controlPointIndices[first];
+    Sample r;
+    if (kind == 2)
+        r = evalGregory(first, origin, s, t);
+    else if (kind == 1)
+        r = evalBiseptic(first, origin, s, t);
+    else
+        r = evalRegular(first, origin, boundary, s, t);
     const REAL scale = REAL(patchRanges[4 * p + 3]);
-    r.position += anchorPosition(anchor);
+    r.position = originPosition(origin, r.position);
     r.du *= scale;
     r.dv *= scale;
     r.duu *= scale * scale;
@@ -200,7 +265,7 @@ Sample evalPatchLocal(int p, REAL s, REAL t) {
     return r;
 }
 
-// Patch p at ptex (u, v) of its face.
+// Patch p at ptex (u, v) of its face (exact: size is a power of two).
 Sample evalPatchPtex(int p, float u, float v) {
     const REAL size = REAL(patchRanges[4 * p + 2]);
     return evalPatchLocal(p, (REAL(u) - REAL(patchRanges[4 * p])) / size, (REAL(v) - REAL(patchRanges[4 * p + 1])) / size);

@@ -36,6 +36,9 @@ add_dependencies(cli_mesh_test osdg2)
 osdg2_add_test(patch_table_test patch_table_test.cpp)
 target_link_libraries(patch_table_test PRIVATE osdg2_far)
 
+osdg2_add_test(tessellation_test tessellation_test.cpp)
+target_link_libraries(tessellation_test PRIVATE osdg2_far)
+
 osdg2_add_test(cage_update_test cage_update_test.cpp)
 target_link_libraries(cage_update_test PRIVATE osdg2_far)
 

@@ -11,6 +11,7 @@
 #include "osdg2/osd/tessellation.h"
 #include "osdg2/stencil/continuity.h"
 #include "osdg2/vk/evaluator.h"
+#include "watertight.h"
 
 #include <gtest/gtest.h>
 
@@ -126,6 +127,14 @@ Errors compare(const vk::PointRecord& r, const osd::LimitSample& s, double diago
 }
 
 constexpr double kTolerance = 1e-5;
+// The float shaders' bounds (README: measured maxima and why): position, 1st
+// and 2nd derivatives, normal on every shape; curvature only where the
+// second derivatives are not nearly tangential (FloatPrecisionPath): on the
+// bishop's and the car's flat spots |normal . duu| is down to 1e-6 of |duu|,
+// below what a float duu can carry, and float H, K are noise there.
+constexpr int kFloatBounded = 4;  // attributes 0..3
+constexpr double kFloatTolerance[kFloatBounded] = {2e-7, 1e-5, 5e-4, 5e-5};
+constexpr double kFloatCurvatureTolerance = 5e-4;
 
 // The CPU reference in double: each patch from its points relative to its
 // anchor (as the shaders take them), so that the reference itself keeps the
@@ -154,19 +163,27 @@ private:
 
 // === EvalPatches = CPU on OpenSubdiv's shapes, every patch kind
 
-class VulkanEval : public ::testing::TestWithParam<const char*> {};
+// Patch categories the errors are reported by: regular patches with and
+// without OpenSubdiv's boundary rule (Far::PatchParam::GetBoundary() != 0:
+// boundaries and infinitely sharp creases), biseptic, Gregory.
+enum Category { kRegular, kRegularBoundary, kBiseptic, kGregory, kNumCategories };
+const char* categoryName(int c) {
+    static const char* names[kNumCategories] = {"regular", "boundary", "biseptic", "gregory"};
+    return names[c];
+}
+int categoryOf(const far::PatchTable& table, int patch) {
+    const far::PatchTable::Patch& p = table.GetPatch(patch);
+    switch (p.kind) {
+        case far::PatchKind::Regular: return p.param.GetBoundary() ? kRegularBoundary : kRegular;
+        case far::PatchKind::Biseptic: return kBiseptic;
+        case far::PatchKind::Gregory: return kGregory;
+    }
+    return kRegular;
+}
 
-TEST_P(VulkanEval, MatchesCpuPerPatchKind) {
-    REQUIRE_VULKAN(ctx);
-    const Built built = build(GetParam());
-    const far::PatchTable& table = *built.table;
-    const double diagonal = diagonalOf(built.mesh.positions);
-    vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
-    evaluator.EvalStencils(built.mesh.positions);
-    Reference reference(table, built.mesh.positions);
-
-    // Per patch: its corners, edge midpoints and random interior points; plus
-    // random ptex locations through the patch map.
+// Per patch: its corners, edge midpoints and random interior points; plus
+// random ptex locations through the patch map.
+std::vector<Osd::PatchCoord> testCoords(const far::PatchTable& table, int numRandom) {
     std::mt19937 generator(4);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::vector<Osd::PatchCoord> coords;
@@ -184,39 +201,72 @@ TEST_P(VulkanEval, MatchesCpuPerPatchKind) {
         for (const auto& q : st) add(p, range.u0 + q[0] * range.size, range.v0 + q[1] * range.size);
     }
     const far::PatchMap map(table);
-    for (int i = 0; i < 20000; ++i) {
+    for (int i = 0; i < numRandom; ++i) {
         const int face = static_cast<int>(unit(generator) * table.GetNumPtexFaces()) % table.GetNumPtexFaces();
         const double u = unit(generator), v = unit(generator);
         const int patch = map.FindPatch(face, u, v);
         if (patch >= 0) add(patch, u, v);
     }
+    return coords;
+}
+
+// Evaluates `coords` on the device and returns the largest errors per
+// category against the CPU in double (printed, with `label`).
+std::array<Errors, kNumCategories> deviceErrors(const std::shared_ptr<vk::Context>& ctx, const Built& built,
+                                                 vk::Precision precision, const std::vector<Osd::PatchCoord>& coords,
+                                                 const std::string& label, std::array<int, kNumCategories>& counts) {
+    const far::PatchTable& table = *built.table;
+    const double diagonal = diagonalOf(built.mesh.positions);
+    vk::VkEvaluator evaluator(ctx, table, precision);
+    evaluator.EvalStencils(built.mesh.positions);
     std::vector<vk::PointRecord> records(coords.size());
     evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
-
-    std::map<far::PatchKind, Errors> errors;
-    std::map<far::PatchKind, int> counts;
+    Reference reference(table, built.mesh.positions);
+    std::array<Errors, kNumCategories> errors;
+    counts.fill(0);
     for (std::size_t i = 0; i < coords.size(); ++i) {
         const int patch = coords[i].handle.patchIndex;
         // The CPU at the same (float) parameters.
-        const osd::LimitSample sample = reference(patch, coords[i].s, coords[i].t);
-        const far::PatchKind kind = table.GetPatch(patch).kind;
-        errors[kind].add(compare(records[i], sample, diagonal));
-        ++counts[kind];
+        const int category = categoryOf(table, patch);
+        errors[category].add(compare(records[i], reference(patch, coords[i].s, coords[i].t), diagonal));
+        ++counts[category];
     }
-    for (const auto& [kind, e] : errors) {
-        std::printf("[ %-14s ] %-8s %6d points, max relative error:", GetParam(), far::patchKindName(kind),
-                    counts[kind]);
-        for (int a = 0; a < Errors::kCount; ++a) std::printf(" %s %.1e%s", Errors::name(a), e.value[a],
-                                                            a + 1 < Errors::kCount ? "," : "\n");
+    for (int c = 0; c < kNumCategories; ++c) {
+        if (counts[c] == 0) continue;
+        std::printf("[ %-14s ] %s %-8s %6d points, max relative error:", label.c_str(),
+                    vk::precisionName(evaluator.GetPrecision()), categoryName(c), counts[c]);
         for (int a = 0; a < Errors::kCount; ++a)
-            EXPECT_LE(e.value[a], kTolerance) << far::patchKindName(kind) << " " << Errors::name(a);
+            std::printf(" %s %.1e%s", Errors::name(a), errors[c].value[a], a + 1 < Errors::kCount ? "," : "\n");
     }
-    EXPECT_GT(counts[far::PatchKind::Regular], 0);
-    EXPECT_GT(counts[far::PatchKind::Biseptic], 0);
+    return errors;
+}
+
+class VulkanEval : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(VulkanEval, MatchesCpuPerPatchKind) {
+    REQUIRE_VULKAN(ctx);
+    const Built built = build(GetParam());
+    std::array<int, kNumCategories> counts;
+    const std::array<Errors, kNumCategories> errors =
+        deviceErrors(ctx, built, vk::Precision::Automatic, testCoords(*built.table, 20000), GetParam(), counts);
+    for (int c = 0; c < kNumCategories; ++c)
+        for (int a = 0; a < Errors::kCount; ++a)
+            EXPECT_LE(errors[c].value[a], kTolerance) << categoryName(c) << " " << Errors::name(a);
+    EXPECT_GT(counts[kRegular], 0);
+    // Every shape here but the helmet has biseptic caps, every one but the
+    // cube and pole8 boundary or crease patches.
+    const std::string name = GetParam();
+    if (name != "catmark_helmet") {
+        EXPECT_GT(counts[kBiseptic], 0);
+    }
+    if (name != "catmark_cube" && name != "catmark_pole8") {
+        EXPECT_GT(counts[kRegularBoundary], 0);
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, VulkanEval,
-                         ::testing::Values("catmark_cube", "catmark_car", "catmark_pole8", "catmark_bishop"));
+                         ::testing::Values("catmark_cube", "catmark_car", "catmark_pole8", "catmark_bishop",
+                                           "catmark_helmet"));
 
 TEST(VulkanEval, GregoryPatchesMatchCpu) {
     // OpenSubdiv's Gregory end caps everywhere: every extraordinary vertex a Gregory patch.
@@ -227,7 +277,7 @@ TEST(VulkanEval, GregoryPatchesMatchCpu) {
         const Built built = build(name, options);
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
-        vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
+        vk::VkEvaluator evaluator(ctx, table);
         evaluator.EvalStencils(built.mesh.positions);
         Reference reference(table, built.mesh.positions);
         std::mt19937 generator(5);
@@ -262,7 +312,7 @@ TEST(VulkanEval, StencilsFollowTheCage) {
     REQUIRE_VULKAN(ctx);
     Built built = build("catmark_pole8");
     const far::PatchTable& table = *built.table;
-    vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
+    vk::VkEvaluator evaluator(ctx, table);
     evaluator.EvalStencils(built.mesh.positions);
     for (Eigen::Vector3d& p : built.mesh.positions) p = 2.0 * p + Eigen::Vector3d(10, -3, 1);
     evaluator.EvalStencils(built.mesh.positions);
@@ -283,41 +333,30 @@ TEST(VulkanEval, StencilsFollowTheCage) {
 }
 
 TEST(VulkanEval, FloatPrecisionPath) {
-    // The float shaders (for devices without shaderFloat64): positions and
-    // first derivatives to float precision; second derivatives and curvature
-    // lose digits on small patches (README), reported here and bounded loosely.
+    // The float shaders (for devices without shaderFloat64): float-float
+    // control points, patches evaluated relative to their first control
+    // point; every patch kind, bounds as measured (README).
     REQUIRE_VULKAN(ctx);
-    for (const char* name : {"catmark_cube", "catmark_pole8"}) {
+    Errors all;
+    for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop", "catmark_helmet"}) {
         const Built built = build(name);
-        const far::PatchTable& table = *built.table;
-        vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table), vk::Precision::Float);
-        ASSERT_EQ(evaluator.GetPrecision(), vk::Precision::Float);
-        evaluator.EvalStencils(built.mesh.positions);
-        Reference reference(table, built.mesh.positions);
-        std::vector<Osd::PatchCoord> coords;
-        for (int p = 0; p < table.GetNumPatches(); ++p) {
-            const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
-            for (const double q : {0.0, 0.25, 0.5, 1.0}) {
-                Osd::PatchCoord coord;
-                coord.handle.patchIndex = p;
-                coord.s = static_cast<float>(range.u0 + q * range.size);
-                coord.t = static_cast<float>(range.v0 + (1 - q) * range.size);
-                coords.push_back(coord);
-            }
+        std::array<int, kNumCategories> counts;
+        const std::array<Errors, kNumCategories> errors =
+            deviceErrors(ctx, built, vk::Precision::Float, testCoords(*built.table, 5000), name, counts);
+        Errors shape;
+        for (const Errors& e : errors) shape.add(e);
+        all.add(shape);
+        for (int a = 0; a < kFloatBounded; ++a)
+            EXPECT_LE(shape.value[a], kFloatTolerance[a]) << name << " " << Errors::name(a);
+        const std::string n = name;
+        if (n == "catmark_cube" || n == "catmark_pole8" || n == "catmark_helmet") {
+            for (int a = kFloatBounded; a < Errors::kCount; ++a)
+                EXPECT_LE(shape.value[a], kFloatCurvatureTolerance) << name << " " << Errors::name(a);
         }
-        std::vector<vk::PointRecord> records(coords.size());
-        evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
-        Errors e;
-        for (std::size_t i = 0; i < coords.size(); ++i)
-            e.add(compare(records[i], reference(coords[i].handle.patchIndex, coords[i].s, coords[i].t),
-                          diagonalOf(built.mesh.positions)));
-        std::printf("[ %-14s ] float shaders, %zu points, max relative error:", name, coords.size());
-        for (int a = 0; a < Errors::kCount; ++a) std::printf(" %s %.1e%s", Errors::name(a), e.value[a],
-                                                            a + 1 < Errors::kCount ? "," : "\n");
-        EXPECT_LE(e.value[0], 1e-6) << name;
-        EXPECT_LE(e.value[1], 1e-4) << name;
-        EXPECT_LE(e.value[2], 1e-2) << name;
     }
+    std::printf("[ float, all    ] max relative error:");
+    for (int a = 0; a < Errors::kCount; ++a)
+        std::printf(" %s %.1e%s", Errors::name(a), all.value[a], a + 1 < Errors::kCount ? "," : "\n");
 }
 
 // === Curvature continuity survives float
@@ -326,7 +365,7 @@ TEST(VulkanEval, FloatPrecisionPath) {
 // curvature tensors from the Vulkan derivatives. Returns the largest relative
 // curvature gap over the edges that touch a patch of `kind`.
 double vulkanCurvatureGap(const std::shared_ptr<vk::Context>& ctx, const Built& built, far::PatchKind kind,
-                          int* numEdges) {
+                          vk::Precision precision, int* numEdges) {
     const far::PatchTable& table = *built.table;
     constexpr int kSamples = 9;
     std::vector<Osd::PatchCoord> coords;
@@ -343,7 +382,7 @@ double vulkanCurvatureGap(const std::shared_ptr<vk::Context>& ctx, const Built& 
             add(edge.patchB, edge.b[s]);
         }
     *numEdges = static_cast<int>(coords.size() / (2 * kSamples));
-    vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
+    vk::VkEvaluator evaluator(ctx, table, precision);
     evaluator.EvalStencils(built.mesh.positions);
     std::vector<vk::PointRecord> records(coords.size());
     evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
@@ -370,17 +409,19 @@ double vulkanCurvatureGap(const std::shared_ptr<vk::Context>& ctx, const Built& 
 }
 
 TEST(VulkanContinuity, BisepticEdgesStayG2InFloat) {
+    // Float records from the default shaders (double on lavapipe).
     REQUIRE_VULKAN(ctx);
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop"}) {
         const Built g2 = build(name);
         int edges = 0;
-        const double gap = vulkanCurvatureGap(ctx, g2, far::PatchKind::Biseptic, &edges);
+        const double gap = vulkanCurvatureGap(ctx, g2, far::PatchKind::Biseptic, vk::Precision::Automatic, &edges);
         far::PatchTableOptions options;
         options.g2EndCaps = false;
         options.isolationLevel = g2.table->GetIsolationLevel();
         const Built gregory = build(name, options);
         int gregoryEdges = 0;
-        const double baseline = vulkanCurvatureGap(ctx, gregory, far::PatchKind::Gregory, &gregoryEdges);
+        const double baseline =
+            vulkanCurvatureGap(ctx, gregory, far::PatchKind::Gregory, vk::Precision::Automatic, &gregoryEdges);
         std::printf("[ %-14s ] vulkan: %d biseptic edges, curvature gap %.2e | Gregory: %d edges, gap %.3f\n", name,
                     edges, gap, gregoryEdges, baseline);
         EXPECT_GT(edges, 0) << name;
@@ -390,51 +431,84 @@ TEST(VulkanContinuity, BisepticEdgesStayG2InFloat) {
     }
 }
 
+TEST(VulkanContinuity, FloatShadersTellG2FromGregory) {
+    // The float shaders: their curvature carries the float rounding of the
+    // second derivatives (FloatPrecisionPath), so the biseptic gap is not at
+    // the 1e-4 of the double shaders; it stays 100x below Gregory's on cube,
+    // pole8 and car. On the bishop's small flat caps it does not (printed,
+    // README).
+    REQUIRE_VULKAN(ctx);
+    for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop"}) {
+        const Built g2 = build(name);
+        int edges = 0;
+        const double gap = vulkanCurvatureGap(ctx, g2, far::PatchKind::Biseptic, vk::Precision::Float, &edges);
+        far::PatchTableOptions options;
+        options.g2EndCaps = false;
+        options.isolationLevel = g2.table->GetIsolationLevel();
+        const Built gregory = build(name, options);
+        int gregoryEdges = 0;
+        const double baseline =
+            vulkanCurvatureGap(ctx, gregory, far::PatchKind::Gregory, vk::Precision::Float, &gregoryEdges);
+        std::printf("[ %-14s ] vulkan float shaders: %d biseptic edges, curvature gap %.2e | Gregory: %d edges, gap %.3f\n",
+                    name, edges, gap, gregoryEdges, baseline);
+        EXPECT_GT(edges, 0) << name;
+        if (std::string(name) != "catmark_bishop") {
+            EXPECT_LE(gap, 1e-2 * baseline) << name;
+        }
+    }
+}
+
 // === Tessellation: the CPU's, and watertight
 
 TEST(VulkanTessellation, MatchesCpuAndIsWatertight) {
+    // Closed shapes with T-junctions (tessellation_test has the negative
+    // control), and the car (open, with creases) for CPU = Vulkan.
     REQUIRE_VULKAN(ctx);
-    for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car"}) {
+    for (const char* name : {"catmark_pyramid", "catmark_toroidal_tet", "catmark_lefthanded", "catmark_car"}) {
         const Built built = build(name);
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
-        constexpr int kSamples = 5;
-        vk::VkEvaluator evaluator(ctx, table, far::buildExportTable(table));
-        evaluator.EvalStencils(built.mesh.positions);
-        vk::Tessellation gpu;
-        evaluator.Tessellate(kSamples, gpu);
-        const osd::CpuTessellation cpu =
-            osd::tessellate(table, built.mesh.positions, kSamples);
-        ASSERT_EQ(gpu.vertices.size(), cpu.vertices.size());
-        ASSERT_EQ(gpu.indices, cpu.indices) << name;
-        Errors e;
-        for (std::size_t k = 0; k < cpu.vertices.size(); ++k) e.add(compare(gpu.vertices[k], cpu.vertices[k], diagonal));
-        for (int a = 0; a < Errors::kCount; ++a) EXPECT_LE(e.value[a], kTolerance) << name << " " << Errors::name(a);
+        const bool closed = std::string(name) != "catmark_car";
+        for (const vk::Precision precision : {vk::Precision::Automatic, vk::Precision::Float}) {
+            constexpr int kSamples = 5;
+            vk::VkEvaluator evaluator(ctx, table, precision);
+            evaluator.EvalStencils(built.mesh.positions);
+            vk::Tessellation gpu;
+            evaluator.Tessellate(kSamples, gpu);
+            const osd::CpuTessellation cpu = osd::tessellate(table, built.mesh.positions, kSamples);
+            ASSERT_EQ(gpu.vertices.size(), cpu.vertices.size());
+            ASSERT_EQ(gpu.pattern->indices, cpu.pattern->indices) << name;
+            Errors e;
+            for (std::size_t k = 0; k < cpu.vertices.size(); ++k)
+                e.add(compare(gpu.vertices[k], cpu.vertices[k], diagonal));
+            if (evaluator.GetPrecision() == vk::Precision::Float) {
+                for (int a = 0; a < kFloatBounded; ++a)
+                    EXPECT_LE(e.value[a], kFloatTolerance[a]) << name << " " << Errors::name(a);
+            } else {
+                for (int a = 0; a < Errors::kCount; ++a) EXPECT_LE(e.value[a], kTolerance) << name << " " << Errors::name(a);
+            }
+            std::printf("[ %-20s ] %s tessellation = CPU, max relative error:", name,
+                        vk::precisionName(evaluator.GetPrecision()));
+            for (int a = 0; a < Errors::kCount; ++a)
+                std::printf(" %s %.1e%s", Errors::name(a), e.value[a], a + 1 < Errors::kCount ? "," : "\n");
 
-        // Samples of different patches at the same limit point (CPU, within
-        // 1e-9 of D) carry the same Vulkan position to float precision.
-        std::map<std::array<long long, 3>, std::vector<std::size_t>> cells;
-        for (std::size_t k = 0; k < cpu.vertices.size(); ++k) {
-            std::array<long long, 3> key;
-            for (int c = 0; c < 3; ++c) key[c] = std::llround(cpu.vertices[k].position[c] / (1e-9 * diagonal));
-            cells[key].push_back(k);
+            // Welded within 1e-6 of D, every edge of the device's triangles
+            // is shared by exactly two of them.
+            std::vector<Eigen::Vector3d> positions;
+            for (const vk::PointRecord& r : gpu.vertices) positions.push_back(vec(r.position));
+            const test::EdgeReport report = test::checkEdges(positions, gpu.pattern->indices, 1e-6 * diagonal);
+            std::printf("[ %-20s ] %s, N = %d: %zu vertices, %d triangles, %d welded edges: %d open, %d over-shared, "
+                        "%d degenerate; coincident samples within %.1e of D\n",
+                        name, vk::precisionName(evaluator.GetPrecision()), kSamples, gpu.vertices.size(),
+                        report.triangles, report.edges, report.open, report.overShared, report.degenerate,
+                        report.largestWeld / diagonal);
+            if (closed) {
+                EXPECT_TRUE(report.closedManifold()) << name;
+                EXPECT_EQ(report.misoriented, 0) << name;
+            }
+            EXPECT_EQ(report.overShared, 0) << name;
+            EXPECT_EQ(report.degenerate, 0) << name;
         }
-        const std::size_t perPatch = kSamples * kSamples;
-        int pairs = 0;
-        double worst = 0.0;
-        for (const auto& [key, members] : cells)
-            for (std::size_t a = 0; a < members.size(); ++a)
-                for (std::size_t b = a + 1; b < members.size(); ++b) {
-                    if (members[a] / perPatch == members[b] / perPatch) continue;
-                    ++pairs;
-                    worst = std::max(worst, (vec(gpu.vertices[members[a]].position) -
-                                             vec(gpu.vertices[members[b]].position)).norm());
-                }
-        std::printf("[ %-14s ] tessellation %d x %d: %zu vertices, %d shared edge samples, max position gap %.1e of D\n",
-                    name, kSamples, kSamples, cpu.vertices.size(), pairs, worst / diagonal);
-        EXPECT_GT(pairs, 0) << name;
-        // A few float ulps of the model's size.
-        EXPECT_LE(worst / diagonal, 1e-6) << name;
     }
 }
 
@@ -504,26 +578,31 @@ TEST(VulkanCli, TessellatePlyAndObj) {
             std::fclose(file);
             files[std::string(backend) + "." + extension] = bytes;
         }
-    // 224 patches x 16 vertices, 224 x 18 triangles.
+    // The pattern's counts: 224 patches x 16 grid vertices and 18 triangles,
+    // plus 3 vertices and 3 triangles per transition edge.
+    const Built built = build("catmark_pole8");
+    const osd::TessellationPattern pattern = osd::tessellationPattern(*built.table, 4);
+    const std::size_t numVertices = pattern.vertices.size(), numFaces = pattern.indices.size() / 3;
+    EXPECT_GT(numVertices, 224u * 16u);
     const std::string& ply = files["vulkan.ply"];
-    EXPECT_NE(ply.find("element vertex 3584\n"), std::string::npos);
-    EXPECT_NE(ply.find("element face 4032\n"), std::string::npos);
+    EXPECT_NE(ply.find("element vertex " + std::to_string(numVertices) + "\n"), std::string::npos);
+    EXPECT_NE(ply.find("element face " + std::to_string(numFaces) + "\n"), std::string::npos);
     EXPECT_NE(ply.find("property float mean_curvature\n"), std::string::npos);
     EXPECT_EQ(files["cpu.ply"].size(), ply.size());
     const std::size_t header = ply.find("end_header\n") + 11;
-    EXPECT_EQ(ply.size(), header + 3584 * 40 + 4032 * 13);
+    EXPECT_EQ(ply.size(), header + numVertices * 40 + numFaces * 13);
     // Same triangles; positions equal to float precision.
-    EXPECT_EQ(files["cpu.ply"].substr(header + 3584 * 40), ply.substr(header + 3584 * 40));
-    for (int v = 0; v < 3584; ++v) {
+    EXPECT_EQ(files["cpu.ply"].substr(header + numVertices * 40), ply.substr(header + numVertices * 40));
+    for (std::size_t v = 0; v < numVertices; ++v) {
         float a[3], b[3];
         std::memcpy(a, files["cpu.ply"].data() + header + 40 * v, sizeof a);
         std::memcpy(b, ply.data() + header + 40 * v, sizeof b);
         for (int c = 0; c < 3; ++c) ASSERT_NEAR(a[c], b[c], 1e-6) << "vertex " << v;
     }
     const std::string& obj = files["vulkan.obj"];
-    int faces = 0;
+    std::size_t faces = 0;
     for (std::size_t at = obj.find("\nf "); at != std::string::npos; at = obj.find("\nf ", at + 1)) ++faces;
-    EXPECT_EQ(faces, 4032);
+    EXPECT_EQ(faces, numFaces);
 }
 
 TEST(VulkanCli, NoDeviceExits3WithOneLine) {

@@ -1,6 +1,5 @@
 #include "scene.h"
 
-#include "osdg2/far/export_table.h"
 #include "osdg2/osd/tessellation.h"
 #include "osdg2/vk/context.h"
 #include "osdg2/vk/evaluator.h"
@@ -22,61 +21,50 @@ namespace {
 
 TriangleMesh toTriangleMesh(const far::PatchTable& table, const osd::CpuTessellation& tessellation) {
     TriangleMesh out;
-    const int samples = tessellation.samples;
-    const std::size_t perPatch = static_cast<std::size_t>(samples) * samples;
+    const osd::TessellationPattern& pattern = *tessellation.pattern;
     out.vertices.resize(tessellation.vertices.size());
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
-        const float kind = static_cast<float>(static_cast<int>(table.GetPatch(p).kind));
-        for (int i = 0; i < samples; ++i)
-            for (int j = 0; j < samples; ++j) {
-                const std::size_t k = perPatch * p + static_cast<std::size_t>(i) * samples + j;
-                const osd::LimitSample& sample = tessellation.vertices[k];
-                const osd::Curvature& curvature = tessellation.curvature[k];
-                Vertex& vertex = out.vertices[k];
-                for (int c = 0; c < 3; ++c) {
-                    vertex.position[c] = static_cast<float>(sample.position[c]);
-                    vertex.normal[c] = static_cast<float>(curvature.normal[c]);
-                }
-                // Non-finite curvature (degenerate normals) would poison the
-                // interpolation; draw it as zero.
-                const double values[3] = {curvature.mean, curvature.gaussian, curvature.kMax};
-                for (int c = 0; c < 3; ++c)
-                    vertex.curvature[c] = std::isfinite(values[c]) ? static_cast<float>(values[c]) : 0.0f;
-                vertex.curvature[3] = kind;
-                vertex.patchCoord[0] = static_cast<float>(osd::tessellationParameter(i, samples));
-                vertex.patchCoord[1] = static_cast<float>(osd::tessellationParameter(j, samples));
-            }
+    for (std::size_t k = 0; k < out.vertices.size(); ++k) {
+        const osd::TessellationSample& where = pattern.vertices[k];
+        const osd::LimitSample& sample = tessellation.vertices[k];
+        const osd::Curvature& curvature = tessellation.curvature[k];
+        Vertex& vertex = out.vertices[k];
+        for (int c = 0; c < 3; ++c) {
+            vertex.position[c] = static_cast<float>(sample.position[c]);
+            vertex.normal[c] = static_cast<float>(curvature.normal[c]);
+        }
+        // Non-finite curvature (degenerate normals) would poison the
+        // interpolation; draw it as zero.
+        const double values[3] = {curvature.mean, curvature.gaussian, curvature.kMax};
+        for (int c = 0; c < 3; ++c) vertex.curvature[c] = std::isfinite(values[c]) ? static_cast<float>(values[c]) : 0.0f;
+        vertex.curvature[3] = static_cast<float>(static_cast<int>(table.GetPatch(where.patch).kind));
+        vertex.patchCoord[0] = where.s;
+        vertex.patchCoord[1] = where.t;
     }
-    out.indices = tessellation.indices;
+    out.indices = pattern.indices;
     return out;
 }
 
 // The same from the compute shaders' records (float; curvature with respect
 // to the normal du x dv, as osd::curvatureOf).
-TriangleMesh toTriangleMesh(const far::PatchTable& table, vk::Tessellation&& tessellation) {
+TriangleMesh toTriangleMesh(const far::PatchTable& table, const vk::Tessellation& tessellation) {
     TriangleMesh out;
-    const int samples = tessellation.samples;
-    const std::size_t perPatch = static_cast<std::size_t>(samples) * samples;
+    const osd::TessellationPattern& pattern = *tessellation.pattern;
     out.vertices.resize(tessellation.vertices.size());
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
-        const float kind = static_cast<float>(static_cast<int>(table.GetPatch(p).kind));
-        for (int i = 0; i < samples; ++i)
-            for (int j = 0; j < samples; ++j) {
-                const std::size_t k = perPatch * p + static_cast<std::size_t>(i) * samples + j;
-                const vk::PointRecord& record = tessellation.vertices[k];
-                Vertex& vertex = out.vertices[k];
-                for (int c = 0; c < 3; ++c) {
-                    vertex.position[c] = record.position[c];
-                    vertex.normal[c] = record.normal[c];
-                }
-                const float values[3] = {record.mean, record.gaussian, record.kMax};
-                for (int c = 0; c < 3; ++c) vertex.curvature[c] = std::isfinite(values[c]) ? values[c] : 0.0f;
-                vertex.curvature[3] = kind;
-                vertex.patchCoord[0] = static_cast<float>(osd::tessellationParameter(i, samples));
-                vertex.patchCoord[1] = static_cast<float>(osd::tessellationParameter(j, samples));
-            }
+    for (std::size_t k = 0; k < out.vertices.size(); ++k) {
+        const osd::TessellationSample& where = pattern.vertices[k];
+        const vk::PointRecord& record = tessellation.vertices[k];
+        Vertex& vertex = out.vertices[k];
+        for (int c = 0; c < 3; ++c) {
+            vertex.position[c] = record.position[c];
+            vertex.normal[c] = record.normal[c];
+        }
+        const float values[3] = {record.mean, record.gaussian, record.kMax};
+        for (int c = 0; c < 3; ++c) vertex.curvature[c] = std::isfinite(values[c]) ? values[c] : 0.0f;
+        vertex.curvature[3] = static_cast<float>(static_cast<int>(table.GetPatch(where.patch).kind));
+        vertex.patchCoord[0] = where.s;
+        vertex.patchCoord[1] = where.t;
     }
-    out.indices = std::move(tessellation.indices);
+    out.indices = pattern.indices;
     return out;
 }
 
@@ -119,8 +107,8 @@ void Scene::initVulkan() {
         options_.tessellator = Tessellator::Cpu;
         return;
     }
-    evaluators_[0] = std::make_unique<vk::VkEvaluator>(compute_, *g2_, far::buildExportTable(*g2_));
-    if (gregory_) evaluators_[1] = std::make_unique<vk::VkEvaluator>(compute_, *gregory_, far::buildExportTable(*gregory_));
+    evaluators_[0] = std::make_unique<vk::VkEvaluator>(compute_, *g2_);
+    if (gregory_) evaluators_[1] = std::make_unique<vk::VkEvaluator>(compute_, *gregory_);
 }
 
 Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh)), options_(options) {
@@ -194,22 +182,27 @@ const far::PatchTable& Scene::table(Surface surface) const {
 void Scene::tessellateAll() {
     if (compute_) {
         // Compute shaders: stencils from the (deformed) base positions, then
-        // every patch on the N x N grid, read back into the vertex arrays.
+        // the samples of the tessellation pattern, read back into the vertex arrays.
         for (int s = 0; s < 2; ++s) {
             if (!evaluators_[s]) continue;
             vk::Tessellation tessellation;
             evaluators_[s]->EvalStencils(positions_);
             evaluators_[s]->Tessellate(options_.samples, tessellation);
-            surfaces_[s] = toTriangleMesh(table(static_cast<Surface>(s)), std::move(tessellation));
+            surfaces_[s] = toTriangleMesh(table(static_cast<Surface>(s)), tessellation);
+            patterns_[s] = tessellation.pattern;
         }
         buildOverlays();
         return;
     }
-    // The two tables are independent: tessellate them on two threads.
+    // The patterns once per N; the two tables are independent: tessellate them on two threads.
+    for (int s = 0; s < 2; ++s)
+        if (hasSurface(static_cast<Surface>(s)) && (!patterns_[s] || patterns_[s]->samples != options_.samples))
+            patterns_[s] = std::make_shared<const osd::TessellationPattern>(
+                osd::tessellationPattern(table(static_cast<Surface>(s)), options_.samples));
     std::future<osd::CpuTessellation> gregory;
     if (gregory_)
-        gregory = std::async(std::launch::async, [this] { return osd::tessellate(*gregory_, positions_, options_.samples); });
-    surfaces_[0] = toTriangleMesh(*g2_, osd::tessellate(*g2_, positions_, options_.samples));
+        gregory = std::async(std::launch::async, [this] { return osd::tessellate(*gregory_, positions_, patterns_[1]); });
+    surfaces_[0] = toTriangleMesh(*g2_, osd::tessellate(*g2_, positions_, patterns_[0]));
     if (gregory_) surfaces_[1] = toTriangleMesh(*gregory_, gregory.get());
     buildOverlays();
 }
@@ -258,19 +251,23 @@ void Scene::setBasePositions(const std::vector<Eigen::Vector3d>& positions) {
 void Scene::setSamples(int samples) {
     if (samples < 2 || samples > 64) throw std::invalid_argument("tessellation samples must lie in 2..64");
     options_.samples = samples;
-    // Sample indices change with N: find the markers' samples again by
-    // scaling the patch-local grid index.
-    const int old = surfaces_[0].vertices.empty() ? samples : static_cast<int>(std::lround(std::sqrt(
-                        static_cast<double>(surfaces_[0].vertices.size()) / std::max(1, g2_->GetNumPatches()))));
-    for (std::uint32_t& sample : markerSample_) {
-        const std::uint32_t perPatch = static_cast<std::uint32_t>(old * old);
-        const std::uint32_t patch = sample / perPatch, i = (sample % perPatch) / old, j = sample % old;
-        const auto scale = [&](std::uint32_t index) {
-            return static_cast<std::uint32_t>(std::lround(static_cast<double>(index) * (samples - 1) / (old - 1)));
-        };
-        sample = patch * samples * samples + scale(i) * samples + scale(j);
-    }
+    // Sample indices change with N: keep each marker's patch and (s, t), and
+    // take the nearest sample of that patch in the new pattern.
+    std::vector<osd::TessellationSample> markers;
+    for (std::uint32_t sample : markerSample_) markers.push_back(patterns_[0]->vertices[sample]);
+    markerSample_.clear();  // no markers until they are found again
     tessellateAll();
+    markerSample_.assign(markers.size(), 0);
+    const osd::TessellationPattern& pattern = *patterns_[0];
+    for (std::size_t m = 0; m < markers.size(); ++m) {
+        const int patch = markers[m].patch;
+        double bestDistance = std::numeric_limits<double>::max();
+        for (std::uint32_t k = pattern.patchVertices[patch]; k < pattern.patchVertices[patch + 1]; ++k) {
+            const double ds = pattern.vertices[k].s - markers[m].s, dt = pattern.vertices[k].t - markers[m].t;
+            if (ds * ds + dt * dt < bestDistance) bestDistance = ds * ds + dt * dt, markerSample_[m] = k;
+        }
+    }
+    buildOverlays();
 }
 
 // === Queries

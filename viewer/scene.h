@@ -1,9 +1,9 @@
 // What the viewer draws: a base cage, its two patch tables (osdg2's biseptic
 // G2 end caps and OpenSubdiv's Gregory end caps at the same level), their
-// uniform tessellations as vertex arrays, the cage lines and the
-// extraordinary-vertex markers. The tessellation runs on Vulkan compute
-// (vk::VkEvaluator, its own compute context, separate from the renderer's
-// graphics device, read back into these arrays) or on the CPU
+// tessellations (osd::tessellationPattern, watertight) as vertex arrays, the
+// cage lines and the extraordinary-vertex markers. The tessellation runs on
+// Vulkan compute (vk::VkEvaluator, its own compute context, separate from the
+// renderer's graphics device, read back into these arrays) or on the CPU
 // (osd::tessellate), the fallback when there is no Vulkan.
 #pragma once
 
@@ -16,6 +16,9 @@ namespace osdg2::vk {
 class Context;
 class VkEvaluator;
 }  // namespace osdg2::vk
+namespace osdg2::osd {
+struct TessellationPattern;
+}  // namespace osdg2::osd
 
 #include <array>
 #include <cstdint>
@@ -123,6 +126,9 @@ private:
     std::shared_ptr<vk::Context> compute_;
     std::array<std::unique_ptr<vk::VkEvaluator>, 2> evaluators_;
     std::array<TriangleMesh, 2> surfaces_;
+    // The tessellation pattern of each surface (osd::tessellationPattern): the
+    // (patch, s, t) of every vertex.
+    std::array<std::shared_ptr<const osd::TessellationPattern>, 2> patterns_;
     TriangleMesh cage_, markers_;
     std::vector<ExtraordinaryVertex> extraordinary_;
     std::vector<std::uint32_t> markerSample_;  // nearest osdg2 sample per extraordinary vertex

@@ -5,7 +5,6 @@
 // second; on a small mesh and on a large one (the input refined uniformly).
 #include "command.h"
 
-#include "osdg2/far/export_table.h"
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
 #include "osdg2/osd/cpu_evaluator.h"
@@ -91,6 +90,23 @@ far::Mesh refineUniformly(const far::Mesh& input, int levels) {
     return cage;
 }
 
+// `name` in OpenSubdiv's shapes beside the executable's checkout
+// (build/bin/osdg2 -> <repo>/../shared/meshes/opensubdiv) or the working directory.
+std::string findMesh(const char* name) {
+    std::vector<std::filesystem::path> folders;
+    std::error_code error;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+    if (!error) {
+        folders.push_back(exe.parent_path() / "../../../shared/meshes/opensubdiv");
+        folders.push_back(exe.parent_path() / "../../shared/meshes/opensubdiv");
+    }
+    folders.push_back("../shared/meshes/opensubdiv");
+    folders.push_back("shared/meshes/opensubdiv");
+    for (const auto& folder : folders)
+        if (std::filesystem::exists(folder / name, error)) return (folder / name).lexically_normal().string();
+    throw UsageError(std::string("cannot find ") + name + " (../shared/meshes/opensubdiv); pass --mesh FILE");
+}
+
 void row(const char* what, double seconds, double items, const char* unit) {
     std::printf("  %-58s %9.2f ms  %8.2f M %s/s\n", what, 1e3 * seconds, items / seconds / 1e6, unit);
 }
@@ -99,15 +115,15 @@ void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int 
     auto start = std::chrono::steady_clock::now();
     const auto refiner = far::createTopologyRefiner(mesh);
     const std::unique_ptr<far::PatchTable> table = far::PatchTableFactory::Create(*refiner);
-    const far::ExportTable exportTable = far::buildExportTable(*table);
     const double buildSeconds = secondsSince(start);
     int kinds[3] = {0, 0, 0};
     for (int p = 0; p < table->GetNumPatches(); ++p) ++kinds[static_cast<int>(table->GetPatch(p).kind)];
+    const far::StencilTable& stencils = table->GetControlPointStencilTable();
     std::printf("\n%s: %d faces, %zu vertices; isolation level %d; %d patches (regular %d, biseptic %d, gregory %d); "
-                "%d control points (export: %d points, %zu stencil entries); tables built in %.2f s\n",
+                "%d control points (%d copies of base vertices, %zu stencil entries); tables built in %.2f s\n",
                 mesh.name.c_str(), mesh.faceCount(), mesh.positions.size(), table->GetIsolationLevel(),
-                table->GetNumPatches(), kinds[0], kinds[1], kinds[2], table->GetNumControlPoints(),
-                exportTable.stencils.GetNumStencils(), exportTable.stencils.indices.size(), buildSeconds);
+                table->GetNumPatches(), kinds[0], kinds[1], kinds[2], table->GetNumControlPoints(), stencils.numCopies,
+                stencils.indices.size(), buildSeconds);
 
     // The same random points for everybody: random ptex faces and (u, v).
     const Far::PatchTable& farTable = table->GetFarPatchTable();
@@ -193,12 +209,19 @@ void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int 
     row("Osd::CpuEvaluator::EvalStencils (Gregory caps, per frame)", osdStencilSeconds, osdStencils->GetNumStencils(),
         "points");
     start = std::chrono::steady_clock::now();
-    const osd::CpuTessellation cpuTessellation = osd::tessellate(*table, mesh.positions, tessellationLevel);
-    const double cpuTessellate = secondsSince(start);
+    const auto pattern = std::make_shared<const osd::TessellationPattern>(osd::tessellationPattern(*table, tessellationLevel));
+    const double patternSeconds = secondsSince(start);
     char label[96];
-    std::snprintf(label, sizeof label, "osd::tessellate %dx%d per patch (double, with curvature)", tessellationLevel,
-                  tessellationLevel);
-    row(label, cpuTessellate, static_cast<double>(cpuTessellation.vertices.size()), "vertices");
+    std::snprintf(label, sizeof label, "osd::tessellationPattern N = %d (%zu vertices, %zu triangles)", tessellationLevel,
+                  pattern->vertices.size(), pattern->indices.size() / 3);
+    row(label, patternSeconds, static_cast<double>(pattern->vertices.size()), "vertices");
+    {
+        start = std::chrono::steady_clock::now();
+        const osd::CpuTessellation cpuTessellation = osd::tessellate(*table, mesh.positions, pattern);
+        const double cpuTessellate = secondsSince(start);
+        std::snprintf(label, sizeof label, "osd::tessellate N = %d (double, with curvature)", tessellationLevel);
+        row(label, cpuTessellate, static_cast<double>(cpuTessellation.vertices.size()), "vertices");
+    }
 
     std::shared_ptr<vk::Context> context;
     try {
@@ -210,12 +233,14 @@ void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int 
     for (const vk::Precision precision : {vk::Precision::Float, vk::Precision::Double}) {
         if (precision == vk::Precision::Double && !context->supportsFloat64()) continue;
         start = std::chrono::steady_clock::now();
-        vk::VkEvaluator evaluator(context, *table, exportTable, precision);
+        vk::VkEvaluator evaluator(context, *table, precision);
         evaluator.EvalStencils(mesh.positions);  // first use compiles the shaders (llvmpipe: at first dispatch)
         std::vector<vk::PointRecord> records(numPoints);
         evaluator.EvalPatches(coords.data(), std::min(numPoints, 64), records.data());
-        vk::Tessellation warm;
-        evaluator.Tessellate(2, warm);
+        {
+            vk::Tessellation warm;  // builds the pattern and puts its samples on the device
+            evaluator.Tessellate(tessellationLevel, warm);
+        }
         const double setup = secondsSince(start);
         double device = 1e300, stencilDevice = 1e300, tessellateDevice = 1e300;
         const double stencilWall = best(repeats, [&] {
@@ -229,15 +254,15 @@ void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int 
             tessellateDevice = std::min(tessellateDevice, evaluator.Tessellate(tessellationLevel, tessellation));
         });
         std::printf(" Vulkan, %s on %s (every attribute: position, 1st and 2nd derivatives, normal, curvature;"
-                    " setup incl. shader compile %.2f s):\n",
+                    " setup incl. shader compile and the tessellation pattern %.2f s):\n",
                     vk::precisionName(evaluator.GetPrecision()), context->deviceName().c_str(), setup);
         row("EvalPatches, device time", device, numPoints, "points");
         row("EvalPatches, with upload and readback", evalWall, numPoints, "points");
         row("EvalStencils (per frame), device time", stencilDevice, evaluator.GetNumControlPoints(), "points");
         row("EvalStencils (per frame), with the base upload", stencilWall, evaluator.GetNumControlPoints(), "points");
-        std::snprintf(label, sizeof label, "Tessellate %dx%d per patch, device time", tessellationLevel, tessellationLevel);
+        std::snprintf(label, sizeof label, "Tessellate N = %d, device time", tessellationLevel);
         row(label, tessellateDevice, static_cast<double>(tessellation.vertices.size()), "vertices");
-        std::snprintf(label, sizeof label, "Tessellate %dx%d per patch, with readback", tessellationLevel, tessellationLevel);
+        std::snprintf(label, sizeof label, "Tessellate N = %d, with readback (pattern cached)", tessellationLevel);
         row(label, tessellateWall, static_cast<double>(tessellation.vertices.size()), "vertices");
     }
 }
@@ -246,7 +271,7 @@ void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int 
 
 int benchVulkan(const std::vector<std::string>& args) {
     std::string meshPath;
-    int refine = 3, numPoints = 1000000, tessellationLevel = 8, repeats = 3;
+    int refine = 5, numPoints = 1000000, tessellationLevel = 8, largeLevel = 4, repeats = 3;
     for (std::size_t i = 0; i < args.size(); ++i) {
         if (args[i] == "--mesh")
             meshPath = optionValue(args, i);
@@ -256,32 +281,30 @@ int benchVulkan(const std::vector<std::string>& args) {
             numPoints = parseInteger("--points", optionValue(args, i));
         else if (args[i] == "--level")
             tessellationLevel = parseInteger("--level", optionValue(args, i));
+        else if (args[i] == "--large-level")
+            largeLevel = parseInteger("--large-level", optionValue(args, i));
         else if (args[i] == "--repeats")
             repeats = parseInteger("--repeats", optionValue(args, i));
         else
             throw UsageError("unknown argument '" + args[i] + "'");
     }
-    if (refine < 0 || refine > 5) throw UsageError("--refine must lie in 0..5");
+    if (refine < 0 || refine > 6) throw UsageError("--refine must lie in 0..6");
     if (numPoints < 1) throw UsageError("--points must be positive");
     if (tessellationLevel < 2 || tessellationLevel > 64) throw UsageError("--level must lie in 2..64");
+    if (largeLevel < 2 || largeLevel > 64) throw UsageError("--large-level must lie in 2..64");
     if (repeats < 1) throw UsageError("--repeats must be positive");
-    if (meshPath.empty()) {
-        for (const char* candidate :
-             {"../shared/meshes/opensubdiv/catmark_car.obj", "../../shared/meshes/opensubdiv/catmark_car.obj",
-              "shared/meshes/opensubdiv/catmark_car.obj"})
-            if (std::filesystem::exists(candidate)) {
-                meshPath = candidate;
-                break;
-            }
-        if (meshPath.empty()) throw UsageError("cannot find catmark_car.obj (../shared/meshes/opensubdiv); pass --mesh FILE");
-    }
+    if (meshPath.empty()) meshPath = findMesh("catmark_bishop.obj");
     const far::Mesh small = far::readObj(meshPath);
     std::printf("osdg2 bench vulkan: best of %d runs each; one process, the same points for every evaluator\n", repeats);
     benchMesh(small, std::min(numPoints, 200000), tessellationLevel, repeats);
+    if (refine == 0) return 0;
     const auto start = std::chrono::steady_clock::now();
     const far::Mesh large = refineUniformly(small, refine);
-    std::printf("\n(uniform refinement: %.2f s)\n", secondsSince(start));
-    benchMesh(large, numPoints, tessellationLevel, repeats);
+    std::printf("\n(uniform refinement: %.2f s; tessellation on this mesh at N = %d (--large-level): every vertex is a "
+                "%zu-byte record, N = %d would need %.1f GB for the Vulkan records alone)\n",
+                secondsSince(start), largeLevel, sizeof(vk::PointRecord), tessellationLevel,
+                static_cast<double>(large.faceCount()) * tessellationLevel * tessellationLevel * sizeof(vk::PointRecord) / 1e9);
+    benchMesh(large, numPoints, largeLevel, repeats);
     return 0;
 }
 

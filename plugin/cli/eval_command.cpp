@@ -4,7 +4,6 @@
 #include "command.h"
 #include "surface.h"
 
-#include "osdg2/far/export_table.h"
 #include "osdg2/osd/cpu_evaluator.h"
 #include "osdg2/vk/evaluator.h"
 
@@ -95,10 +94,10 @@ int runEval(const std::vector<std::string>& args) {
                                      std::to_string(points[p].face) + " (a hole)");
     }
     if (backend == "vulkan") {
-        // Float on the device, from the export table's Bezier/Gregory form.
+        // On the device, from the patch table's own tables (float records).
         std::vector<vk::PointRecord> records(points.size());
         try {
-            vk::VkEvaluator evaluator(vk::Context::create(), table, far::buildExportTable(table));
+            vk::VkEvaluator evaluator(vk::Context::create(), table);
             std::vector<Osd::PatchCoord> coords(points.size());
             for (std::size_t p = 0; p < points.size(); ++p) {
                 coords[p].handle.patchIndex = patches[p];

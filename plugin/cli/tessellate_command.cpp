@@ -1,10 +1,11 @@
-// osdg2 tessellate: every patch sampled on an N x N grid of its own (s, t)
-// (osd::tessellate on the CPU, vk::VkEvaluator::Tessellate on Vulkan), written
+// osdg2 tessellate: every patch sampled on an N x N grid of its own (s, t),
+// plus the midpoints of its edges to finer neighbours (osd::tessellationPattern,
+// watertight), evaluated by osd::tessellate on the CPU or
+// vk::VkEvaluator::Tessellate on Vulkan, written
 // as OBJ (positions, normals) or binary PLY (positions, normals, H, K, k1, k2).
 #include "command.h"
 #include "surface.h"
 
-#include "osdg2/far/export_table.h"
 #include "osdg2/osd/tessellation.h"
 #include "osdg2/vk/evaluator.h"
 
@@ -98,7 +99,7 @@ int runTessellate(const std::vector<std::string>& args) {
     if (backend == "vulkan") {
         vk::Tessellation tessellation;
         try {
-            vk::VkEvaluator evaluator(vk::Context::create(), table, far::buildExportTable(table));
+            vk::VkEvaluator evaluator(vk::Context::create(), table);
             evaluator.EvalStencils(surface.mesh.positions);
             evaluator.Tessellate(samples, tessellation);
         } catch (const vk::Unavailable& error) {
@@ -111,7 +112,7 @@ int runTessellate(const std::vector<std::string>& args) {
             vertices[k] = {{r.position[0], r.position[1], r.position[2], r.normal[0], r.normal[1], r.normal[2], r.mean,
                             r.gaussian, r.kMax, r.kMin}};
         }
-        indices = std::move(tessellation.indices);
+        indices = tessellation.pattern->indices;
     } else {
         const osd::CpuTessellation tessellation = osd::tessellate(table, surface.mesh.positions, samples);
         vertices.resize(tessellation.vertices.size());
@@ -123,7 +124,7 @@ int runTessellate(const std::vector<std::string>& args) {
                             static_cast<float>(c.normal.z()), static_cast<float>(c.mean),
                             static_cast<float>(c.gaussian), static_cast<float>(c.kMax), static_cast<float>(c.kMin)}};
         }
-        indices = tessellation.indices;
+        indices = tessellation.pattern->indices;
     }
     writeOutput(output, [&](std::ostream& out) {
         if (ply)

@@ -1,6 +1,9 @@
-// The Vulkan evaluator: flat tables in storage buffers, one compute pipeline
-// per shader (shaders/*.comp, embedded as SPIR-V at build time).
+// The Vulkan evaluator: far::PatchTable's flat tables in storage buffers, one
+// compute pipeline per shader (shaders/*.comp, embedded as SPIR-V at build
+// time).
 #include "osdg2/vk/evaluator.h"
+
+#include "osdg2/far/export_table.h"
 
 #include "eval_patches_f32.spv.h"
 #include "eval_patches_f64.spv.h"
@@ -10,6 +13,7 @@
 #include "tessellate_f64.spv.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -20,10 +24,21 @@ namespace Far = OpenSubdiv::Far;
 namespace {
 
 template <class T>
-std::unique_ptr<Buffer> upload(const std::shared_ptr<Context>& context, const std::vector<T>& values) {
-    auto buffer = std::make_unique<Buffer>(context, values.size() * sizeof(T));
-    buffer->upload(values.data(), values.size() * sizeof(T));
+std::unique_ptr<Buffer> upload(const std::shared_ptr<Context>& context, const T* values, std::size_t count,
+                               const char* what) {
+    const std::size_t bytes = count * sizeof(T);
+    if (bytes > context->maxStorageBufferRange())
+        throw Error("vulkan: the " + std::string(what) + " table needs " + std::to_string(bytes) +
+                    " bytes, over the device's storage buffer range of " +
+                    std::to_string(context->maxStorageBufferRange()) + " bytes");
+    auto buffer = std::make_unique<Buffer>(context, bytes);
+    buffer->upload(values, bytes);
     return buffer;
+}
+
+template <class T>
+std::unique_ptr<Buffer> upload(const std::shared_ptr<Context>& context, const std::vector<T>& values, const char* what) {
+    return upload(context, values.data(), values.size(), what);
 }
 
 int kindCode(far::PatchKind kind) {
@@ -34,6 +49,10 @@ int kindCode(far::PatchKind kind) {
     }
     return 0;
 }
+
+// Bytes per base position on the device: 3 doubles, or a float-float pair of
+// 3 floats each; control points are (hi, lo) pairs of 3 REAL each.
+constexpr std::size_t kBaseBytes = 24;
 
 }  // namespace
 
@@ -46,69 +65,81 @@ const char* precisionName(Precision precision) {
     return "?";
 }
 
-VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& patchTable,
-                         const far::ExportTable& table, Precision precision)
-    : context_(std::move(context)) {
+VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& table, Precision precision)
+    : context_(std::move(context)), table_(&table) {
     if (precision == Precision::Double && !context_->supportsFloat64())
         throw Error("vulkan: " + context_->deviceName() + " has no shaderFloat64 (use float precision)");
     precision_ = precision == Precision::Automatic ? (context_->supportsFloat64() ? Precision::Double : Precision::Float)
                                                    : precision;
     const bool useDouble = precision_ == Precision::Double;
-    if (static_cast<int>(table.patches.size()) != patchTable.GetNumPatches())
-        throw std::invalid_argument("VkEvaluator: the export table is not the patch table's");
-    const far::StencilTable& stencils = table.stencils;
-    numPatches_ = static_cast<int>(table.patches.size());
+    const far::StencilTable& stencils = table.GetControlPointStencilTable();
+    numPatches_ = table.GetNumPatches();
     numControlPoints_ = stencils.GetNumStencils();
     numBaseVertices_ = stencils.numBaseVertices;
+    numCopies_ = stencils.numCopies;
 
-    // Anchor of each patch: the first base vertex of its first point's
-    // stencil, as osd::measureEdgeContinuity picks its origin.
+    // Stencil rows after the identity ones (copied by the shader), offsets
+    // from the first of them.
+    const std::size_t rows = static_cast<std::size_t>(numControlPoints_ - numCopies_);
+    const std::size_t firstEntry = rows > 0 ? static_cast<std::size_t>(stencils.offsets[numCopies_]) : 0;
+    const std::size_t entries = stencils.indices.size() - firstEntry;
+    std::vector<int> offsets(rows);
+    for (std::size_t r = 0; r < rows; ++r) offsets[r] = stencils.offsets[numCopies_ + r] - static_cast<int>(firstEntry);
+    sizes_ = upload(context_, stencils.sizes.data() + numCopies_, rows, "stencil sizes");
+    offsets_ = upload(context_, offsets, "stencil offsets");
+    indices_ = upload(context_, stencils.indices.data() + firstEntry, entries, "stencil indices");
+    if (useDouble) {
+        weights_ = upload(context_, stencils.weights.data() + firstEntry, entries, "stencil weights");
+    } else {
+        // Float-float weights: hi = float(w), lo = float(w - hi).
+        std::vector<float> pairs(2 * entries);
+        for (std::size_t k = 0; k < entries; ++k) {
+            const double w = stencils.weights[firstEntry + k];
+            pairs[2 * k] = static_cast<float>(w);
+            pairs[2 * k + 1] = static_cast<float>(w - static_cast<double>(pairs[2 * k]));
+        }
+        weights_ = upload(context_, pairs, "stencil weights");
+    }
+
+    // Per patch: kind, first control point entry, boundary mask; ptex range
+    // and the derivative scale of far::PatchTable::EvaluateBasis (2^depth for
+    // every kind; exact in float).
     std::vector<int> patchWords(4 * static_cast<std::size_t>(numPatches_), 0);
     std::vector<float> ranges(4 * static_cast<std::size_t>(numPatches_), 0.0f);
-    std::vector<int> anchors(numControlPoints_, -1);
     for (int p = 0; p < numPatches_; ++p) {
-        const far::ExportPatch& patch = table.patches[p];
-        const int firstPoint = table.controlPoints[patch.firstControlPoint];
-        const int anchor = stencils.sizes[firstPoint] > 0 ? stencils.indices[stencils.offsets[firstPoint]] : 0;
+        const far::PatchTable::Patch& patch = table.GetPatch(p);
+        const far::PtexRange range = far::ptexRange(patch.param);
         patchWords[4 * p] = kindCode(patch.kind);
         patchWords[4 * p + 1] = patch.firstControlPoint;
-        patchWords[4 * p + 2] = anchor;
-        ranges[4 * p] = static_cast<float>(patch.range.u0);
-        ranges[4 * p + 1] = static_cast<float>(patch.range.v0);
-        ranges[4 * p + 2] = static_cast<float>(patch.range.size);
-        // Derivatives as far::PatchTable::EvaluateBasis (OpenSubdiv's
-        // convention for every kind): scaled by 2^depth, which on the
-        // sub-faces of a non-quad face is twice 1/size. Exact in float.
-        const Far::PatchParam& param = patchTable.GetPatch(p).param;
-        ranges[4 * p + 3] = static_cast<float>(1 << param.GetDepth());
-        patchKinds_.push_back(patchWords[4 * p]);
-        for (int k = 0; k < patch.numControlPoints; ++k) {
-            const int c = table.controlPoints[patch.firstControlPoint + k];
-            if (anchors[c] >= 0 && anchors[c] != anchor)
-                throw std::invalid_argument("VkEvaluator: control point " + std::to_string(c) +
-                                            " is shared by patches with different anchors");
-            anchors[c] = anchor;
-        }
+        patchWords[4 * p + 2] = patch.kind == far::PatchKind::Regular ? patch.param.GetBoundary() : 0;
+        ranges[4 * p] = static_cast<float>(range.u0);
+        ranges[4 * p + 1] = static_cast<float>(range.v0);
+        ranges[4 * p + 2] = static_cast<float>(range.size);
+        ranges[4 * p + 3] = static_cast<float>(1 << patch.param.GetDepth());
     }
-    for (int& anchor : anchors) anchor = std::max(anchor, 0);  // points no patch uses
-
-    sizes_ = upload(context_, stencils.sizes);
-    offsets_ = upload(context_, stencils.offsets);
-    indices_ = upload(context_, stencils.indices);
-    weights_ = useDouble ? upload(context_, stencils.weights)
-                         : upload(context_, std::vector<float>(stencils.weights.begin(), stencils.weights.end()));
-    anchors_ = upload(context_, anchors);
-    patches_ = upload(context_, patchWords);
-    ranges_ = upload(context_, ranges);
-    controlPointIndices_ = upload(context_, table.controlPoints);
-    // Double: 3 doubles per point; float: 3 floats per control point and a
-    // float-float pair (6 floats) per base vertex. 24 bytes per base vertex both ways.
-    const std::size_t real = useDouble ? sizeof(double) : sizeof(float);
-    controlPoints_ = std::make_unique<Buffer>(context_, 3 * real * static_cast<std::size_t>(numControlPoints_));
-    basePositions_ = std::make_unique<Buffer>(context_, 24 * static_cast<std::size_t>(numBaseVertices_));
+    int numEntries = 0;  // length of GetPatchControlPoints() (the caps' points need not come last)
+    for (int p = 0; p < numPatches_; ++p)
+        numEntries = std::max(numEntries, table.GetPatch(p).firstControlPoint + table.GetPatch(p).numControlPoints);
+    for (int k = 0; k < numEntries; ++k)
+        if (table.GetPatchControlPoints()[k] < 0 || table.GetPatchControlPoints()[k] >= numControlPoints_)
+            throw std::invalid_argument("VkEvaluator: control point index " +
+                                        std::to_string(table.GetPatchControlPoints()[k]) + " out of range");
+    patches_ = upload(context_, patchWords, "patch");
+    ranges_ = upload(context_, ranges, "patch range");
+    controlPointIndices_ = upload(context_, table.GetPatchControlPoints(), static_cast<std::size_t>(numEntries),
+                                  "control point index");
+    const std::size_t pointBytes = 6 * (useDouble ? sizeof(double) : sizeof(float));
+    for (const auto& [bytes, what] :
+         {std::make_pair(pointBytes * static_cast<std::size_t>(numControlPoints_), "control point"),
+          std::make_pair(kBaseBytes * static_cast<std::size_t>(numBaseVertices_), "base position")})
+        if (bytes > context_->maxStorageBufferRange())
+            throw Error("vulkan: the " + std::string(what) + " buffer needs " + std::to_string(bytes) +
+                        " bytes, over the device's storage buffer range");
+    controlPoints_ = std::make_unique<Buffer>(context_, pointBytes * static_cast<std::size_t>(numControlPoints_));
+    basePositions_ = std::make_unique<Buffer>(context_, kBaseBytes * static_cast<std::size_t>(numBaseVertices_));
 
 #define OSDG2_PIPELINE(name) \
-    std::make_unique<Pipeline>(context_, useDouble ? name##_f64 : name##_f32, useDouble ? sizeof name##_f64 : sizeof name##_f32, 7)
+    std::make_unique<Pipeline>(context_, useDouble ? name##_f64 : name##_f32, useDouble ? sizeof name##_f64 : sizeof name##_f32, 6)
     stencilPipeline_ = OSDG2_PIPELINE(osdg2_spv_stencils);
     evalPipeline_ = OSDG2_PIPELINE(osdg2_spv_eval_patches);
     tessellatePipeline_ = OSDG2_PIPELINE(osdg2_spv_tessellate);
@@ -138,20 +169,28 @@ double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositio
         for (std::size_t b = 0; b < basePositions.size(); ++b)
             for (int c = 0; c < 3; ++c) positions[3 * b + c] = basePositions[b][c];
     } else {
-        // Float-float: x = hi + lo to about 48 bits, so that base - anchor in
-        // the shader is exact at the patch's scale.
+        // Float-float pairs x = hi + lo with every hi on one grid of spacing
+        // 2^e, |hi| <= 2^22 * 2^e: the difference of two hi is then a
+        // multiple of 2^e below 2^23 * 2^e, exact in float, which the stencil
+        // shader relies on. lo = x - hi rounded (|lo| <= 2^(e-1)), about 46
+        // bits in all.
+        double largest = 0.0;
+        for (const Eigen::Vector3d& p : basePositions) largest = std::max(largest, p.cwiseAbs().maxCoeff());
+        int exponent = 0;
+        std::frexp(largest, &exponent);  // largest < 2^exponent
+        const double grid = std::ldexp(1.0, exponent - 22);
         float* pairs = static_cast<float*>(basePositions_->data());
         for (std::size_t b = 0; b < basePositions.size(); ++b)
             for (int c = 0; c < 3; ++c) {
-                const float hi = static_cast<float>(basePositions[b][c]);
-                pairs[6 * b + c] = hi;
-                pairs[6 * b + 3 + c] = static_cast<float>(basePositions[b][c] - static_cast<double>(hi));
+                const double hi = largest > 0.0 ? std::nearbyint(basePositions[b][c] / grid) * grid : 0.0;
+                pairs[6 * b + c] = static_cast<float>(hi);
+                pairs[6 * b + 3 + c] = static_cast<float>(basePositions[b][c] - hi);
             }
     }
-    const double seconds = stencilPipeline_->dispatch(
-        {sizes_.get(), offsets_.get(), indices_.get(), weights_.get(), anchors_.get(), basePositions_.get(),
-         controlPoints_.get()},
-        numControlPoints_);
+    const double seconds =
+        stencilPipeline_->dispatch({sizes_.get(), offsets_.get(), indices_.get(), weights_.get(), basePositions_.get(),
+                                    controlPoints_.get()},
+                                   numControlPoints_, {numCopies_});
     haveControlPoints_ = true;
     return seconds;
 }
@@ -180,7 +219,7 @@ double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, Po
             words[4 * i + 3] = 0;
         }
         seconds += evalPipeline_->dispatch({patches_.get(), ranges_.get(), controlPointIndices_.get(),
-                                            controlPoints_.get(), basePositions_.get(), &coordBuffer, &resultBuffer},
+                                            controlPoints_.get(), &coordBuffer, &resultBuffer},
                                            count);
         resultBuffer.download(results + begin, recordBytes * count);
     }
@@ -190,29 +229,33 @@ double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, Po
 double VkEvaluator::Tessellate(int samples, Tessellation& out) {
     requireControlPoints();
     if (samples < 2 || samples > 1024) throw std::invalid_argument("VkEvaluator::Tessellate: samples must lie in 2..1024");
-    const std::size_t perPatch = static_cast<std::size_t>(samples) * samples;
-    const std::size_t indicesPerPatch = 6 * static_cast<std::size_t>(samples - 1) * (samples - 1);
-    const std::size_t total = perPatch * numPatches_;
-    if (total > 0xffffffffu) throw std::invalid_argument("VkEvaluator::Tessellate: more than 2^32 vertices");
-    out.samples = samples;
+    if (!pattern_ || pattern_->samples != samples) {
+        // A new N: the pattern on the CPU, its samples on the device in
+        // chunks whose records and samples fit the storage buffer range.
+        patternSamples_.clear();
+        pattern_.reset();
+        auto pattern = std::make_shared<const osd::TessellationPattern>(osd::tessellationPattern(*table_, samples));
+        chunkSamples_ = std::max<std::size_t>(1, context_->maxStorageBufferRange() / sizeof(PointRecord));
+        const std::size_t total = pattern->vertices.size();
+        for (std::size_t begin = 0; begin < total; begin += chunkSamples_) {
+            const std::size_t count = std::min(chunkSamples_, total - begin);
+            static_assert(sizeof(osd::TessellationSample) == 3 * sizeof(std::uint32_t), "(patch, s, t) triples");
+            patternSamples_.push_back(std::make_unique<Buffer>(context_, count * sizeof(osd::TessellationSample)));
+            patternSamples_.back()->upload(pattern->vertices.data() + begin, count * sizeof(osd::TessellationSample));
+        }
+        pattern_ = std::move(pattern);
+    }
+    const std::size_t total = pattern_->vertices.size();
+    out.pattern = pattern_;
     out.vertices.resize(total);
-    out.indices.resize(indicesPerPatch * numPatches_);
-    const std::size_t range = context_->maxStorageBufferRange();
-    const int chunk = static_cast<int>(std::max<std::size_t>(
-        1, std::min({static_cast<std::size_t>(std::max(numPatches_, 1)), range / (perPatch * sizeof(PointRecord)),
-                     range / (indicesPerPatch * sizeof(std::uint32_t)), (std::size_t{1} << 30) / perPatch})));
-    Buffer& vertexBuffer = scratch(vertices_, perPatch * sizeof(PointRecord) * chunk);
-    Buffer& indexBuffer = scratch(triangleIndices_, indicesPerPatch * sizeof(std::uint32_t) * chunk);
+    Buffer& vertexBuffer = scratch(vertices_, sizeof(PointRecord) * std::min(chunkSamples_, std::max<std::size_t>(total, 1)));
     double seconds = 0.0;
-    for (int first = 0; first < numPatches_; first += chunk) {
-        const int count = std::min(chunk, numPatches_ - first);
+    for (std::size_t chunk = 0; chunk < patternSamples_.size(); ++chunk) {
+        const std::size_t begin = chunk * chunkSamples_, count = std::min(chunkSamples_, total - begin);
         seconds += tessellatePipeline_->dispatch({patches_.get(), ranges_.get(), controlPointIndices_.get(),
-                                                  controlPoints_.get(), basePositions_.get(), &vertexBuffer,
-                                                  &indexBuffer},
-                                                 static_cast<int>(perPatch * count), {samples, first});
-        vertexBuffer.download(out.vertices.data() + perPatch * first, perPatch * count * sizeof(PointRecord));
-        indexBuffer.download(out.indices.data() + indicesPerPatch * first,
-                             indicesPerPatch * count * sizeof(std::uint32_t));
+                                                  controlPoints_.get(), patternSamples_[chunk].get(), &vertexBuffer},
+                                                 static_cast<int>(count));
+        vertexBuffer.download(out.vertices.data() + begin, count * sizeof(PointRecord));
     }
     return seconds;
 }

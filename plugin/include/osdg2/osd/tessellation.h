@@ -1,6 +1,12 @@
-// Uniform tessellation on the CPU (double): every patch sampled on an N x N
-// grid of its own (s, t), the reference for vk::VkEvaluator::Tessellate and
-// the `--backend cpu` path of `osdg2 tessellate`.
+// Uniform tessellation of a patch table: one sample pattern (patch, s, t)
+// with its triangles for every back end (tessellationPattern), evaluated on
+// the CPU in double here (tessellate) and on the device by
+// vk::VkEvaluator::Tessellate, and by `osdg2 tessellate`.
+//
+// Watertight at T-junctions: where a patch borders patches one level finer
+// (Far::PatchParam::GetTransition(), one bit per edge), the coarse patch
+// also samples the N-1 midpoints of that edge, so that both sides meet at the
+// same points of the limit surface and no triangle edge ends inside another.
 #pragma once
 
 #include "osdg2/far/patch_table.h"
@@ -9,38 +15,68 @@
 #include <Eigen/Dense>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace osdg2::osd {
 
-// Sample (i, j) of the grid, i along the patch's s: s = i/(N-1), exactly 0
-// and 1 on the edges (as the shader computes it).
-double tessellationParameter(int i, int samples);
-
-// Patch p's vertex i*N+j is vertices[p*N*N + i*N + j] (curvature alike);
-// triangles (i,j),(i+1,j),(i+1,j+1) and (i,j),(i+1,j+1),(i,j+1) per grid quad,
-// 6 (N-1)^2 indices per patch in patch order: counterclockwise in (s, t), so
-// that the triangle normals agree with du x dv.
-struct CpuTessellation {
-    int samples = 0;
-    std::vector<LimitSample> vertices;
-    std::vector<Curvature> curvature;
-    std::vector<std::uint32_t> indices;
+// One sample: a patch of the table and (s, t) in [0,1]^2 of the patch itself
+// (ptex u = u0 + s * size, as far::ptexRange). Float, so that every back end
+// evaluates exactly the same parameters.
+struct TessellationSample {
+    int patch;
+    float s, t;
 };
 
-// Every patch of `table` from the base positions, each patch evaluated from
-// its points relative to its anchor (patchAnchor, patchPointsRelativeTo) so
-// that the derivatives of small patches keep their digits. samples must lie
-// in 2..1024 (std::invalid_argument otherwise).
+// The pattern for N samples per patch edge. Patch p owns vertices
+// [patchVertices[p], patchVertices[p+1]): first its N x N grid, vertex
+// i*N + j at (s, t) = (i, j)/(N-1) (exactly 0 and 1 on the edges), then, for
+// each transition edge in Far's edge order (0: t = 0, 1: s = 1, 2: t = 1,
+// 3: s = 0), the N-1 midpoints (2k+1)/(2(N-1)) between its grid samples, in
+// the order of increasing s or t. Triangles are counterclockwise in (s, t)
+// (their normals agree with du x dv): two per grid quad, and a quad with
+// midpoints on its sides is fanned from its first midpoint (3 triangles with
+// one midpoint, 4 with two). Vertices are per patch (not merged); samples of
+// neighbouring patches at the same point carry the same position up to
+// rounding.
+struct TessellationPattern {
+    int samples = 0;  // N
+    std::vector<TessellationSample> vertices;
+    std::vector<std::uint32_t> patchVertices;  // GetNumPatches() + 1 offsets
+    std::vector<std::uint32_t> indices;        // 3 per triangle
+};
+
+enum class TransitionEdges {
+    Split,   // midpoints on transition edges: watertight
+    Ignore,  // the plain N x N grid on every patch: cracks at T-junctions (a negative control for tests)
+};
+
+// The pattern of `table` for N = samples per patch edge, 2..1024
+// (std::invalid_argument otherwise, or when the mesh would need more than
+// 2^32 vertices).
+TessellationPattern tessellationPattern(const far::PatchTable& table, int samples,
+                                        TransitionEdges transitions = TransitionEdges::Split);
+
+// Limit samples of a pattern, one per pattern vertex (curvature alike).
+struct CpuTessellation {
+    std::shared_ptr<const TessellationPattern> pattern;
+    std::vector<LimitSample> vertices;
+    std::vector<Curvature> curvature;
+};
+
+// Evaluates `pattern` (made for `table`) from the base positions in double,
+// each patch from its points relative to its anchor (patchAnchor,
+// patchPointsRelativeTo) so that the derivatives of small patches keep their
+// digits. The reference for vk::VkEvaluator::Tessellate.
+CpuTessellation tessellate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
+                           std::shared_ptr<const TessellationPattern> pattern);
+// The same with tessellationPattern(table, samples).
 CpuTessellation tessellate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
                            int samples);
 
 // The base vertex a patch's points are taken relative to: the first base
-// vertex of its first control point's stencil (the VkEvaluator's anchor, and
-// the origin osd::measureEdgeContinuity uses).
+// vertex of its first control point's stencil (the origin
+// osd::measureEdgeContinuity uses).
 Eigen::Vector3d patchAnchor(const far::PatchTable& table, int patch, const std::vector<Eigen::Vector3d>& basePositions);
-
-// The index buffer alone, for numPatches patches of N x N vertices.
-std::vector<std::uint32_t> tessellationIndices(int numPatches, int samples);
 
 }  // namespace osdg2::osd

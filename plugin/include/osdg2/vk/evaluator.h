@@ -1,14 +1,17 @@
 // Vulkan compute evaluation of a G2 patch table, parallel to
-// osd::CpuEvaluator: EvalStencils (base cage -> control points), EvalPatches
-// (limit position, derivatives, normal and curvature at patch coordinates)
-// and Tessellate (every patch on an N x N grid into one vertex and one index
-// buffer). Works on far::buildExportTable's flat tables, so the shaders only
-// know bicubic and biseptic Bezier patches and Gregory basis patches. The
+// osd::CpuEvaluator and on the same tables: EvalStencils (base cage ->
+// control points, GetControlPointStencilTable()), EvalPatches (limit
+// position, derivatives, normal and curvature at patch coordinates: regular
+// B-spline patches with OpenSubdiv's boundary rule, biseptic Bezier patches,
+// Gregory basis patches, over GetPatchControlPoints()) and Tessellate (the
+// samples of osd::tessellationPattern, watertight at T-junctions). The
 // shaders compute in double where the device has shaderFloat64 (the default)
-// or in float; the output records are float.
+// or in float (control points as float-float pairs); the output records are
+// float.
 #pragma once
 
-#include "osdg2/far/export_table.h"
+#include "osdg2/far/patch_table.h"
+#include "osdg2/osd/tessellation.h"
 #include "osdg2/vk/context.h"
 
 #include <opensubdiv/osd/types.h>
@@ -40,13 +43,13 @@ struct PointRecord {
 constexpr int kRecordFloats = 28;
 static_assert(sizeof(PointRecord) == kRecordFloats * sizeof(float), "PointRecord must match the shaders' record");
 
-// The uniform tessellation: patch p's vertex i*N+j (i along the patch's s) is
-// vertices[p*N*N + i*N + j]; two counterclockwise triangles per grid quad,
-// 6 (N-1)^2 indices per patch in patch order.
+// A tessellation on the device: vertices[k] is the record of
+// pattern->vertices[k] (osd::tessellationPattern, the CPU's pattern: the N x N
+// grid of every patch plus the midpoints of its transition edges), the
+// triangles are pattern->indices.
 struct Tessellation {
-    int samples = 0;  // N
+    std::shared_ptr<const osd::TessellationPattern> pattern;
     std::vector<PointRecord> vertices;
-    std::vector<std::uint32_t> indices;
 };
 
 enum class Precision {
@@ -58,31 +61,33 @@ const char* precisionName(Precision precision);  // "automatic", "float", "doubl
 
 class VkEvaluator {
 public:
-    // Uploads the flat tables of `table` (stencils, patches, ranges). Throws
-    // std::invalid_argument for a table whose control points are shared
-    // between patches of different anchors (buildExportTable gives each patch
-    // its own), vk::Error when the device cannot hold it.
-    // `table` must be far::buildExportTable(patchTable): the derivative scale
-    // of each patch follows patchTable.EvaluateBasis (2^depth for OpenSubdiv's
-    // regular and Gregory patches, 1/size for biseptic ones), so that the
-    // results equal osd::evaluate's.
-    VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& patchTable, const far::ExportTable& table,
+    // Uploads the flat tables of `table` as they are (the control point
+    // stencil table without its identity rows, the patches' control point
+    // indices, kind, boundary mask, ptex range and derivative scale); the
+    // same tables osd::CpuEvaluator evaluates. `table` must outlive the
+    // evaluator (Tessellate builds its patterns from it). Throws vk::Error
+    // when the device cannot hold a table (a buffer over its
+    // maxStorageBufferRange, out of memory), std::invalid_argument for a
+    // control point index out of range.
+    VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& table,
                 Precision precision = Precision::Automatic);
     ~VkEvaluator();
 
-    // Control points from base positions (table.stencils.numBaseVertices of
-    // them, else std::invalid_argument). Returns the seconds the device took
-    // (upload excluded).
+    // Control points from base positions (the stencil table's
+    // numBaseVertices of them, else std::invalid_argument). Returns the
+    // seconds the device took (upload excluded).
     double EvalStencils(const std::vector<Eigen::Vector3d>& basePositions);
 
     // One record per coordinate: handle.patchIndex the patch (the patch
     // table's index), (s, t) ptex (u, v) of its face as returned by
     // far::PatchMap. Needs EvalStencils first. Throws std::invalid_argument for
-    // a patch index out of range. Returns the device seconds.
+    // a patch index out of range. Dispatched in chunks whose buffers fit the
+    // device's storage buffer range. Returns the device seconds.
     double EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results);
 
-    // Every patch on an N x N grid, N = samples >= 2. Needs EvalStencils
-    // first. Returns the device seconds.
+    // Evaluates osd::tessellationPattern(table, samples) (built once per N and
+    // kept, with its samples on the device, until another N is asked for),
+    // samples = N in 2..1024. Needs EvalStencils first. Returns the device seconds.
     double Tessellate(int samples, Tessellation& out);
 
     Precision GetPrecision() const { return precision_; }  // Float or Double
@@ -96,13 +101,19 @@ private:
     Buffer& scratch(std::unique_ptr<Buffer>& buffer, std::size_t bytes);
 
     std::shared_ptr<Context> context_;
+    const far::PatchTable* table_ = nullptr;
     Precision precision_ = Precision::Float;
-    int numPatches_ = 0, numControlPoints_ = 0, numBaseVertices_ = 0;
-    std::vector<int> patchKinds_;
+    int numPatches_ = 0, numControlPoints_ = 0, numBaseVertices_ = 0, numCopies_ = 0;
     std::unique_ptr<Pipeline> stencilPipeline_, evalPipeline_, tessellatePipeline_;
-    std::unique_ptr<Buffer> sizes_, offsets_, indices_, weights_, anchors_;
+    // Stencil rows after the identity ones.
+    std::unique_ptr<Buffer> sizes_, offsets_, indices_, weights_;
     std::unique_ptr<Buffer> patches_, ranges_, controlPointIndices_, controlPoints_, basePositions_;
-    std::unique_ptr<Buffer> coords_, results_, vertices_, triangleIndices_;
+    std::unique_ptr<Buffer> coords_, results_, vertices_;
+    // The pattern of the last Tessellate and its samples in chunks of at most
+    // chunkSamples_ (patch, s, t) triples.
+    std::shared_ptr<const osd::TessellationPattern> pattern_;
+    std::vector<std::unique_ptr<Buffer>> patternSamples_;
+    std::size_t chunkSamples_ = 0;
     bool haveControlPoints_ = false;
 };
 
