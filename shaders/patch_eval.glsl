@@ -21,25 +21,28 @@
 //                           controlPointIndices, boundary mask (Far::PatchParam::GetBoundary()), unused
 //   patchRanges[4p..4p+3]   ptex u0, v0, size, derivative scale 2^depth (d/du = scale d/ds)
 //   controlPointIndices     far::PatchTable::GetPatchControlPoints()
-//   controlPoints           EvalStencils output, [6c..6c+5] = hi xyz, lo xyz (x = hi + lo)
+//   controlPoints           EvalStencils output, [2c] = (hi xyz, 0), [2c+1] = (lo xyz, 0) (x = hi + lo)
 
 #ifdef OSDG2_DOUBLE
 #define REAL double
 #define VEC3 dvec3
+#define VEC4 dvec4
 #else
 #define REAL float
 #define VEC3 vec3
+#define VEC4 vec4
 #endif
 
 layout(std430, binding = 0) readonly buffer Patches { int patches[]; };
 layout(std430, binding = 1) readonly buffer PatchRanges { float patchRanges[]; };
 layout(std430, binding = 2) readonly buffer ControlPointIndices { int controlPointIndices[]; };
-layout(std430, binding = 3) readonly buffer ControlPoints { REAL controlPoints[]; };
+// 4-vectors: llvmpipe loads one per lane about twice as fast as 3 scalars.
+layout(std430, binding = 3) readonly buffer ControlPoints { VEC4 controlPoints[]; };
 
-// One output record per sample (kRecordFloats floats): position, du, dv, duu,
-// duv, dvv, normal (3 each), H, K, k1, k2, and the second fundamental form
-// L, M, N (normal . duu, duv, dvv). Must match vk::PointRecord.
-const int kRecordFloats = 28;
+// One output record per sample (kRecordVectors vec4, 28 floats): position,
+// du, dv, duu, duv, dvv, normal (3 each), H, K, k1, k2, and the second
+// fundamental form L, M, N (normal . duu, duv, dvv). Must match vk::PointRecord.
+const int kRecordVectors = 7;
 
 struct Sample {
     VEC3 position, du, dv, duu, duv, dvv;
@@ -94,8 +97,8 @@ OSDG2_BERNSTEIN(bernstein7, 7)
 // Control point c relative to control point `origin` (both indices into
 // controlPoints, hi + lo pairs): the difference of the pairs, rounded once,
 // so that it keeps the precision of the difference, not of the coordinates.
-VEC3 pointHi(int c) { return VEC3(controlPoints[6 * c], controlPoints[6 * c + 1], controlPoints[6 * c + 2]); }
-VEC3 pointLo(int c) { return VEC3(controlPoints[6 * c + 3], controlPoints[6 * c + 4], controlPoints[6 * c + 5]); }
+VEC3 pointHi(int c) { return controlPoints[2 * c].xyz; }
+VEC3 pointLo(int c) { return controlPoints[2 * c + 1].xyz; }
 VEC3 relativePoint(int c, int origin) { return (pointHi(c) - pointHi(origin)) + (pointLo(c) - pointLo(origin)); }
 VEC3 originPosition(int origin, VEC3 relative) { return pointHi(origin) + (pointLo(origin) + relative); }
 // The patch's control point `entry` (an index into controlPointIndices).
@@ -293,17 +296,14 @@ Sample evalPatchPtex(int p, float u, float v) {
         const REAL halfGap = 0.5 * (m00 - m11);                                               \
         const REAL radius = sqrt(halfGap * halfGap + m01 * m01);                              \
         const REAL kMax = mean + radius, kMin = mean - radius;                                \
-        const VEC3 values[7] = VEC3[7](r.position, r.du, r.dv, r.duu, r.duv, r.dvv, normal);  \
-        [[unroll]] for (int q = 0; q < 7; ++q) {                                              \
-            out[base + 3 * q] = float(values[q].x);                                           \
-            out[base + 3 * q + 1] = float(values[q].y);                                       \
-            out[base + 3 * q + 2] = float(values[q].z);                                       \
-        }                                                                                     \
-        out[base + 21] = float(mean);                                                         \
-        out[base + 22] = float(kMax * kMin);                                                  \
-        out[base + 23] = float(kMax);                                                         \
-        out[base + 24] = float(kMin);                                                         \
-        out[base + 25] = float(l);                                                            \
-        out[base + 26] = float(m);                                                            \
-        out[base + 27] = float(n);                                                            \
+        const vec3 p = vec3(r.position), du = vec3(r.du), dv = vec3(r.dv);                    \
+        const vec3 duu = vec3(r.duu), duv = vec3(r.duv), dvv = vec3(r.dvv), nn = vec3(normal); \
+        /* 7 vec4 stores: llvmpipe writes a vector per lane far faster than 4 scalars */      \
+        out[base] = vec4(p, du.x);                                                            \
+        out[base + 1] = vec4(du.yz, dv.xy);                                                   \
+        out[base + 2] = vec4(dv.z, duu);                                                      \
+        out[base + 3] = vec4(duv, dvv.x);                                                     \
+        out[base + 4] = vec4(dvv.yz, nn.xy);                                                  \
+        out[base + 5] = vec4(nn.z, float(mean), float(kMax * kMin), float(kMax));             \
+        out[base + 6] = vec4(float(kMin), float(l), float(m), float(n));                      \
     }

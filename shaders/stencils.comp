@@ -25,9 +25,11 @@
 #ifdef OSDG2_DOUBLE
 #define REAL double
 #define VEC3 dvec3
+#define VEC4 dvec4
 #else
 #define REAL float
 #define VEC3 vec3
+#define VEC4 vec4
 #endif
 
 layout(local_size_x = 64) in;
@@ -36,24 +38,21 @@ layout(std430, binding = 0) readonly buffer Sizes { int sizes[]; };
 layout(std430, binding = 1) readonly buffer Offsets { int offsets[]; };
 layout(std430, binding = 2) readonly buffer Indices { int indices[]; };
 layout(std430, binding = 3) readonly buffer Weights { REAL weights[]; };              // double; float: hi, lo per weight
-layout(std430, binding = 4) readonly buffer BasePositions { REAL basePositions[]; };  // double xyz; float hi xyz, lo xyz
-layout(std430, binding = 5) writeonly buffer ControlPoints { REAL controlPoints[]; };  // hi xyz, lo xyz
+// 4-vectors: llvmpipe loads one per lane far faster than 3 scalars.
+layout(std430, binding = 4) readonly buffer BasePositions { VEC4 basePositions[]; };  // double (xyz, 0); float (hi xyz, 0), (lo xyz, 0)
+layout(std430, binding = 5) writeonly buffer ControlPoints { VEC4 controlPoints[]; };  // (hi xyz, 0), (lo xyz, 0)
 
 layout(push_constant) uniform Push { int numStencils; int rowLength; int numCopies; } push;
 
 #ifdef OSDG2_DOUBLE
-VEC3 base(int b) { return VEC3(basePositions[3 * b], basePositions[3 * b + 1], basePositions[3 * b + 2]); }
+VEC3 base(int b) { return basePositions[b].xyz; }
 #else
-vec3 hi(int b) { return vec3(basePositions[6 * b], basePositions[6 * b + 1], basePositions[6 * b + 2]); }
-vec3 lo(int b) { return vec3(basePositions[6 * b + 3], basePositions[6 * b + 4], basePositions[6 * b + 5]); }
+vec3 hi(int b) { return basePositions[2 * b].xyz; }
+vec3 lo(int b) { return basePositions[2 * b + 1].xyz; }
 #endif
 void store(int c, VEC3 high, VEC3 low) {
-    controlPoints[6 * c] = high.x;
-    controlPoints[6 * c + 1] = high.y;
-    controlPoints[6 * c + 2] = high.z;
-    controlPoints[6 * c + 3] = low.x;
-    controlPoints[6 * c + 4] = low.y;
-    controlPoints[6 * c + 5] = low.z;
+    controlPoints[2 * c] = VEC4(high, 0.0);
+    controlPoints[2 * c + 1] = VEC4(low, 0.0);
 }
 
 void main() {

@@ -10,7 +10,7 @@ layout(local_size_x = 64) in;
 #include "patch_eval.glsl"
 
 layout(std430, binding = 4) readonly buffer Samples { uint samples[]; };
-layout(std430, binding = 5) writeonly buffer Vertices { float vertices[]; };
+layout(std430, binding = 5) writeonly buffer Vertices { vec4 vertices[]; };
 
 layout(push_constant) uniform Push { int count; int rowLength; } push;
 
@@ -20,5 +20,5 @@ void main() {
     const int patchIndex = int(samples[3 * i]);
     const Sample r = evalPatchLocal(patchIndex, REAL(uintBitsToFloat(samples[3 * i + 1])),
                                     REAL(uintBitsToFloat(samples[3 * i + 2])));
-    OSDG2_WRITE_RECORD(vertices, kRecordFloats * i, r)
+    OSDG2_WRITE_RECORD(vertices, kRecordVectors * i, r)
 }

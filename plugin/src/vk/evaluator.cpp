@@ -50,9 +50,11 @@ int kindCode(far::PatchKind kind) {
     return 0;
 }
 
-// Bytes per base position on the device: 3 doubles, or a float-float pair of
-// 3 floats each; control points are (hi, lo) pairs of 3 REAL each.
-constexpr std::size_t kBaseBytes = 24;
+// Bytes per base position on the device, as 4-vectors (one vector load per
+// point, which llvmpipe gathers far faster than 3 scalars): (x, y, z, 0) in
+// double, or the float-float pair (hi, 0), (lo, 0). Control points are pairs
+// (hi, 0), (lo, 0) of REAL 4-vectors.
+constexpr std::size_t kBaseBytes = 32;
 
 }  // namespace
 
@@ -128,7 +130,7 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
     ranges_ = upload(context_, ranges, "patch range");
     controlPointIndices_ = upload(context_, table.GetPatchControlPoints(), static_cast<std::size_t>(numEntries),
                                   "control point index");
-    const std::size_t pointBytes = 6 * (useDouble ? sizeof(double) : sizeof(float));
+    const std::size_t pointBytes = 8 * (useDouble ? sizeof(double) : sizeof(float));
     for (const auto& [bytes, what] :
          {std::make_pair(pointBytes * static_cast<std::size_t>(numControlPoints_), "control point"),
           std::make_pair(kBaseBytes * static_cast<std::size_t>(numBaseVertices_), "base position")})
@@ -166,8 +168,10 @@ double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositio
                                     " base positions, the table has " + std::to_string(numBaseVertices_));
     if (precision_ == Precision::Double) {
         double* positions = static_cast<double*>(basePositions_->data());
-        for (std::size_t b = 0; b < basePositions.size(); ++b)
-            for (int c = 0; c < 3; ++c) positions[3 * b + c] = basePositions[b][c];
+        for (std::size_t b = 0; b < basePositions.size(); ++b) {
+            for (int c = 0; c < 3; ++c) positions[4 * b + c] = basePositions[b][c];
+            positions[4 * b + 3] = 0.0;
+        }
     } else {
         // Float-float pairs x = hi + lo with every hi on one grid of spacing
         // 2^e, |hi| <= 2^22 * 2^e: the difference of two hi is then a
@@ -180,12 +184,14 @@ double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositio
         std::frexp(largest, &exponent);  // largest < 2^exponent
         const double grid = std::ldexp(1.0, exponent - 22);
         float* pairs = static_cast<float*>(basePositions_->data());
-        for (std::size_t b = 0; b < basePositions.size(); ++b)
+        for (std::size_t b = 0; b < basePositions.size(); ++b) {
             for (int c = 0; c < 3; ++c) {
                 const double hi = largest > 0.0 ? std::nearbyint(basePositions[b][c] / grid) * grid : 0.0;
-                pairs[6 * b + c] = static_cast<float>(hi);
-                pairs[6 * b + 3 + c] = static_cast<float>(basePositions[b][c] - hi);
+                pairs[8 * b + c] = static_cast<float>(hi);
+                pairs[8 * b + 4 + c] = static_cast<float>(basePositions[b][c] - hi);
             }
+            pairs[8 * b + 3] = pairs[8 * b + 7] = 0.0f;
+        }
     }
     const double seconds =
         stencilPipeline_->dispatch({sizes_.get(), offsets_.get(), indices_.get(), weights_.get(), basePositions_.get(),
