@@ -433,6 +433,23 @@ CleanRows cleanRows(const RowMatrix& rows, int unknownCount) {
     return clean;
 }
 
+// Iterative refinement of a solution x of the consistent system a x = -data,
+// with the residual computed in long double. After the SVD solve (and the
+// energy step in the null space) the residual is up to 1e-14..1e-11 of the
+// data; caps small against the model turn that into curvature gaps of 1e-7
+// of 1/D (catmark_bishop), and two refinement steps take it to rounding level.
+Eigen::MatrixXcd refineSolution(const Eigen::JacobiSVD<Eigen::MatrixXcd>& svd, const Eigen::MatrixXcd& a,
+                                const Eigen::MatrixXcd& data, Eigen::MatrixXcd x) {
+    using ComplexLong = std::complex<long double>;
+    using MatrixLong = Eigen::Matrix<ComplexLong, Eigen::Dynamic, Eigen::Dynamic>;
+    const MatrixLong aLong = a.cast<ComplexLong>(), dataLong = data.cast<ComplexLong>();
+    for (int step = 0; step < 2; ++step) {
+        const MatrixLong residual = aLong * x.cast<ComplexLong>() + dataLong;
+        x -= svd.solve(Eigen::MatrixXcd(residual.cast<Complex>()));
+    }
+    return x;
+}
+
 double relativeResidual(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& solution,
                         const Eigen::MatrixXcd& data) {
     const double scale = std::max(1.0, data.norm());
@@ -501,8 +518,7 @@ ModeSolution solveLoop04(const ModePatch& patch, const Constraints& constraints,
     const Eigen::MatrixXcd a = clean.unknownPart.leftCols(kCoreUnknowns);
     Eigen::JacobiSVD<Eigen::MatrixXcd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
     svd.setThreshold(1e-10);
-    Eigen::MatrixXcd core = svd.solve(-clean.dataPart);  // 17 x 7
-    core -= svd.solve(a * core + clean.dataPart);       // one step of iterative refinement
+    const Eigen::MatrixXcd core = refineSolution(svd, a, clean.dataPart, svd.solve(-clean.dataPart));  // 17 x 7
 
     Eigen::MatrixXcd fromUnknowns, fromData;
     patchMatrices(patch, fromUnknowns, fromData);
@@ -570,6 +586,7 @@ ModeSolution solveFair(const ModePatch& patch, const Constraints& constraints, i
     const Eigen::MatrixXcd gradient = basis.adjoint() * energy * (fromUnknowns * particular + fromData);
     Eigen::MatrixXcd unknowns = particular;
     if (nullSpace.cols() > 0) unknowns -= nullSpace * hessian.ldlt().solve(gradient);
+    unknowns = refineSolution(svd, clean.unknownPart, clean.dataPart, unknowns);
 
     ModeSolution solution;
     solution.points = fromUnknowns * unknowns + fromData;
