@@ -61,9 +61,10 @@ int count(const far::PatchTable& table, far::PatchKind kind) {
 struct G2Case {
     const char* shape;
     // Relative curvature-tensor tolerance. 1e-9 everywhere double precision
-    // resolves it; bishop and rook have caps of 3e-4 of the model's size in
-    // nearly flat regions, where rounding of the control points (1e-15
-    // absolute) alone moves the curvature by ~1e-7 of 1/D (see the README).
+    // resolves it; bishop and rook have caps of 1e-3 of the model's size,
+    // nearly flat, whose stencils reach base vertices 50 times farther away:
+    // the weights' rounding (1e-16..1e-14, not G2-consistent) times those
+    // distances moves their curvature by up to 1e-7 of 1/D (see the README).
     double tolerance;
 };
 
@@ -100,8 +101,8 @@ INSTANTIATE_TEST_SUITE_P(
     Shapes, G2OnShapes,
     ::testing::Values(G2Case{"catmark_cube", 1e-9}, G2Case{"catmark_lefthanded", 1e-9},
                       G2Case{"catmark_righthanded", 1e-9}, G2Case{"catmark_toroidal_tet", 1e-9},
-                      G2Case{"catmark_pyramid", 1e-9}, G2Case{"catmark_car", 1e-9}, G2Case{"catmark_bishop", 1e-6},
-                      G2Case{"catmark_rook", 1e-7}, G2Case{"catmark_pawn", 1e-9},
+                      G2Case{"catmark_pyramid", 1e-9}, G2Case{"catmark_car", 1e-9}, G2Case{"catmark_bishop", 2e-7},
+                      G2Case{"catmark_rook", 1e-8}, G2Case{"catmark_pawn", 1e-9},
                       G2Case{"catmark_xord_interior", 1e-9}, G2Case{"catmark_pole8", 1e-9},
                       G2Case{"catmark_pole64", 1e-9}, G2Case{"catmark_nonquads", 1e-9}),
     [](const auto& parameter) { return std::string(parameter.param.shape); });
