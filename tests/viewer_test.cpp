@@ -158,6 +158,16 @@ TEST(ViewerScreenshot, OverlaysAndFocusChangeTheImage) {
     EXPECT_GT(coverage(focused), 0.5);  // close up: the surface fills most of the view
 }
 
+TEST(ViewerScreenshot, CpuAndVulkanTessellatorsAgree) {
+    // One tessellation pattern (watertight at the bishop's T-junctions),
+    // evaluated by osd::tessellate or the compute shaders: the same picture.
+    const std::string args = kMeshDir + "/catmark_bishop.obj --up z --shading mean --range 8 --tess 6";
+    const Image cpu = screenshot(args + " --tessellator cpu", "tessellator_cpu");
+    const Image vulkan = screenshot(args + " --tessellator vulkan", "tessellator_vulkan");
+    EXPECT_GT(coverage(cpu), 0.08);
+    EXPECT_LT(meanAbsDifference(cpu, vulkan), 0.5);
+}
+
 TEST(ViewerScreenshot, BadArgumentsExit2) {
     EXPECT_EQ(run(kViewer + " --shading nope --screenshot /dev/null").status, 2);
     EXPECT_EQ(run(kViewer + " --size 10 --screenshot /dev/null").status, 2);

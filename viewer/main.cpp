@@ -199,9 +199,11 @@ void writePng(const std::string& path, int width, int height, const std::vector<
 
 void printStatistics(const Scene& scene) {
     const std::array<int, 3> kinds = scene.patchesByKind(Surface::G2);
-    std::printf("mesh: %s (%d faces, %zu vertices), isolation level %d, tessellation %d x %d per patch (%s)\n",
+    std::printf("mesh: %s (%d faces, %zu vertices), isolation level %d, tessellation N = %d per patch edge, "
+                "watertight: %zu vertices, %zu triangles (%s)\n",
                 scene.mesh().name.c_str(), scene.mesh().faceCount(), scene.mesh().positions.size(),
-                scene.table(Surface::G2).GetIsolationLevel(), scene.options().samples, scene.options().samples,
+                scene.table(Surface::G2).GetIsolationLevel(), scene.options().samples,
+                scene.surface(Surface::G2).vertices.size(), scene.surface(Surface::G2).indices.size() / 3,
                 tessellatorName(scene.tessellator()));
     std::printf("patches: %d (regular %d, biseptic %d, gregory %d)\n", kinds[0] + kinds[1] + kinds[2], kinds[0], kinds[1],
                 kinds[2]);
