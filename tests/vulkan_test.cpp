@@ -512,6 +512,41 @@ TEST(VulkanTessellation, MatchesCpuAndIsWatertight) {
     }
 }
 
+TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
+    // More records than one storage buffer binding holds on lavapipe (128 MiB
+    // = 1.2 M records): the dispatches are split; every chunk must land in place.
+    REQUIRE_VULKAN(ctx);
+    const Built built = build("catmark_cube");
+    const far::PatchTable& table = *built.table;
+    constexpr int kSamples = 120;  // 96 patches x 14400 samples = 1.38 M
+    vk::VkEvaluator evaluator(ctx, table);
+    evaluator.EvalStencils(built.mesh.positions);
+    vk::Tessellation gpu;
+    evaluator.Tessellate(kSamples, gpu);
+    ASSERT_GT(gpu.vertices.size() * sizeof(vk::PointRecord), ctx->maxStorageBufferRange());
+    const osd::CpuTessellation cpu = osd::tessellate(table, built.mesh.positions, kSamples);
+    ASSERT_EQ(gpu.vertices.size(), cpu.vertices.size());
+    const double diagonal = diagonalOf(built.mesh.positions);
+    Errors e;
+    for (std::size_t k = 0; k < cpu.vertices.size(); ++k) e.add(compare(gpu.vertices[k], cpu.vertices[k], diagonal));
+    for (int a = 0; a < Errors::kCount; ++a) EXPECT_LE(e.value[a], kTolerance) << Errors::name(a);
+    // EvalPatches likewise: the same samples as patch coordinates.
+    std::vector<Osd::PatchCoord> coords(cpu.vertices.size());
+    for (std::size_t k = 0; k < coords.size(); ++k) {
+        const osd::TessellationSample& sample = cpu.pattern->vertices[k];
+        const far::PtexRange range = far::ptexRange(table.GetPatch(sample.patch).param);
+        coords[k].handle.patchIndex = sample.patch;
+        coords[k].s = static_cast<float>(range.u0 + sample.s * range.size);
+        coords[k].t = static_cast<float>(range.v0 + sample.t * range.size);
+    }
+    std::vector<vk::PointRecord> records(coords.size());
+    evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
+    double worst = 0.0;
+    for (std::size_t k = 0; k < coords.size(); ++k)
+        worst = std::max(worst, (vec(records[k].position) - vec(gpu.vertices[k].position)).norm() / diagonal);
+    EXPECT_LE(worst, 1e-6);
+}
+
 // === Command line
 
 std::string run(const std::string& command, int* status) {

@@ -56,6 +56,11 @@ int kindCode(far::PatchKind kind) {
 // (hi, 0), (lo, 0) of REAL 4-vectors.
 constexpr std::size_t kBaseBytes = 32;
 
+// Most points or samples per dispatch, also where the device's storage buffer
+// range would allow more (GPUs: up to 4 GiB), to keep the host-visible
+// scratch buffers at a few hundred MB.
+constexpr std::size_t kMaxChunk = std::size_t{1} << 22;
+
 }  // namespace
 
 const char* precisionName(Precision precision) {
@@ -80,13 +85,25 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
     numBaseVertices_ = stencils.numBaseVertices;
     numCopies_ = stencils.numCopies;
 
-    // Stencil rows after the identity ones (copied by the shader), offsets
-    // from the first of them.
+    // Stencil rows after the identity ones (copied by the shader): the span
+    // of their entries, offsets from its start.
     const std::size_t rows = static_cast<std::size_t>(numControlPoints_ - numCopies_);
-    const std::size_t firstEntry = rows > 0 ? static_cast<std::size_t>(stencils.offsets[numCopies_]) : 0;
-    const std::size_t entries = stencils.indices.size() - firstEntry;
+    std::size_t firstEntry = rows > 0 ? stencils.indices.size() : 0, lastEntry = 0;
+    for (std::size_t r = 0; r < rows; ++r) {
+        const std::size_t begin = static_cast<std::size_t>(stencils.offsets[numCopies_ + r]);
+        const std::size_t end = begin + static_cast<std::size_t>(stencils.sizes[numCopies_ + r]);
+        if (stencils.offsets[numCopies_ + r] < 0 || stencils.sizes[numCopies_ + r] < 0 || end > stencils.indices.size())
+            throw std::invalid_argument("VkEvaluator: stencil " + std::to_string(numCopies_ + r) + " out of its table");
+        firstEntry = std::min(firstEntry, begin);
+        lastEntry = std::max(lastEntry, end);
+    }
+    const std::size_t entries = rows > 0 ? lastEntry - firstEntry : 0;
     std::vector<int> offsets(rows);
     for (std::size_t r = 0; r < rows; ++r) offsets[r] = stencils.offsets[numCopies_ + r] - static_cast<int>(firstEntry);
+    for (const int index : stencils.indices)
+        if (index < 0 || index >= numBaseVertices_)
+            throw std::invalid_argument("VkEvaluator: stencil entry on base vertex " + std::to_string(index) +
+                                        " out of range");
     sizes_ = upload(context_, stencils.sizes.data() + numCopies_, rows, "stencil sizes");
     offsets_ = upload(context_, offsets, "stencil offsets");
     indices_ = upload(context_, stencils.indices.data() + firstEntry, entries, "stencil indices");
@@ -209,8 +226,8 @@ double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, Po
                                         std::to_string(coords[i].handle.patchIndex) + " out of range");
     // Chunks that fit the device's storage buffer range.
     const std::size_t recordBytes = sizeof(PointRecord);
-    const int chunk = static_cast<int>(
-        std::min<std::size_t>(std::max(numCoords, 1), context_->maxStorageBufferRange() / recordBytes));
+    const int chunk = static_cast<int>(std::min<std::size_t>(
+        {static_cast<std::size_t>(std::max(numCoords, 1)), context_->maxStorageBufferRange() / recordBytes, kMaxChunk}));
     Buffer& coordBuffer = scratch(coords_, 16 * static_cast<std::size_t>(chunk));
     Buffer& resultBuffer = scratch(results_, recordBytes * chunk);
     double seconds = 0.0;
@@ -241,7 +258,7 @@ double VkEvaluator::Tessellate(int samples, Tessellation& out) {
         patternSamples_.clear();
         pattern_.reset();
         auto pattern = std::make_shared<const osd::TessellationPattern>(osd::tessellationPattern(*table_, samples));
-        chunkSamples_ = std::max<std::size_t>(1, context_->maxStorageBufferRange() / sizeof(PointRecord));
+        chunkSamples_ = std::max<std::size_t>(1, std::min(context_->maxStorageBufferRange() / sizeof(PointRecord), kMaxChunk));
         const std::size_t total = pattern->vertices.size();
         for (std::size_t begin = 0; begin < total; begin += chunkSamples_) {
             const std::size_t count = std::min(chunkSamples_, total - begin);
