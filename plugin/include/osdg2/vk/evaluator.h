@@ -6,8 +6,9 @@
 // Gregory basis patches, over GetPatchControlPoints()) and Tessellate (the
 // samples of osd::tessellationPattern, watertight at T-junctions). The
 // shaders compute in double where the device has shaderFloat64 (the default)
-// or in float (control points as float-float pairs); the output records are
-// float.
+// or in float; either way control points are (hi, lo) pairs and a patch is
+// evaluated relative to its first control point (README: measured bounds).
+// The output records are float.
 #pragma once
 
 #include "osdg2/far/patch_table.h"
@@ -54,7 +55,8 @@ struct Tessellation {
 
 enum class Precision {
     Automatic,  // double when the device supports shaderFloat64, else float
-    Float,      // float arithmetic: fastest; derivatives of small patches lose digits (README)
+    Float,      // float arithmetic: positions, derivatives at float precision; curvature noisy
+                // where the second derivatives are nearly tangential (README)
     Double,     // double arithmetic (throws vk::Error without shaderFloat64)
 };
 const char* precisionName(Precision precision);  // "automatic", "float", "double"
