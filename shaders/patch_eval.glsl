@@ -11,10 +11,14 @@
 //
 // Precision: compiled twice, with OSDG2_DOUBLE (control points and all
 // arithmetic in double; needs shaderFloat64) and without (float). Either
-// way the control points are (hi, lo) pairs (stencils.comp) and a patch is
-// evaluated relative to its first control point, the differences taken
-// before rounding, so that the rounding of the sums is at the scale of the
-// patch, not of the model. The output records are float either way.
+// way the control points are (hi, lo) pairs (stencils.comp); a patch's
+// position is taken relative to its first control point and its
+// derivatives in difference form (sums of differences of neighbouring
+// control points with positive weights), the differences of the pairs
+// taken before rounding. So the rounding is at the scale of each quantity
+// itself: positions of the patch's size, derivatives of their own, and the
+// normal components of nearly tangential second derivatives keep their
+// digits. The output records are float either way.
 //
 // Tables (flat):
 //   patches[4p..4p+3]       kind (0 regular, 1 biseptic, 2 Gregory), first entry of the patch in
@@ -59,144 +63,168 @@ const float kBinomial[64] = float[64](
     1, 6, 15, 20, 15, 6, 1, 0,
     1, 7, 21, 35, 35, 21, 7, 1);
 
-// Values, first and second derivatives of B_0^N .. B_N^N at x, for a
-// constant N: B_i^m(x) = C(m,i) x^i (1-x)^(m-i) from the power tables, the
-// derivatives from the degree N-1 and N-2 values. Every loop has constant
-// bounds and is unrolled, so that no local array is indexed dynamically:
-// llvmpipe turns dynamic indexing into per-lane code that takes minutes to
-// compile.
-#define OSDG2_BERNSTEIN(NAME, N)                                                                    \
-    void NAME(REAL x, out REAL value[N + 1], out REAL first[N + 1], out REAL second[N + 1]) {        \
-        REAL xPower[N + 1], yPower[N + 1];                                                          \
-        xPower[0] = 1.0;                                                                            \
-        yPower[0] = 1.0;                                                                            \
-        [[unroll]] for (int k = 1; k <= N; ++k) {                                                   \
-            xPower[k] = xPower[k - 1] * x;                                                          \
-            yPower[k] = yPower[k - 1] * (1.0 - x);                                                  \
-        }                                                                                           \
-        REAL lower1[N + 2], lower2[N + 3]; /* B^{N-1}_{i-1} at [i], B^{N-2}_{i-2} at [i] */        \
-        lower1[0] = 0.0;                                                                            \
-        lower1[N + 1] = 0.0;                                                                        \
-        [[unroll]] for (int i = 1; i <= N; ++i)                                                     \
-            lower1[i] = REAL(kBinomial[8 * (N - 1) + i - 1]) * xPower[i - 1] * yPower[N - i];       \
-        lower2[0] = 0.0;                                                                            \
-        lower2[1] = 0.0;                                                                            \
-        lower2[N + 1] = 0.0;                                                                        \
-        lower2[N + 2] = 0.0;                                                                        \
-        [[unroll]] for (int i = 2; i <= N; ++i)                                                     \
-            lower2[i] = REAL(kBinomial[8 * (N - 2) + i - 2]) * xPower[i - 2] * yPower[N - i];       \
-        [[unroll]] for (int i = 0; i <= N; ++i) {                                                   \
-            value[i] = REAL(kBinomial[8 * N + i]) * xPower[i] * yPower[N - i];                      \
-            first[i] = REAL(N) * (lower1[i] - lower1[i + 1]);                                       \
-            second[i] = REAL(N * (N - 1)) * (lower2[i] - 2.0 * lower2[i + 1] + lower2[i + 2]);      \
-        }                                                                                           \
+// Bernstein polynomials of degree N, N-1 and N-2 at x, for a constant N:
+// B_i^m(x) = C(m,i) x^i (1-x)^(m-i) from power tables (the derivatives are
+// taken in difference form, below). Every loop has constant bounds and is
+// unrolled, so that no local array is indexed dynamically: llvmpipe turns
+// dynamic indexing into per-lane code that takes minutes to compile.
+#define OSDG2_BERNSTEIN(NAME, N)                                                                  \
+    void NAME(REAL x, out REAL value[N + 1], out REAL lower1[N], out REAL lower2[N - 1]) {        \
+        REAL xPower[N + 1], yPower[N + 1];                                                        \
+        xPower[0] = 1.0;                                                                          \
+        yPower[0] = 1.0;                                                                          \
+        [[unroll]] for (int k = 1; k <= N; ++k) {                                                 \
+            xPower[k] = xPower[k - 1] * x;                                                        \
+            yPower[k] = yPower[k - 1] * (1.0 - x);                                                \
+        }                                                                                         \
+        [[unroll]] for (int i = 0; i <= N; ++i)                                                   \
+            value[i] = REAL(kBinomial[8 * N + i]) * xPower[i] * yPower[N - i];                    \
+        [[unroll]] for (int i = 0; i < N; ++i)                                                    \
+            lower1[i] = REAL(kBinomial[8 * (N - 1) + i]) * xPower[i] * yPower[N - 1 - i];         \
+        [[unroll]] for (int i = 0; i < N - 1; ++i)                                                \
+            lower2[i] = REAL(kBinomial[8 * (N - 2) + i]) * xPower[i] * yPower[N - 2 - i];         \
     }
 OSDG2_BERNSTEIN(bernstein3, 3)
 OSDG2_BERNSTEIN(bernstein7, 7)
 
-// Control point c relative to control point `origin` (both indices into
-// controlPoints, hi + lo pairs): the difference of the pairs, rounded once,
-// so that it keeps the precision of the difference, not of the coordinates.
 VEC3 pointHi(int c) { return controlPoints[2 * c].xyz; }
 VEC3 pointLo(int c) { return controlPoints[2 * c + 1].xyz; }
-VEC3 relativePoint(int c, int origin) { return (pointHi(c) - pointHi(origin)) + (pointLo(c) - pointLo(origin)); }
-VEC3 originPosition(int origin, VEC3 relative) { return pointHi(origin) + (pointLo(origin) + relative); }
-// The patch's control point `entry` (an index into controlPointIndices).
-VEC3 controlPoint(int entry, int origin) { return relativePoint(controlPointIndices[entry], origin); }
 
-// Tensor-product Bezier patch of bidegree (N, N), points row-major
-// i*(N+1)+j (i the s index); derivatives in (s, t).
-#define OSDG2_BEZIER(NAME, BERNSTEIN, N)                                      \
-    Sample NAME(int first, int origin, REAL s, REAL t) {                      \
-        REAL bs[N + 1], ds[N + 1], dds[N + 1], bt[N + 1], dt[N + 1], ddt[N + 1]; \
-        BERNSTEIN(s, bs, ds, dds);                                            \
-        BERNSTEIN(t, bt, dt, ddt);                                            \
-        Sample r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0)); \
-        [[unroll]] for (int i = 0; i <= N; ++i) {                             \
-            /* the row's sums against bt, dt, ddt, then the s factors */     \
-            VEC3 row = VEC3(0), rowT = VEC3(0), rowTT = VEC3(0);              \
-            [[unroll]] for (int j = 0; j <= N; ++j) {                         \
-                const VEC3 c = controlPoint(first + i * (N + 1) + j, origin); \
-                row += bt[j] * c;                                             \
-                rowT += dt[j] * c;                                            \
-                rowTT += ddt[j] * c;                                          \
-            }                                                                 \
-            r.position += bs[i] * row;                                        \
-            r.du += ds[i] * row;                                              \
-            r.dv += bs[i] * rowT;                                             \
-            r.duu += dds[i] * row;                                            \
-            r.duv += ds[i] * rowT;                                            \
-            r.dvv += bs[i] * rowTT;                                           \
-        }                                                                     \
-        return r;                                                             \
+// A patch's K control points as pairs H[k] + L[k], from controlPointIndices[first..].
+#define OSDG2_LOAD(H, L, first, K)                          \
+    VEC3 H[K], L[K];                                        \
+    [[unroll]] for (int k = 0; k < K; ++k) {                \
+        const int c = controlPointIndices[(first) + k];     \
+        H[k] = pointHi(c);                                  \
+        L[k] = pointLo(c);                                  \
     }
-OSDG2_BEZIER(evalBiseptic, bernstein7, 7)
 
-// The uniform cubic B-spline basis at x (values, first and second
-// derivatives), as Far::PatchTable::EvaluateBasis computes it.
-void bspline(REAL x, out REAL value[4], out REAL first[4], out REAL second[4]) {
+// Differences of pairs, hi and lo parts apart, rounded once: P_b - P_a,
+// P_c - 2 P_b + P_a, and P_d - P_c - P_b + P_a. Derivatives are sums of
+// these with positive weights (difference form), so that their rounding is
+// at the scale of the differences (of the derivatives themselves), not of
+// the points: the normal components of nearly tangential second
+// derivatives keep their digits in float.
+#define OSDG2_D1(H, L, a, b) ((H[b] - H[a]) + (L[b] - L[a]))
+#define OSDG2_D2(H, L, a, b, c) (((H[c] - H[b]) - (H[b] - H[a])) + ((L[c] - L[b]) - (L[b] - L[a])))
+#define OSDG2_DX(H, L, a, b, c, d) (((H[d] - H[c]) - (H[b] - H[a])) + ((L[d] - L[c]) - (L[b] - L[a])))
+
+// Tensor-product Bezier patch of bidegree (N, N) on pairs H, L, point
+// i*(N+1)+j with i the s index; bs, bs1, bs2 the Bernstein values of degree
+// N, N-1, N-2 at s, bt... at t. Position relative to point 0; derivatives
+// in (s, t).
+#define OSDG2_BEZIER(H, L, N, bs, bs1, bs2, bt, bt1, bt2, r)                                      \
+    r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0));                              \
+    [[unroll]] for (int i = 0; i <= N; ++i) {                                                     \
+        VEC3 row = VEC3(0), rowT = VEC3(0), rowTT = VEC3(0);                                       \
+        [[unroll]] for (int j = 0; j <= N; ++j) row += bt[j] * OSDG2_D1(H, L, 0, i * (N + 1) + j); \
+        [[unroll]] for (int j = 0; j < N; ++j)                                                    \
+            rowT += bt1[j] * OSDG2_D1(H, L, i * (N + 1) + j, i * (N + 1) + j + 1);                \
+        [[unroll]] for (int j = 0; j < N - 1; ++j)                                                \
+            rowTT += bt2[j] * OSDG2_D2(H, L, i * (N + 1) + j, i * (N + 1) + j + 1, i * (N + 1) + j + 2); \
+        r.position += bs[i] * row;                                                                \
+        r.dv += bs[i] * rowT;                                                                     \
+        r.dvv += bs[i] * rowTT;                                                                   \
+    }                                                                                             \
+    [[unroll]] for (int i = 0; i < N; ++i) {                                                      \
+        VEC3 rowS = VEC3(0), rowST = VEC3(0);                                                     \
+        [[unroll]] for (int j = 0; j <= N; ++j)                                                   \
+            rowS += bt[j] * OSDG2_D1(H, L, i * (N + 1) + j, (i + 1) * (N + 1) + j);               \
+        [[unroll]] for (int j = 0; j < N; ++j)                                                    \
+            rowST += bt1[j] * OSDG2_DX(H, L, i * (N + 1) + j, i * (N + 1) + j + 1, (i + 1) * (N + 1) + j, \
+                                       (i + 1) * (N + 1) + j + 1);                                 \
+        r.du += bs1[i] * rowS;                                                                    \
+        r.duv += bs1[i] * rowST;                                                                  \
+    }                                                                                             \
+    [[unroll]] for (int i = 0; i < N - 1; ++i) {                                                  \
+        VEC3 rowSS = VEC3(0);                                                                     \
+        [[unroll]] for (int j = 0; j <= N; ++j)                                                   \
+            rowSS += bt[j] * OSDG2_D2(H, L, i * (N + 1) + j, (i + 1) * (N + 1) + j, (i + 2) * (N + 1) + j); \
+        r.duu += bs2[i] * rowSS;                                                                  \
+    }                                                                                             \
+    r.du *= REAL(N);                                                                              \
+    r.dv *= REAL(N);                                                                              \
+    r.duu *= REAL(N * (N - 1));                                                                   \
+    r.duv *= REAL(N * N);                                                                         \
+    r.dvv *= REAL(N * (N - 1));
+
+Sample evalBiseptic(int first, REAL s, REAL t) {
+    OSDG2_LOAD(H, L, first, 64)
+    REAL bs[8], bs1[7], bs2[6], bt[8], bt1[7], bt2[6];
+    bernstein7(s, bs, bs1, bs2);
+    bernstein7(t, bt, bt1, bt2);
+    Sample r;
+    OSDG2_BEZIER(H, L, 7, bs, bs1, bs2, bt, bt1, bt2, r)
+    return r;
+}
+
+// The uniform cubic B-spline basis at x as Far::PatchTable::EvaluateBasis
+// has it (values), and in difference form: first derivative = sum of
+// first[k] (P_k+1 - P_k) (the quadratic B-spline basis), second = sum of
+// second[k] (P_k+2 - 2 P_k+1 + P_k) (the linear one). OpenSubdiv's boundary
+// rule (the missing point beyond a boundary edge is the reflection
+// 2 P1 - P2; low: index 0 is missing, high: index 3) folds into them: the
+// value weights as Far folds them, the difference next to the missing point
+// equals its neighbour, the second difference there vanishes.
+void bspline(REAL x, bool low, bool high, out REAL value[4], out REAL first[3], out REAL second[2]) {
     const REAL x2 = x * x, x3 = x2 * x;
     value[0] = (1.0 - 3.0 * (x - x2) - x3) / 6.0;
     value[1] = (4.0 - 6.0 * x2 + 3.0 * x3) / 6.0;
     value[2] = (1.0 + 3.0 * (x + x2 - x3)) / 6.0;
     value[3] = x3 / 6.0;
-    first[0] = -0.5 * x2 + x - 0.5;
-    first[1] = 1.5 * x2 - 2.0 * x;
-    first[2] = -1.5 * x2 + x + 0.5;
-    first[3] = 0.5 * x2;
+    first[0] = 0.5 * (1.0 - x) * (1.0 - x);
+    first[1] = 0.5 + x - x2;
+    first[2] = 0.5 * x2;
     second[0] = 1.0 - x;
-    second[1] = 3.0 * x - 2.0;
-    second[2] = 1.0 - 3.0 * x;
-    second[3] = x;
-}
-
-// OpenSubdiv's boundary rule for regular patches: beyond a boundary edge the
-// missing row of points is the reflection 2 P1 - P2, folded into the weights
-// of one direction (low: the row at index 0 is missing, high: index 3).
-void foldBoundary(bool low, bool high, inout REAL w[4]) {
+    second[1] = x;
     if (low) {
-        w[2] -= w[0];
-        w[1] += 2.0 * w[0];
-        w[0] = 0.0;
+        value[2] -= value[0];
+        value[1] += 2.0 * value[0];
+        value[0] = 0.0;
+        first[1] += first[0];
+        first[0] = 0.0;
+        second[0] = 0.0;
     }
     if (high) {
-        w[1] -= w[3];
-        w[2] += 2.0 * w[3];
-        w[3] = 0.0;
+        value[1] -= value[3];
+        value[2] += 2.0 * value[3];
+        value[3] = 0.0;
+        first[1] += first[2];
+        first[2] = 0.0;
+        second[1] = 0.0;
     }
 }
 
 // Regular patch: 16 B-spline control points 4i+j, j along s, i along t (Far's
 // order), boundary mask bits 1: t = 0, 2: s = 1, 4: t = 1, 8: s = 0.
-Sample evalRegular(int first, int origin, int boundary, REAL s, REAL t) {
-    REAL ws[4], ds[4], dds[4], wt[4], dt[4], ddt[4];
-    bspline(s, ws, ds, dds);
-    bspline(t, wt, dt, ddt);
-    if (boundary != 0) {
-        const bool s0 = (boundary & 8) != 0, s1 = (boundary & 2) != 0;
-        const bool t0 = (boundary & 1) != 0, t1 = (boundary & 4) != 0;
-        foldBoundary(s0, s1, ws);
-        foldBoundary(s0, s1, ds);
-        foldBoundary(s0, s1, dds);
-        foldBoundary(t0, t1, wt);
-        foldBoundary(t0, t1, dt);
-        foldBoundary(t0, t1, ddt);
-    }
+Sample evalRegular(int first, int boundary, REAL s, REAL t) {
+    OSDG2_LOAD(H, L, first, 16)
+    REAL ws[4], qs[3], ls[2], wt[4], qt[3], lt[2];
+    bspline(s, (boundary & 8) != 0, (boundary & 2) != 0, ws, qs, ls);
+    bspline(t, (boundary & 1) != 0, (boundary & 4) != 0, wt, qt, lt);
     Sample r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0));
     [[unroll]] for (int i = 0; i < 4; ++i) {
         VEC3 row = VEC3(0), rowS = VEC3(0), rowSS = VEC3(0);
-        [[unroll]] for (int j = 0; j < 4; ++j) {
-            const VEC3 c = controlPoint(first + 4 * i + j, origin);
-            row += ws[j] * c;
-            rowS += ds[j] * c;
-            rowSS += dds[j] * c;
-        }
+        [[unroll]] for (int j = 0; j < 4; ++j) row += ws[j] * OSDG2_D1(H, L, 0, 4 * i + j);
+        [[unroll]] for (int j = 0; j < 3; ++j) rowS += qs[j] * OSDG2_D1(H, L, 4 * i + j, 4 * i + j + 1);
+        [[unroll]] for (int j = 0; j < 2; ++j) rowSS += ls[j] * OSDG2_D2(H, L, 4 * i + j, 4 * i + j + 1, 4 * i + j + 2);
         r.position += wt[i] * row;
         r.du += wt[i] * rowS;
-        r.dv += dt[i] * row;
         r.duu += wt[i] * rowSS;
-        r.duv += dt[i] * rowS;
-        r.dvv += ddt[i] * row;
+    }
+    [[unroll]] for (int i = 0; i < 3; ++i) {
+        VEC3 rowT = VEC3(0), rowST = VEC3(0);
+        [[unroll]] for (int j = 0; j < 4; ++j) rowT += ws[j] * OSDG2_D1(H, L, 4 * i + j, 4 * (i + 1) + j);
+        [[unroll]] for (int j = 0; j < 3; ++j)
+            rowST += qs[j] * OSDG2_DX(H, L, 4 * i + j, 4 * i + j + 1, 4 * (i + 1) + j, 4 * (i + 1) + j + 1);
+        r.dv += qt[i] * rowT;
+        r.duv += qt[i] * rowST;
+    }
+    [[unroll]] for (int i = 0; i < 2; ++i) {
+        VEC3 rowTT = VEC3(0);
+        [[unroll]] for (int j = 0; j < 4; ++j)
+            rowTT += ws[j] * OSDG2_D2(H, L, 4 * i + j, 4 * (i + 1) + j, 4 * (i + 2) + j);
+        r.dvv += lt[i] * rowTT;
     }
     return r;
 }
@@ -205,43 +233,39 @@ Sample evalRegular(int first, int origin, int boundary, REAL s, REAL t) {
 // Bezier patch whose interior points are the rational blends of the face
 // points at (s, t). Derivatives as Far::PatchTable::EvaluateBasis computes
 // them: the blends held fixed, only the Bernstein factors differentiated.
-Sample evalGregory(int first, int origin, REAL s, REAL t) {
-    // Gregory point of each Bezier point b[i][j] at 4i+j (boundary), and the
-    // two face points of each interior one.
-    const int boundary[16] = int[16](0, 2, 16, 15, 1, -1, -1, 17, 7, -1, -1, 11, 5, 6, 12, 10);
-    VEC3 b[16];
-    [[unroll]] for (int k = 0; k < 16; ++k) b[k] = boundary[k] >= 0 ? controlPoint(first + boundary[k], origin) : VEC3(0);
+Sample evalGregory(int first, REAL s, REAL t) {
+    OSDG2_LOAD(G, GL, first, 20)
+    // Gregory point of each Bezier point b[i][j] at 4i+j (i the s index);
+    // the interior ones are blended below.
+    VEC3 H[16], L[16];
+    const int boundary[16] = int[16](0, 2, 16, 15, 1, 0, 0, 17, 7, 0, 0, 11, 5, 6, 12, 10);
+    [[unroll]] for (int k = 0; k < 16; ++k) {
+        H[k] = G[boundary[k]];
+        L[k] = GL[boundary[k]];
+    }
     // The first face point's weight of each corner, the second's 1 minus it
     // (as OpenSubdiv blends them): at the corner itself, where the
     // denominator vanishes and 1 stands for its inverse, the weights are then
-    // 0 and 1, as in Far::PatchTable::EvaluateBasis.
+    // 0 and 1, as in Far::PatchTable::EvaluateBasis. As pairs: the second
+    // face point plus the weight times the difference to the first.
     const REAL e0 = s + t, e1 = (1.0 - s) + t, e2 = (1.0 - s) + (1.0 - t), e3 = s + (1.0 - t);
     const REAL g0 = s * (e0 <= 0.0 ? 1.0 : 1.0 / e0);
     const REAL g1 = t * (e1 <= 0.0 ? 1.0 : 1.0 / e1);
     const REAL g2 = (1.0 - s) * (e2 <= 0.0 ? 1.0 : 1.0 / e2);
     const REAL g3 = (1.0 - t) * (e3 <= 0.0 ? 1.0 : 1.0 / e3);
-    b[5] = g0 * controlPoint(first + 3, origin) + (1.0 - g0) * controlPoint(first + 4, origin);     // b11
-    b[9] = g1 * controlPoint(first + 8, origin) + (1.0 - g1) * controlPoint(first + 9, origin);     // b21
-    b[10] = g2 * controlPoint(first + 13, origin) + (1.0 - g2) * controlPoint(first + 14, origin);  // b22
-    b[6] = g3 * controlPoint(first + 18, origin) + (1.0 - g3) * controlPoint(first + 19, origin);   // b12
-    REAL bs[4], ds[4], dds[4], bt[4], dt[4], ddt[4];
-    bernstein3(s, bs, ds, dds);
-    bernstein3(t, bt, dt, ddt);
-    Sample r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0));
-    [[unroll]] for (int i = 0; i < 4; ++i) {
-        VEC3 row = VEC3(0), rowT = VEC3(0), rowTT = VEC3(0);
-        [[unroll]] for (int j = 0; j < 4; ++j) {
-            row += bt[j] * b[4 * i + j];
-            rowT += dt[j] * b[4 * i + j];
-            rowTT += ddt[j] * b[4 * i + j];
-        }
-        r.position += bs[i] * row;
-        r.du += ds[i] * row;
-        r.dv += bs[i] * rowT;
-        r.duu += dds[i] * row;
-        r.duv += ds[i] * rowT;
-        r.dvv += bs[i] * rowTT;
-    }
+    H[5] = G[4];  // b11
+    L[5] = GL[4] + g0 * OSDG2_D1(G, GL, 4, 3);
+    H[9] = G[9];  // b21
+    L[9] = GL[9] + g1 * OSDG2_D1(G, GL, 9, 8);
+    H[10] = G[14];  // b22
+    L[10] = GL[14] + g2 * OSDG2_D1(G, GL, 14, 13);
+    H[6] = G[19];  // b12
+    L[6] = GL[19] + g3 * OSDG2_D1(G, GL, 19, 18);
+    REAL bs[4], bs1[3], bs2[2], bt[4], bt1[3], bt2[2];
+    bernstein3(s, bs, bs1, bs2);
+    bernstein3(t, bt, bt1, bt2);
+    Sample r;
+    OSDG2_BEZIER(H, L, 3, bs, bs1, bs2, bt, bt1, bt2, r)
     return r;
 }
 
@@ -250,16 +274,17 @@ Sample evalGregory(int first, int origin, REAL s, REAL t) {
 // derivative scale (2^depth, as Far::PatchTable::EvaluateBasis for every kind).
 Sample evalPatchLocal(int p, REAL s, REAL t) {
     const int kind = patches[4 * p], first = patches[4 * p + 1], boundary = patches[4 * p + 2];
-    const int origin = controlPointIndices[first];
     Sample r;
     if (kind == 2)
-        r = evalGregory(first, origin, s, t);
+        r = evalGregory(first, s, t);
     else if (kind == 1)
-        r = evalBiseptic(first, origin, s, t);
+        r = evalBiseptic(first, s, t);
     else
-        r = evalRegular(first, origin, boundary, s, t);
+        r = evalRegular(first, boundary, s, t);
+    // Position: relative to the first control point, added in pair form.
+    const int origin = controlPointIndices[first];
+    r.position = pointHi(origin) + (pointLo(origin) + r.position);
     const REAL scale = REAL(patchRanges[4 * p + 3]);
-    r.position = originPosition(origin, r.position);
     r.du *= scale;
     r.dv *= scale;
     r.duu *= scale * scale;

@@ -128,13 +128,16 @@ Errors compare(const vk::PointRecord& r, const osd::LimitSample& s, double diago
 
 constexpr double kTolerance = 1e-5;
 // The float shaders' bounds (README: measured maxima and why): position, 1st
-// and 2nd derivatives, normal on every shape; curvature only where the
-// second derivatives are not nearly tangential (FloatPrecisionPath): on the
-// bishop's and the car's flat spots |normal . duu| is down to 1e-6 of |duu|,
-// below what a float duu can carry, and float H, K are noise there.
+// and 2nd derivatives and normal on every shape; curvature on the shapes
+// without nearly flat spots of tiny patches (kFloatCurvatureTolerance: cube,
+// pole8, helmet; the car within kFloatCarCurvatureTolerance). On the
+// bishop's small flat caps |normal . duu| is down to 1e-6 of |duu|, below
+// what a float duu carries: float H there is off by up to a few percent of
+// 1/D, not bounded here.
 constexpr int kFloatBounded = 4;  // attributes 0..3
-constexpr double kFloatTolerance[kFloatBounded] = {2e-7, 1e-5, 5e-4, 5e-5};
-constexpr double kFloatCurvatureTolerance = 5e-4;
+constexpr double kFloatTolerance[kFloatBounded] = {2e-7, 5e-6, 1e-5, 1e-5};
+constexpr double kFloatCurvatureTolerance = 2e-4;
+constexpr double kFloatCarCurvatureTolerance = 2e-3;
 
 // The CPU reference in double: each patch from its points relative to its
 // anchor (as the shaders take them), so that the reference itself keeps the
@@ -349,9 +352,10 @@ TEST(VulkanEval, FloatPrecisionPath) {
         for (int a = 0; a < kFloatBounded; ++a)
             EXPECT_LE(shape.value[a], kFloatTolerance[a]) << name << " " << Errors::name(a);
         const std::string n = name;
-        if (n == "catmark_cube" || n == "catmark_pole8" || n == "catmark_helmet") {
+        if (n != "catmark_bishop") {
             for (int a = kFloatBounded; a < Errors::kCount; ++a)
-                EXPECT_LE(shape.value[a], kFloatCurvatureTolerance) << name << " " << Errors::name(a);
+                EXPECT_LE(shape.value[a], n == "catmark_car" ? kFloatCarCurvatureTolerance : kFloatCurvatureTolerance)
+                    << name << " " << Errors::name(a);
         }
     }
     std::printf("[ float, all    ] max relative error:");
@@ -431,12 +435,10 @@ TEST(VulkanContinuity, BisepticEdgesStayG2InFloat) {
     }
 }
 
-TEST(VulkanContinuity, FloatShadersTellG2FromGregory) {
-    // The float shaders: their curvature carries the float rounding of the
-    // second derivatives (FloatPrecisionPath), so the biseptic gap is not at
-    // the 1e-4 of the double shaders; it stays 100x below Gregory's on cube,
-    // pole8 and car. On the bishop's small flat caps it does not (printed,
-    // README).
+TEST(VulkanContinuity, FloatShadersStayG2) {
+    // The float shaders: the same 1e-4 on cube, pole8 and car. On the
+    // bishop's small flat caps the float curvature carries a few percent of
+    // noise (FloatPrecisionPath); the gap stays well below Gregory's there.
     REQUIRE_VULKAN(ctx);
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop"}) {
         const Built g2 = build(name);
@@ -452,8 +454,11 @@ TEST(VulkanContinuity, FloatShadersTellG2FromGregory) {
         std::printf("[ %-14s ] vulkan float shaders: %d biseptic edges, curvature gap %.2e | Gregory: %d edges, gap %.3f\n",
                     name, edges, gap, gregoryEdges, baseline);
         EXPECT_GT(edges, 0) << name;
-        if (std::string(name) != "catmark_bishop") {
-            EXPECT_LE(gap, 1e-2 * baseline) << name;
+        EXPECT_GT(baseline, 1e-3) << name;
+        if (std::string(name) == "catmark_bishop") {
+            EXPECT_LE(gap, 0.25 * baseline) << name;
+        } else {
+            EXPECT_LE(gap, 1e-4) << name;
         }
     }
 }
