@@ -277,12 +277,15 @@ std::vector<Candidate> extraordinaryVertices(const Far::TopologyRefiner& refiner
 // alone maps the cage to every control point), then OpenSubdiv's stencils of
 // the refined vertices and local points, whose indices already count the base
 // vertices first.
-StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVertices) {
+// Room is reserved for `extraRows` and `extraEntries` more (the caps), so that
+// the table does not move while they are appended.
+StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVertices, std::size_t extraRows,
+                     std::size_t extraEntries) {
     StencilTable flat;
     flat.numBaseVertices = numBaseVertices;
     flat.numCopies = numBaseVertices;
-    const std::size_t rows = numBaseVertices + table.GetNumStencils();
-    const std::size_t entries = numBaseVertices + table.GetControlIndices().size();
+    const std::size_t rows = numBaseVertices + table.GetNumStencils() + extraRows;
+    const std::size_t entries = numBaseVertices + table.GetControlIndices().size() + extraEntries;
     flat.sizes.reserve(rows);
     flat.offsets.reserve(rows);
     flat.indices.reserve(entries);
@@ -435,6 +438,14 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
 
     const Far::TopologyRefiner& refiner = *refined;
     const int numBase = refiner.GetLevel(0).GetNumVertices();
+    // Every Gregory patch may become a biseptic one: 64 more control points,
+    // each a stencil of (typically) a few dozen base vertices. Only reserved
+    // (address space); the pages are touched as the caps are written.
+    std::size_t numGregory = 0;
+    for (int array = 0; array < out.farTable_->GetNumPatchArrays(); ++array)
+        if (out.farTable_->GetPatchArrayDescriptor(array).GetType() == Far::PatchDescriptor::GREGORY_BASIS)
+            numGregory += out.farTable_->GetNumPatches(array);
+    const std::size_t capRows = 64 * numGregory, capEntries = 96 * capRows;
     {
         Far::StencilTableFactoryReal<double>::Options stencilOptions;
         stencilOptions.generateIntermediateLevels = true;
@@ -446,9 +457,9 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         if (local && local->GetNumStencils() > 0) {
             std::unique_ptr<const Far::StencilTableReal<double>> combined(
                 Far::StencilTableFactoryReal<double>::AppendLocalPointStencilTable(refiner, vertices.get(), local));
-            out.stencils_ = flatten(*combined, numBase);
+            out.stencils_ = flatten(*combined, numBase, capRows, capEntries);
         } else {
-            out.stencils_ = flatten(*vertices, numBase);
+            out.stencils_ = flatten(*vertices, numBase, capRows, capEntries);
         }
     }
     const Far::PatchTable& farTable = *out.farTable_;
@@ -459,6 +470,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     // Patches in OpenSubdiv's global order; the control point indices start
     // as Far's (one block, arrays in order), the biseptic ones are appended.
     const std::vector<Far::Index>& farVertices = farTable.GetPatchControlVerticesTable();
+    out.controlPointIndices_.reserve(farVertices.size() + capRows);
     out.controlPointIndices_.assign(farVertices.begin(), farVertices.end());
     out.patches_.reserve(farTable.GetNumPatchesTotal());
     for (int array = 0, global = 0; array < farTable.GetNumPatchArrays(); ++array) {
