@@ -22,6 +22,7 @@ Comparison compare(const std::string& name) {
     const auto refiner = far::createTopologyRefiner(mesh);
     far::PatchTableOptions options;
     options.variant = stencil::Variant::FairLimit;
+    options.keepTopology = true;  // measureFairness walks the refined faces
     const auto fairLimit = far::PatchTableFactory::Create(*refiner, options);
     options.variant = stencil::Variant::Loop04;
     options.isolationLevel = fairLimit->GetIsolationLevel();

@@ -34,7 +34,9 @@ struct Built {
     std::unique_ptr<far::PatchTable> table;
 };
 
+// With its topology, for the continuity measurements.
 Built build(far::Mesh mesh, far::PatchTableOptions options = {}) {
+    options.keepTopology = true;
     Built built;
     built.mesh = std::move(mesh);
     built.refiner = far::createTopologyRefiner(built.mesh);

@@ -77,7 +77,9 @@ struct Built {
     std::unique_ptr<far::PatchTable> table;
 };
 
+// With its topology, for the continuity test (osd::sharedEdges).
 Built build(const std::string& name, far::PatchTableOptions options = {}) {
+    options.keepTopology = true;
     Built built;
     built.mesh = far::readObj(std::string(OSDG2_MESH_DIR) + "/" + name + ".obj");
     built.table = far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh), options);

@@ -310,26 +310,24 @@ int benchPatches(const std::vector<std::string>& args) {
     std::vector<Row> rows;
     OpenSubdivTables osd;
     std::unique_ptr<far::PatchTable> g2;
-    // Like Far::PatchTable, the evaluation tables only (no topology kept).
+    // Like Far::PatchTable, the evaluation tables only (no topology kept: the default).
     far::PatchTableOptions g2Options;
     g2Options.isolationLevel = isolation;
-    g2Options.keepTopology = false;
     const auto build = bestOfAlternating(
         repeats, [&] { osd = buildOpenSubdiv(*baseRefiner, isolation); },
         [&] { g2 = far::PatchTableFactory::Create(*baseRefiner, g2Options); });
-    rows.push_back({"construction, level " + std::to_string(isolation) + ", tables only", "s", build.first,
-                    build.second, false});
+    rows.push_back({"construction, level " + std::to_string(isolation), "s", build.first, build.second, false});
     {
         far::PatchTableOptions keeping = g2Options;
         keeping.keepTopology = true;
         const auto kept = bestOfAlternating(
             repeats, [&] { buildOpenSubdiv(*baseRefiner, isolation); },
             [&] { far::PatchTableFactory::Create(*baseRefiner, keeping); });
-        rows.push_back({"construction, level " + std::to_string(isolation) + ", keepTopology (default)", "s",
-                        kept.first, kept.second, false});
+        rows.push_back({"construction, level " + std::to_string(isolation) + ", keepTopology", "s", kept.first,
+                        kept.second, false});
     }
     {
-        // The level osdg2 picks by itself (default options), and OpenSubdiv at that level.
+        // The level osdg2 picks by itself, and OpenSubdiv at that level.
         int level = far::PatchTableFactory::Create(*baseRefiner)->GetIsolationLevel();
         const auto automatic = bestOfAlternating(
             repeats, [&] { buildOpenSubdiv(*baseRefiner, level); },
@@ -344,8 +342,7 @@ int benchPatches(const std::vector<std::string>& args) {
         const auto fromMesh = bestOfAlternating(
             repeats, [&] { buildOpenSubdiv(*far::createTopologyRefiner(cage), isolation); },
             [&] { far::PatchTableFactory::Create(*far::createTopologyRefiner(cage), g2Options); });
-        rows.push_back({"construction from the mesh (refiner + tables only)", "s", fromMesh.first, fromMesh.second,
-                        false});
+        rows.push_back({"construction from the mesh (refiner + tables)", "s", fromMesh.first, fromMesh.second, false});
     }
 
     // Counts of the table at the fixed level.
@@ -483,7 +480,7 @@ int benchPatches(const std::vector<std::string>& args) {
     rows.push_back({"memory: total", "MB", 1e-6 * (osdStencilBytes + osdPatchBytes),
                     1e-6 * (g2StencilBytes + g2PatchBytes), false});
     printRows(rows);
-    std::printf("osdg2 also keeps double weights (%.1f MB) and its adaptively refined refiner.\n",
+    std::printf("osdg2 also keeps double weights (%.1f MB).\n",
                 1e-6 * bytesOf(g2Stencils.weights));
     return 0;
 }

@@ -114,7 +114,9 @@ void row(const char* what, double seconds, double items, const char* unit) {
 void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int repeats) {
     auto start = std::chrono::steady_clock::now();
     const auto refiner = far::createTopologyRefiner(mesh);
-    const std::unique_ptr<far::PatchTable> table = far::PatchTableFactory::Create(*refiner);
+    far::PatchTableOptions options;
+    options.keepTopology = true;  // OpenSubdiv's baseline stencils come from the table's refiner
+    const std::unique_ptr<far::PatchTable> table = far::PatchTableFactory::Create(*refiner, options);
     const double buildSeconds = secondsSince(start);
     int kinds[3] = {0, 0, 0};
     for (int p = 0; p < table->GetNumPatches(); ++p) ++kinds[static_cast<int>(table->GetPatch(p).kind)];

@@ -28,6 +28,7 @@ int runFairness(const std::vector<std::string>& args) {
         }
     }
     if (all) options.table.variant = stencil::Variant::FairLimit;
+    options.table.keepTopology = true;  // measureFairness walks the refined faces
     Surface surface = loadSurface(options);
     const far::PatchTable& caps = *surface.table;
     const std::unique_ptr<Far::TopologyRefiner> base = far::createTopologyRefiner(surface.mesh);
@@ -39,6 +40,7 @@ int runFairness(const std::vector<std::string>& args) {
     for (stencil::Variant variant : variants) {
         far::PatchTableOptions tableOptions;
         tableOptions.variant = variant;
+        tableOptions.keepTopology = true;
         tableOptions.isolationLevel = caps.GetIsolationLevel();
         const auto table = variant == caps.GetVariant() ? nullptr : far::PatchTableFactory::Create(*base, tableOptions);
         reports.push_back(osd::measureFairness(caps, table ? *table : caps, surface.mesh.positions, reference,
@@ -46,6 +48,7 @@ int runFairness(const std::vector<std::string>& args) {
     }
     far::PatchTableOptions gregoryOptions;
     gregoryOptions.g2EndCaps = false;
+    gregoryOptions.keepTopology = true;
     gregoryOptions.isolationLevel = caps.GetIsolationLevel();
     const auto gregory = far::PatchTableFactory::Create(*base, gregoryOptions);
     reports.push_back(osd::measureFairness(caps, *gregory, surface.mesh.positions, reference, "gregory"));

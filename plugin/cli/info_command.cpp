@@ -61,6 +61,7 @@ int runInfo(const std::vector<std::string>& args) {
         else if (!parseSurfaceOption(args, i, options))
             throw UsageError("unknown argument '" + args[i] + "'");
     }
+    options.table.keepTopology = continuity;  // the continuity test walks the refined faces
     const Surface surface = loadSurface(options);
     const far::Mesh& mesh = surface.mesh;
     const far::PatchTable& table = *surface.table;

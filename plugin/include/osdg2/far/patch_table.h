@@ -50,14 +50,15 @@ struct PatchTableOptions {
     stencil::Variant variant = stencil::kDefaultVariant;
     // false: keep OpenSubdiv's Gregory end caps everywhere (the baseline).
     bool g2EndCaps = true;
-    // true: the table keeps its own adaptively refined copy of the base
-    // level, for GetRefiner, GetFaceDomain and FindPatchOnFace (and what uses
-    // them: osd::sharedEdges, measureEdgeContinuity, measureFairness).
-    // false: like Far::PatchTable, the table keeps no topology; construction
-    // refines a copy that shares the caller's base level (as
-    // Far::TopologyRefinerFactory's copy does) and drops it, which saves the
-    // copy of the base level; those three calls then throw std::logic_error.
-    bool keepTopology = true;
+    // false (the default): like Far::PatchTable, the table keeps no topology;
+    // construction refines a copy that shares the caller's base level (as
+    // Far::TopologyRefinerFactory's copy does) and drops it. true: the table
+    // keeps its own adaptively refined copy of the base level (an independent
+    // copy costs about a third of the construction and as much memory as the
+    // refiner) for GetRefiner, GetFaceDomain and FindPatchOnFace, and what
+    // uses them: osd::sharedEdges, measureEdgeContinuity, measureFairness.
+    // Without it those calls throw std::logic_error.
+    bool keepTopology = false;
     static constexpr int kMaxAutomaticLevel = 5;
 };
 
@@ -121,7 +122,7 @@ public:
     // The OpenSubdiv table (Gregory end caps) this one extends; its global
     // patch indices equal this table's.
     const Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
-    // The adaptively refined refiner (Options::keepTopology).
+    // The adaptively refined refiner (needs Options::keepTopology).
     const Far::TopologyRefiner& GetRefiner() const;
 
 private:
