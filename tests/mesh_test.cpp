@@ -1,6 +1,8 @@
 // Tests of the OBJ reader and the TopologyRefiner bridge against OpenSubdiv's
 // regression shapes (OSDG2_MESH_DIR) and small hand-written inputs.
 #include "osdg2/far/mesh.h"
+#include "osdg2/far/patch_table.h"
+#include "osdg2/osd/cpu_evaluator.h"
 
 #include <gtest/gtest.h>
 
@@ -80,6 +82,17 @@ TEST(MeshShapes, EveryShapeRefinesOrThrowsNamingTheFile) {
             refineUniform(*refiner, 2);
             EXPECT_EQ(refiner->GetNumLevels(), 3);
             EXPECT_GT(refiner->GetLevel(2).GetNumFaces(), refiner->GetLevel(0).GetNumFaces());
+            // The G2 patch table builds on every shape that reads (fallbacks
+            // where the caps do not apply) and evaluates to finite points.
+            const auto table = osdg2::far::PatchTableFactory::Create(*osdg2::far::createTopologyRefiner(mesh));
+            ASSERT_GT(table->GetNumPatches(), 0);
+            const auto points = osdg2::osd::controlPoints(*table, mesh.positions);
+            for (int p = 0; p < table->GetNumPatches(); p += std::max(1, table->GetNumPatches() / 50)) {
+                double u = 0.5, v = 0.5;
+                table->GetPatch(p).param.Unnormalize(u, v);
+                const auto sample = osdg2::osd::evaluate(*table, points, p, u, v);
+                EXPECT_TRUE(sample.position.allFinite() && sample.du.allFinite() && sample.dvv.allFinite()) << p;
+            }
         } catch (const InputError& error) {
             const std::string message = error.what();
             EXPECT_EQ(message.rfind(path + ":", 0), 0u) << message;

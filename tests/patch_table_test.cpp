@@ -352,12 +352,26 @@ TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
         }
     }
     EXPECT_LE(worst, 1e-5);
-    // Every stencil sums to 1 (affine invariance).
-    for (int s = 0; s < stencils.GetNumStencils(); ++s) {
+    // Every stencil sums to 1 (affine invariance) but those of the Gregory
+    // points of the end caps the biseptic caps replaced: empty, and unused.
+    std::vector<char> used(stencils.GetNumStencils(), 0);
+    for (int p = 0; p < car.table->GetNumPatches(); ++p) {
+        const far::PatchTable::Patch& patch = car.table->GetPatch(p);
+        for (int k = 0; k < patch.numControlPoints; ++k)
+            used[car.table->GetPatchControlPoints()[patch.firstControlPoint + k]] = 1;
+    }
+    int empty = 0;
+    for (int s = stencils.numCopies; s < stencils.GetNumStencils(); ++s) {
         double sum = 0.0;
         for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e) sum += stencils.weights[e];
-        EXPECT_NEAR(sum, 1.0, 1e-12);
+        if (stencils.sizes[s] == 0) {
+            ++empty;
+            EXPECT_FALSE(used[s]) << s;
+        } else {
+            EXPECT_NEAR(sum, 1.0, 1e-12) << s;
+        }
     }
+    EXPECT_EQ(empty, 20 * count(*car.table, far::PatchKind::Biseptic));  // pole8: every end cap replaced
 }
 
 TEST(PatchTable, EvalPatchesFloatMatchesDouble) {

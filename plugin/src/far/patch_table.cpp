@@ -298,7 +298,11 @@ StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVert
     flat.sizes.insert(flat.sizes.end(), table.GetSizes().begin(), table.GetSizes().end());
     for (const Far::Index offset : table.GetOffsets()) flat.offsets.push_back(numBaseVertices + offset);
     flat.indices.insert(flat.indices.end(), table.GetControlIndices().begin(), table.GetControlIndices().end());
-    flat.weights.insert(flat.weights.end(), table.GetWeights().begin(), table.GetWeights().end());
+    // Only as many weights as indices: without control vertices Far leaves
+    // theirs at the end of its weight array (measured: numBaseVertices extra).
+    const std::size_t count = table.GetControlIndices().size();
+    if (table.GetWeights().size() < count) throw std::runtime_error("OpenSubdiv stencil table with fewer weights than indices");
+    flat.weights.insert(flat.weights.end(), table.GetWeights().begin(), table.GetWeights().begin() + count);
     return flat;
 }
 
@@ -445,22 +449,20 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     for (int array = 0; array < out.farTable_->GetNumPatchArrays(); ++array)
         if (out.farTable_->GetPatchArrayDescriptor(array).GetType() == Far::PatchDescriptor::GREGORY_BASIS)
             numGregory += out.farTable_->GetNumPatches(array);
+    const Far::StencilTableReal<double>* localPoints = out.farTable_->GetLocalPointStencilTable<double>();
+    const int numLocalPoints = localPoints ? localPoints->GetNumStencils() : 0;
     const std::size_t capRows = 64 * numGregory, capEntries = 96 * capRows;
     {
+        // The refined vertices now; the Gregory patches' local points once
+        // the coverage is known (composeLocalPoints).
         Far::StencilTableFactoryReal<double>::Options stencilOptions;
         stencilOptions.generateIntermediateLevels = true;
         stencilOptions.generateControlVerts = false;  // flatten adds them as identity rows
         stencilOptions.generateOffsets = true;
         std::unique_ptr<const Far::StencilTableReal<double>> vertices(
             Far::StencilTableFactoryReal<double>::Create(refiner, stencilOptions));
-        const Far::StencilTableReal<double>* local = out.farTable_->GetLocalPointStencilTable<double>();
-        if (local && local->GetNumStencils() > 0) {
-            std::unique_ptr<const Far::StencilTableReal<double>> combined(
-                Far::StencilTableFactoryReal<double>::AppendLocalPointStencilTable(refiner, vertices.get(), local));
-            out.stencils_ = flatten(*combined, numBase, capRows, capEntries);
-        } else {
-            out.stencils_ = flatten(*vertices, numBase, capRows, capEntries);
-        }
+        out.stencils_ =
+            flatten(*vertices, numBase, numLocalPoints + capRows, 20 * static_cast<std::size_t>(numLocalPoints) + capEntries);
     }
     const Far::PatchTable& farTable = *out.farTable_;
     out.locator_ = std::make_shared<const FaceLocator>(refiner, farTable);
@@ -524,6 +526,9 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         GatheredRing ring;
         if (coverage.reason.empty() && coverage.valence > stencil::kMaxValence)
             coverage.reason = "valence above " + std::to_string(stencil::kMaxValence);
+        if (coverage.reason.empty() && coverage.valence < stencil::kMinValence)
+            coverage.reason = "valence " + std::to_string(coverage.valence) + " (caps take " +
+                              std::to_string(stencil::kMinValence) + ".." + std::to_string(stencil::kMaxValence) + ")";
         if (coverage.reason.empty() && candidate.level != isolationLevel) {
             coverage.reason = "not isolated to level " + std::to_string(isolationLevel);
             ++attempt.depthFixable;
@@ -589,6 +594,56 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         coverage.covered = true;
         out.coverage_.push_back(coverage);
     }
+    // The Gregory patches' local points (Far's local point stencils, over the
+    // refined vertices) composed with the vertex stencils, for the patches
+    // that stay Gregory. The caps' Gregory points are never referenced and
+    // get empty stencils: Far's AppendLocalPointStencilTable composes every
+    // one, which takes minutes at valence 360.
+    if (numLocalPoints > 0) {
+        const int firstLocalPoint = refiner.GetNumVerticesTotal();
+        std::vector<char> replaced(out.patches_.size(), 0), used(numLocalPoints, 0);
+        for (const Cover& cover : covers)
+            for (int p : cover.capPatches) replaced[p] = 1;
+        for (std::size_t p = 0; p < out.patches_.size(); ++p) {
+            const PatchTable::Patch& patch = out.patches_[p];
+            if (patch.kind != PatchKind::Gregory || replaced[p]) continue;
+            for (int k = 0; k < patch.numControlPoints; ++k) {
+                const int cv = out.controlPointIndices_[patch.firstControlPoint + k];
+                if (cv >= firstLocalPoint) used[cv - firstLocalPoint] = 1;
+            }
+        }
+        StencilTable& stencils = out.stencils_;
+        std::vector<int> support;
+        std::vector<double> sums;
+        for (int i = 0; i < numLocalPoints; ++i) {
+            stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
+            if (used[i]) {
+                const Far::StencilReal<double> local = localPoints->GetStencil(i);
+                for (int j = 0; j < local.GetSize(); ++j) {
+                    const int row = local.GetVertexIndices()[j];
+                    const double w = local.GetWeights()[j];
+                    for (int e = stencils.offsets[row]; e < stencils.offsets[row] + stencils.sizes[row]; ++e) {
+                        int& slot = supportSlot[stencils.indices[e]];
+                        if (slot < 0) {
+                            slot = static_cast<int>(support.size());
+                            support.push_back(stencils.indices[e]);
+                            sums.push_back(0.0);
+                        }
+                        sums[slot] += w * stencils.weights[e];
+                    }
+                }
+                for (std::size_t k = 0; k < support.size(); ++k) {
+                    supportSlot[support[k]] = -1;
+                    if (sums[k] == 0.0) continue;
+                    stencils.indices.push_back(support[k]);
+                    stencils.weights.push_back(sums[k]);
+                }
+                support.clear();
+                sums.clear();
+            }
+            stencils.sizes.push_back(static_cast<int>(stencils.indices.size()) - stencils.offsets.back());
+        }
+    }
     {
         StencilTable& stencils = out.stencils_;
         stencils.sizes.reserve(stencils.sizes.size() + newRows);
@@ -622,16 +677,6 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         std::vector<int> stencilOf(64 * static_cast<std::size_t>(n), -1);  // (sector, point) -> stencil
         const std::size_t m = cover.support.size();
         for (int k = 0; k < n; ++k) {
-            sums.assign(64 * m, 0.0);
-            for (int column = 0; column < cap.columns(); ++column) {
-                const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
-                const double* w = cap.weights.col(column).data();
-                for (int e = cover.columnStart[label]; e < cover.columnStart[label + 1]; ++e) {
-                    double* sum = &sums[64 * static_cast<std::size_t>(cover.columnSlot[e])];
-                    const double scale = cover.columnWeight[e];
-                    for (int r = 0; r < 64; ++r) sum[r] += scale * w[r];
-                }
-            }
             PatchTable::Patch& patch = out.patches_[cover.capPatches[k]];
             patch.kind = PatchKind::Biseptic;
             patch.degree = 7;
@@ -642,21 +687,37 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
                 for (int i = 0; i < 8; ++i) stencilOf[64 * k + i] = stencilOf[64 * (k - 1) + i * 8];
             if (shareEdges && k == n - 1 && k > 0)
                 for (int i = 1; i < 8; ++i) stencilOf[64 * k + i * 8] = stencilOf[i];
-            const int c = ring.corners[k];
-            for (int r = 0; r < 64; ++r) {
-                int& stencilIndex = stencilOf[64 * k + r];
-                if (stencilIndex < 0) {
+            // Eight rows at a time, so that the sums stay in cache for large supports.
+            constexpr int kBlock = 64;
+            for (int r0 = 0; r0 < 64; r0 += kBlock) {
+                sums.assign(kBlock * m, 0.0);
+                for (int column = 0; column < cap.columns(); ++column) {
+                    const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
+                    const double* w = cap.weights.col(column).data() + r0;
+                    for (int e = cover.columnStart[label]; e < cover.columnStart[label + 1]; ++e) {
+                        double* sum = &sums[kBlock * static_cast<std::size_t>(cover.columnSlot[e])];
+                        const double scale = cover.columnWeight[e];
+                        for (int r = 0; r < kBlock; ++r) sum[r] += scale * w[r];
+                    }
+                }
+                for (int r = r0; r < r0 + kBlock; ++r) {
+                    int& stencilIndex = stencilOf[64 * k + r];
+                    if (stencilIndex >= 0) continue;
                     StencilTable& stencils = out.stencils_;
                     stencilIndex = stencils.GetNumStencils();
                     stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
                     for (std::size_t slot = 0; slot < m; ++slot) {
-                        const double weight = sums[64 * slot + r];
+                        const double weight = sums[kBlock * slot + (r - r0)];
                         if (weight == 0.0) continue;
                         stencils.indices.push_back(cover.support[slot]);
                         stencils.weights.push_back(weight);
                     }
                     stencils.sizes.push_back(static_cast<int>(stencils.indices.size()) - stencils.offsets.back());
                 }
+            }
+            const int c = ring.corners[k];
+            for (int r = 0; r < 64; ++r) {
+                const int stencilIndex = stencilOf[64 * k + r];
                 // Cap (u,v) = (i/7, j/7) -> the face's ptex frame, EV at corner c.
                 const int i = r / 8, j = r % 8;
                 const int du1 = cornerU[(c + 1) % 4] - cornerU[c], dv1 = cornerV[(c + 1) % 4] - cornerV[c];

@@ -33,7 +33,10 @@ const char* patchKindName(PatchKind kind);
 struct StencilTable {
     int numBaseVertices = 0;
     // The first numCopies stencils are the identity (stencil s = base vertex
-    // s, weight 1): evaluators may copy them instead of summing.
+    // s, weight 1): evaluators may copy them instead of summing. The 20
+    // Gregory points of each OpenSubdiv end cap a biseptic cap replaced keep
+    // their place in the numbering but no patch uses them: their stencils are
+    // empty (value 0).
     int numCopies = 0;
     std::vector<int> sizes, offsets, indices;
     std::vector<double> weights;
