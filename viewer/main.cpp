@@ -164,20 +164,6 @@ Options parseOptions(int argc, char** argv) {
     return options;
 }
 
-// OpenSubdiv's shapes beside the checkout: build/bin -> <repo>/../shared/meshes/opensubdiv.
-std::string findSharedMesh(const std::string& name) {
-    std::vector<std::filesystem::path> folders;
-    std::error_code error;
-    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
-    if (!error) {
-        folders.push_back(exe.parent_path() / "../../../shared/meshes/opensubdiv");
-        folders.push_back(exe.parent_path() / "../../shared/meshes/opensubdiv");
-    }
-    folders.push_back("../shared/meshes/opensubdiv");
-    for (const auto& folder : folders)
-        if (std::filesystem::exists(folder / name, error)) return (folder / name).lexically_normal().string();
-    throw UsageError("cannot find " + name + " (../shared/meshes/opensubdiv); pass MESH.obj");
-}
 
 // Writes through a temporary renamed into place: no partial PNG on failure.
 void writePng(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgba) {
@@ -235,7 +221,10 @@ int runScreenshot(const Options& options) {
 // without and with cage animation (re-tessellation, Vulkan compute or CPU, +
 // upload per frame).
 int runBench(Options options) {
-    if (options.meshPath.empty()) options.meshPath = findSharedMesh("catmark_car.obj");
+    if (options.meshPath.empty()) {
+        options.meshPath = osdg2::far::sharedMeshPath("catmark_car.obj");
+        if (options.meshPath.empty()) throw UsageError("cannot find catmark_car.obj (../shared/meshes/opensubdiv); pass MESH.obj");
+    }
     using Clock = std::chrono::steady_clock;
     const far::Mesh mesh = loadMesh(options);
     Renderer renderer({}, false, false);

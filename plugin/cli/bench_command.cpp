@@ -12,7 +12,6 @@
 
 #include <opensubdiv/far/patchMap.h>
 #include <opensubdiv/far/patchTableFactory.h>
-#include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/stencilTableFactory.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
@@ -23,7 +22,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <map>
 #include <memory>
 #include <random>
@@ -85,15 +83,6 @@ int benchStencil(const std::vector<std::string>& args) {
 // === bench patches: osdg2's G2 patch table against OpenSubdiv's Gregory end
 // caps on one large cage, in one process, on the same input.
 
-// A point for Far::PrimvarRefiner.
-struct RefinedPoint {
-    double p[3];
-    void Clear(void* = nullptr) { p[0] = p[1] = p[2] = 0.0; }
-    void AddWithWeight(const RefinedPoint& src, double weight) {
-        for (int c = 0; c < 3; ++c) p[c] += weight * src.p[c];
-    }
-};
-
 using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -112,57 +101,6 @@ std::pair<double, double> bestOfAlternating(int repeats, First&& first, Second&&
         best.second = std::min(best.second, secondsSince(start));
     }
     return best;
-}
-
-// catmark_bishop beside the executable's checkout: build/bin/osdg2 ->
-// <repo>/../shared/meshes/opensubdiv, or the same from the working directory.
-std::string findDefaultBenchMesh() {
-    const char* name = "catmark_bishop.obj";
-    std::vector<std::filesystem::path> folders;
-    std::error_code error;
-    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
-    if (!error) {
-        const std::filesystem::path bin = exe.parent_path();
-        folders.push_back(bin / "../../../shared/meshes/opensubdiv");
-        folders.push_back(bin / "../../shared/meshes/opensubdiv");
-    }
-    folders.push_back("../shared/meshes/opensubdiv");
-    folders.push_back("shared/meshes/opensubdiv");
-    for (const auto& folder : folders)
-        if (std::filesystem::exists(folder / name, error)) return (folder / name).lexically_normal().string();
-    throw UsageError(std::string("cannot find ") + name + " (../shared/meshes/opensubdiv); pass --mesh FILE or --default");
-}
-
-// The input mesh refined uniformly `levels` times with Far (positions through
-// Far::PrimvarRefiner) and turned back into a base cage: the last level's
-// faces, no creases, corners or holes.
-far::Mesh uniformCage(const far::Mesh& input, int levels) {
-    const auto refiner = far::createTopologyRefiner(input);
-    refiner->RefineUniform(Far::TopologyRefiner::UniformOptions(levels));
-    std::vector<RefinedPoint> points(refiner->GetNumVerticesTotal());
-    for (std::size_t v = 0; v < input.positions.size(); ++v)
-        for (int c = 0; c < 3; ++c) points[v].p[c] = input.positions[v][c];
-    const Far::PrimvarRefinerReal<double> primvar(*refiner);
-    RefinedPoint* source = points.data();
-    for (int level = 1; level <= levels; ++level) {
-        RefinedPoint* destination = source + refiner->GetLevel(level - 1).GetNumVertices();
-        primvar.Interpolate(level, source, destination);
-        source = destination;
-    }
-    const Far::TopologyLevel& last = refiner->GetLevel(levels);
-    far::Mesh cage;
-    cage.name = input.name + " (uniform level " + std::to_string(levels) + ")";
-    cage.boundaryInterpolation = input.boundaryInterpolation;
-    cage.positions.resize(last.GetNumVertices());
-    for (int v = 0; v < last.GetNumVertices(); ++v)
-        cage.positions[v] = Eigen::Vector3d(source[v].p[0], source[v].p[1], source[v].p[2]);
-    cage.faceVertexCounts.reserve(last.GetNumFaces());
-    for (int f = 0; f < last.GetNumFaces(); ++f) {
-        const Far::ConstIndexArray vertices = last.GetFaceVertices(f);
-        cage.faceVertexCounts.push_back(vertices.size());
-        cage.faceVertexIndices.insert(cage.faceVertexIndices.end(), vertices.begin(), vertices.end());
-    }
-    return cage;
 }
 
 // OpenSubdiv's pipeline for a deforming cage with Gregory end caps (float, its
@@ -279,12 +217,16 @@ int benchPatches(const std::vector<std::string>& args) {
         }
     }
     if (embedded && !meshPath.empty()) throw UsageError("--mesh and --default exclude each other");
-    if (!embedded && meshPath.empty()) meshPath = findDefaultBenchMesh();
+    if (!embedded && meshPath.empty()) {
+        meshPath = far::sharedMeshPath("catmark_bishop.obj");
+        if (meshPath.empty())
+            throw UsageError("cannot find catmark_bishop.obj (../shared/meshes/opensubdiv); pass --mesh FILE or --default");
+    }
 
     // === Input
     auto start = Clock::now();
     const far::Mesh input = embedded ? far::defaultMesh() : far::readObj(meshPath);
-    const far::Mesh cage = uniformCage(input, levels);
+    const far::Mesh cage = far::refineUniformly(input, levels);
     const auto baseRefiner = far::createTopologyRefiner(cage);
     const Far::TopologyLevel& baseLevel = baseRefiner->GetLevel(0);
     std::map<int, int> evByValence;

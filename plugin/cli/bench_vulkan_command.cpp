@@ -13,7 +13,6 @@
 
 #include <opensubdiv/far/patchMap.h>
 #include <opensubdiv/far/patchTableFactory.h>
-#include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/stencilTableFactory.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
@@ -23,7 +22,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <random>
@@ -49,62 +47,6 @@ double best(int repeats, F&& run) {
         fastest = std::min(fastest, secondsSince(start));
     }
     return fastest;
-}
-
-struct Point3 {
-    double p[3];
-    void Clear() { p[0] = p[1] = p[2] = 0; }
-    void AddWithWeight(const Point3& source, double weight) {
-        for (int c = 0; c < 3; ++c) p[c] += weight * source.p[c];
-    }
-};
-
-// The mesh refined uniformly `levels` times with Far, as a new base cage (the
-// last level's faces; creases, corners and holes dropped).
-far::Mesh refineUniformly(const far::Mesh& input, int levels) {
-    if (levels == 0) return input;
-    const auto refiner = far::createTopologyRefiner(input);
-    refiner->RefineUniform(Far::TopologyRefiner::UniformOptions(levels));
-    std::vector<Point3> points(refiner->GetNumVerticesTotal());
-    for (std::size_t v = 0; v < input.positions.size(); ++v)
-        for (int c = 0; c < 3; ++c) points[v].p[c] = input.positions[v][c];
-    const Far::PrimvarRefinerReal<double> primvar(*refiner);
-    Point3* source = points.data();
-    for (int level = 1; level <= levels; ++level) {
-        Point3* destination = source + refiner->GetLevel(level - 1).GetNumVertices();
-        primvar.Interpolate(level, source, destination);
-        source = destination;
-    }
-    const Far::TopologyLevel& last = refiner->GetLevel(levels);
-    far::Mesh cage;
-    cage.name = input.name + " refined uniformly " + std::to_string(levels) + "x";
-    cage.boundaryInterpolation = input.boundaryInterpolation;
-    cage.positions.resize(last.GetNumVertices());
-    for (int v = 0; v < last.GetNumVertices(); ++v)
-        cage.positions[v] = Eigen::Vector3d(source[v].p[0], source[v].p[1], source[v].p[2]);
-    for (int f = 0; f < last.GetNumFaces(); ++f) {
-        const Far::ConstIndexArray vertices = last.GetFaceVertices(f);
-        cage.faceVertexCounts.push_back(vertices.size());
-        cage.faceVertexIndices.insert(cage.faceVertexIndices.end(), vertices.begin(), vertices.end());
-    }
-    return cage;
-}
-
-// `name` in OpenSubdiv's shapes beside the executable's checkout
-// (build/bin/osdg2 -> <repo>/../shared/meshes/opensubdiv) or the working directory.
-std::string findMesh(const char* name) {
-    std::vector<std::filesystem::path> folders;
-    std::error_code error;
-    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
-    if (!error) {
-        folders.push_back(exe.parent_path() / "../../../shared/meshes/opensubdiv");
-        folders.push_back(exe.parent_path() / "../../shared/meshes/opensubdiv");
-    }
-    folders.push_back("../shared/meshes/opensubdiv");
-    folders.push_back("shared/meshes/opensubdiv");
-    for (const auto& folder : folders)
-        if (std::filesystem::exists(folder / name, error)) return (folder / name).lexically_normal().string();
-    throw UsageError(std::string("cannot find ") + name + " (../shared/meshes/opensubdiv); pass --mesh FILE");
 }
 
 void row(const char* what, double seconds, double items, const char* unit) {
@@ -295,13 +237,16 @@ int benchVulkan(const std::vector<std::string>& args) {
     if (tessellationLevel < 2 || tessellationLevel > 64) throw UsageError("--level must lie in 2..64");
     if (largeLevel < 2 || largeLevel > 64) throw UsageError("--large-level must lie in 2..64");
     if (repeats < 1) throw UsageError("--repeats must be positive");
-    if (meshPath.empty()) meshPath = findMesh("catmark_bishop.obj");
+    if (meshPath.empty()) {
+        meshPath = far::sharedMeshPath("catmark_bishop.obj");
+        if (meshPath.empty()) throw UsageError("cannot find catmark_bishop.obj (../shared/meshes/opensubdiv); pass --mesh FILE");
+    }
     const far::Mesh small = far::readObj(meshPath);
     std::printf("osdg2 bench vulkan: best of %d runs each; one process, the same points for every evaluator\n", repeats);
     benchMesh(small, std::min(numPoints, 200000), tessellationLevel, repeats);
     if (refine == 0) return 0;
     const auto start = std::chrono::steady_clock::now();
-    const far::Mesh large = refineUniformly(small, refine);
+    const far::Mesh large = far::refineUniformly(small, refine);
     std::printf("\n(uniform refinement: %.2f s; tessellation on this mesh at N = %d (--large-level): every vertex is a "
                 "%zu-byte record, N = %d would need %.1f GB for the Vulkan records alone)\n",
                 secondsSince(start), largeLevel, sizeof(vk::PointRecord), tessellationLevel,

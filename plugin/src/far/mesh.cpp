@@ -3,6 +3,10 @@
 // Far::TopologyRefinerFactory<Far::TopologyDescriptor>.
 #include "osdg2/far/mesh.h"
 
+#include <filesystem>
+
+#include <opensubdiv/far/primvarRefiner.h>
+
 #include <opensubdiv/far/error.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/sdc/options.h>
@@ -555,6 +559,62 @@ Mesh defaultMesh() {
     }
     for (int i = 0; i < ringSize; ++i) addQuad(bottom(i), bottom(i + 1), top(i + 1), top(i));
     return mesh;
+}
+
+
+namespace {
+struct RefinedPoint {
+    double p[3];
+    void Clear(void* = nullptr) { p[0] = p[1] = p[2] = 0.0; }
+    void AddWithWeight(const RefinedPoint& source, double weight) {
+        for (int c = 0; c < 3; ++c) p[c] += weight * source.p[c];
+    }
+};
+}  // namespace
+
+Mesh refineUniformly(const Mesh& mesh, int levels) {
+    if (levels == 0) return mesh;
+    const auto refiner = createTopologyRefiner(mesh);
+    refiner->RefineUniform(OpenSubdiv::Far::TopologyRefiner::UniformOptions(levels));
+    std::vector<RefinedPoint> points(refiner->GetNumVerticesTotal());
+    for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+        for (int c = 0; c < 3; ++c) points[v].p[c] = mesh.positions[v][c];
+    const OpenSubdiv::Far::PrimvarRefinerReal<double> primvar(*refiner);
+    RefinedPoint* source = points.data();
+    for (int level = 1; level <= levels; ++level) {
+        RefinedPoint* destination = source + refiner->GetLevel(level - 1).GetNumVertices();
+        primvar.Interpolate(level, source, destination);
+        source = destination;
+    }
+    const OpenSubdiv::Far::TopologyLevel& last = refiner->GetLevel(levels);
+    Mesh cage;
+    cage.name = mesh.name + " refined uniformly " + std::to_string(levels) + "x";
+    cage.boundaryInterpolation = mesh.boundaryInterpolation;
+    cage.positions.resize(last.GetNumVertices());
+    for (int v = 0; v < last.GetNumVertices(); ++v)
+        cage.positions[v] = Eigen::Vector3d(source[v].p[0], source[v].p[1], source[v].p[2]);
+    cage.faceVertexCounts.reserve(last.GetNumFaces());
+    for (int f = 0; f < last.GetNumFaces(); ++f) {
+        const OpenSubdiv::Far::ConstIndexArray vertices = last.GetFaceVertices(f);
+        cage.faceVertexCounts.push_back(vertices.size());
+        cage.faceVertexIndices.insert(cage.faceVertexIndices.end(), vertices.begin(), vertices.end());
+    }
+    return cage;
+}
+
+std::string sharedMeshPath(const std::string& name) {
+    std::vector<std::filesystem::path> folders;
+    std::error_code error;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+    if (!error) {
+        folders.push_back(exe.parent_path() / "../../../shared/meshes/opensubdiv");
+        folders.push_back(exe.parent_path() / "../../shared/meshes/opensubdiv");
+    }
+    folders.push_back("../shared/meshes/opensubdiv");
+    folders.push_back("shared/meshes/opensubdiv");
+    for (const auto& folder : folders)
+        if (std::filesystem::exists(folder / name, error)) return (folder / name).lexically_normal().string();
+    return "";
 }
 
 }  // namespace osdg2::far

@@ -62,6 +62,17 @@ Mesh parseObj(std::istream& in, const std::string& name);
 // implementation's contract comment for non-manifold cases).
 std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> createTopologyRefiner(const Mesh& mesh);
 
+// The mesh refined uniformly `levels` times (Far, positions through
+// Far::PrimvarRefiner) as a new base cage: the last level's faces, without
+// creases, corners or holes. `levels` 0 returns the mesh as it is.
+Mesh refineUniformly(const Mesh& mesh, int levels);
+
+// Path of one of OpenSubdiv's regression shapes (`name` such as
+// "catmark_car.obj") in ../shared/meshes/opensubdiv beside the executable's
+// checkout (build/bin/X -> <repo>/../shared/...) or the working directory;
+// empty when it is not there.
+std::string sharedMeshPath(const std::string& name);
+
 // The embedded default mesh used when no file is given: a closed, manifold
 // all-quad cage (22 vertices, 20 faces) with vertices of valence 3, 4 and 5.
 Mesh defaultMesh();
