@@ -3,6 +3,7 @@
 // have transition edges, with the plain per-patch grid as the negative
 // control; the pattern's layout and orientation; samples equal to the
 // evaluator's.
+#include "built.h"
 #include "osdg2/far/export_table.h"
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
@@ -19,22 +20,11 @@ using namespace osdg2;
 
 namespace {
 
-struct Built {
-    far::Mesh mesh;
-    std::unique_ptr<far::PatchTable> table;
-};
+using test::Built;
+using test::diagonalOf;
 
 Built build(const std::string& name, far::PatchTableOptions options = {}) {
-    Built built;
-    built.mesh = far::readObj(std::string(OSDG2_MESH_DIR) + "/" + name + ".obj");
-    built.table = far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh), options);
-    return built;
-}
-
-double diagonalOf(const std::vector<Eigen::Vector3d>& positions) {
-    Eigen::AlignedBox3d box;
-    for (const Eigen::Vector3d& p : positions) box.extend(p);
-    return box.diagonal().norm();
+    return test::build(test::shape(name), options);
 }
 
 int transitionEdges(const far::PatchTable& table) {

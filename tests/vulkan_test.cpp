@@ -3,6 +3,7 @@
 // loops before (../shared/TOOLCHAIN.md). Runs on lavapipe (VK_ICD_FILENAMES
 // set by CTest); without a device the tests skip and say why, except under
 // CI=true, where they fail.
+#include "built.h"
 #include "osdg2/far/export_table.h"
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
@@ -72,24 +73,13 @@ std::shared_ptr<vk::Context> context(std::string& why) {
         GTEST_SKIP() << "skipped, no Vulkan device: " << why;                                  \
     }
 
-struct Built {
-    far::Mesh mesh;
-    std::unique_ptr<far::PatchTable> table;
-};
+using test::Built;
+using test::diagonalOf;
 
 // With its topology, for the continuity test (osd::sharedEdges).
 Built build(const std::string& name, far::PatchTableOptions options = {}) {
     options.keepTopology = true;
-    Built built;
-    built.mesh = far::readObj(std::string(OSDG2_MESH_DIR) + "/" + name + ".obj");
-    built.table = far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh), options);
-    return built;
-}
-
-double diagonalOf(const std::vector<Eigen::Vector3d>& positions) {
-    Eigen::AlignedBox3d box;
-    for (const Eigen::Vector3d& p : positions) box.extend(p);
-    return box.diagonal().norm();
+    return test::build(test::shape(name), options);
 }
 
 Eigen::Vector3d vec(const float v[3]) { return Eigen::Vector3d(v[0], v[1], v[2]); }
@@ -414,26 +404,35 @@ double vulkanCurvatureGap(const std::shared_ptr<vk::Context>& ctx, const Built& 
     return worst;
 }
 
+// The curvature gap across biseptic edges from Vulkan output, and the same on
+// the Gregory table of the shape (the negative control), printed.
+struct DeviceGaps {
+    int edges = 0, gregoryEdges = 0;
+    double gap = 0, gregory = 0;
+};
+DeviceGaps deviceGaps(const std::shared_ptr<vk::Context>& ctx, const char* name, vk::Precision precision) {
+    DeviceGaps gaps;
+    const Built g2 = build(name);
+    gaps.gap = vulkanCurvatureGap(ctx, g2, far::PatchKind::Biseptic, precision, &gaps.edges);
+    far::PatchTableOptions options;
+    options.g2EndCaps = false;
+    options.isolationLevel = g2.table->GetIsolationLevel();
+    const Built gregory = build(name, options);
+    gaps.gregory = vulkanCurvatureGap(ctx, gregory, far::PatchKind::Gregory, precision, &gaps.gregoryEdges);
+    std::printf("[ %-14s ] vulkan %s shaders: %d biseptic edges, curvature gap %.2e | Gregory: %d edges, gap %.3f\n",
+                name, vk::precisionName(precision), gaps.edges, gaps.gap, gaps.gregoryEdges, gaps.gregory);
+    return gaps;
+}
+
 TEST(VulkanContinuity, BisepticEdgesStayG2InFloat) {
     // Float records from the default shaders (double on lavapipe).
     REQUIRE_VULKAN(ctx);
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop"}) {
-        const Built g2 = build(name);
-        int edges = 0;
-        const double gap = vulkanCurvatureGap(ctx, g2, far::PatchKind::Biseptic, vk::Precision::Automatic, &edges);
-        far::PatchTableOptions options;
-        options.g2EndCaps = false;
-        options.isolationLevel = g2.table->GetIsolationLevel();
-        const Built gregory = build(name, options);
-        int gregoryEdges = 0;
-        const double baseline =
-            vulkanCurvatureGap(ctx, gregory, far::PatchKind::Gregory, vk::Precision::Automatic, &gregoryEdges);
-        std::printf("[ %-14s ] vulkan: %d biseptic edges, curvature gap %.2e | Gregory: %d edges, gap %.3f\n", name,
-                    edges, gap, gregoryEdges, baseline);
-        EXPECT_GT(edges, 0) << name;
-        EXPECT_LE(gap, 1e-4) << name;
-        EXPECT_GT(gregoryEdges, 0) << name;
-        EXPECT_GT(baseline, 1e-3) << name;
+        const DeviceGaps gaps = deviceGaps(ctx, name, vk::Precision::Automatic);
+        EXPECT_GT(gaps.edges, 0) << name;
+        EXPECT_LE(gaps.gap, 1e-4) << name;
+        EXPECT_GT(gaps.gregoryEdges, 0) << name;
+        EXPECT_GT(gaps.gregory, 1e-3) << name;
     }
 }
 
@@ -443,24 +442,13 @@ TEST(VulkanContinuity, FloatShadersStayG2) {
     // noise (FloatPrecisionPath); the gap stays well below Gregory's there.
     REQUIRE_VULKAN(ctx);
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop"}) {
-        const Built g2 = build(name);
-        int edges = 0;
-        const double gap = vulkanCurvatureGap(ctx, g2, far::PatchKind::Biseptic, vk::Precision::Float, &edges);
-        far::PatchTableOptions options;
-        options.g2EndCaps = false;
-        options.isolationLevel = g2.table->GetIsolationLevel();
-        const Built gregory = build(name, options);
-        int gregoryEdges = 0;
-        const double baseline =
-            vulkanCurvatureGap(ctx, gregory, far::PatchKind::Gregory, vk::Precision::Float, &gregoryEdges);
-        std::printf("[ %-14s ] vulkan float shaders: %d biseptic edges, curvature gap %.2e | Gregory: %d edges, gap %.3f\n",
-                    name, edges, gap, gregoryEdges, baseline);
-        EXPECT_GT(edges, 0) << name;
-        EXPECT_GT(baseline, 1e-3) << name;
+        const DeviceGaps gaps = deviceGaps(ctx, name, vk::Precision::Float);
+        EXPECT_GT(gaps.edges, 0) << name;
+        EXPECT_GT(gaps.gregory, 1e-3) << name;
         if (std::string(name) == "catmark_bishop") {
-            EXPECT_LE(gap, 0.25 * baseline) << name;
+            EXPECT_LE(gaps.gap, 0.25 * gaps.gregory) << name;
         } else {
-            EXPECT_LE(gap, 1e-4) << name;
+            EXPECT_LE(gaps.gap, 1e-4) << name;
         }
     }
 }
