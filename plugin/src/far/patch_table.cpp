@@ -454,15 +454,15 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     const std::size_t capRows = 64 * numGregory, capEntries = 96 * capRows;
     {
         // The refined vertices now; the Gregory patches' local points once
-        // the coverage is known (composeLocalPoints).
+        // the coverage is known (below).
         Far::StencilTableFactoryReal<double>::Options stencilOptions;
         stencilOptions.generateIntermediateLevels = true;
         stencilOptions.generateControlVerts = false;  // flatten adds them as identity rows
         stencilOptions.generateOffsets = true;
         std::unique_ptr<const Far::StencilTableReal<double>> vertices(
             Far::StencilTableFactoryReal<double>::Create(refiner, stencilOptions));
-        out.stencils_ =
-            flatten(*vertices, numBase, numLocalPoints + capRows, 20 * static_cast<std::size_t>(numLocalPoints) + capEntries);
+        const std::size_t localEntries = 20 * static_cast<std::size_t>(numLocalPoints);
+        out.stencils_ = flatten(*vertices, numBase, numLocalPoints + capRows, localEntries + capEntries);
     }
     const Far::PatchTable& farTable = *out.farTable_;
     out.locator_ = std::make_shared<const FaceLocator>(refiner, farTable);
@@ -656,7 +656,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     // Compose each cap stencil with the level's vertex stencils. Row r of
     // sector k is sum_c W(r, c) S(rot_k^-1(c)), W the sector-0 weights
     // (CapStencil::sectorWeight) and S(c) the base stencil of 2-ring column
-    // c; summed for all 64 rows at once, rows contiguous.
+    // c; summed for eight rows at a time, rows contiguous.
     static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
     std::vector<double> sums;  // [slot * 64 + r]
     for (const Cover& cover : covers) {
@@ -688,7 +688,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
             if (shareEdges && k == n - 1 && k > 0)
                 for (int i = 1; i < 8; ++i) stencilOf[64 * k + i * 8] = stencilOf[i];
             // Eight rows at a time, so that the sums stay in cache for large supports.
-            constexpr int kBlock = 64;
+            constexpr int kBlock = 8;
             for (int r0 = 0; r0 < 64; r0 += kBlock) {
                 sums.assign(kBlock * m, 0.0);
                 for (int column = 0; column < cap.columns(); ++column) {
