@@ -62,11 +62,11 @@ int count(const far::PatchTable& table, far::PatchKind kind) {
 
 struct G2Case {
     const char* shape;
-    // Relative curvature-tensor tolerance. 1e-9 everywhere double precision
-    // resolves it; bishop and rook have caps of 1e-3 of the model's size,
-    // nearly flat, whose stencils reach base vertices 50 times farther away:
-    // the weights' rounding (1e-16..1e-14, not G2-consistent) times those
-    // distances moves their curvature by up to 1e-7 of 1/D (see the README).
+    // Relative curvature-tensor tolerance: 1e-9 wherever double weights can
+    // hold it. The bishop's caps are 2.6e-3 of the model, nearly flat, and
+    // their stencils reach base vertices 1e-2 away: perturbing every weight
+    // of its table by one rounding (1.1e-16 relative) moves its gap by 1e-8
+    // of 1/D, so 1e-9 is below what double weights resolve there (README).
     double tolerance;
 };
 
@@ -103,8 +103,8 @@ INSTANTIATE_TEST_SUITE_P(
     Shapes, G2OnShapes,
     ::testing::Values(G2Case{"catmark_cube", 1e-9}, G2Case{"catmark_lefthanded", 1e-9},
                       G2Case{"catmark_righthanded", 1e-9}, G2Case{"catmark_toroidal_tet", 1e-9},
-                      G2Case{"catmark_pyramid", 1e-9}, G2Case{"catmark_car", 1e-9}, G2Case{"catmark_bishop", 2e-7},
-                      G2Case{"catmark_rook", 1e-8}, G2Case{"catmark_pawn", 1e-9},
+                      G2Case{"catmark_pyramid", 1e-9}, G2Case{"catmark_car", 1e-9}, G2Case{"catmark_bishop", 3e-8},
+                      G2Case{"catmark_rook", 1e-9}, G2Case{"catmark_pawn", 1e-9},
                       G2Case{"catmark_xord_interior", 1e-9}, G2Case{"catmark_pole8", 1e-9},
                       G2Case{"catmark_pole64", 1e-9}, G2Case{"catmark_nonquads", 1e-9}),
     [](const auto& parameter) { return std::string(parameter.param.shape); });
@@ -119,6 +119,57 @@ TEST(G2OnJitteredMeshes, RandomCagesStayG2) {
             EXPECT_LE(gap.curvature, 1e-9);
             EXPECT_LE(gap.normalAngle, 1e-9);
         }
+}
+
+// The gap left on the bishop is the rounding floor of its double weights:
+// moving every weight of the table by one unit in the last place (random
+// directions, three draws) moves the bishop's gap by a good part of itself
+// and leaves it above the 1e-9 of issue 3, while the rook stays below. (The
+// table is the test's own, not const: its weights are edited in place
+// through the const accessor.)
+TEST(G2OnShapes, BishopGapIsTheRoundingFloorOfDoubleWeights) {
+    for (const char* name : {"catmark_bishop", "catmark_rook"}) {
+        const Built g2 = build(shape(name));
+        const double before = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic).curvature;
+        auto& weights = const_cast<std::vector<double>&>(g2.table->GetControlPointStencilTable().weights);
+        const std::vector<double> original = weights;
+        double smallest = HUGE_VAL, largest = 0.0, largestChange = 0.0;
+        for (unsigned seed = 1; seed <= 3; ++seed) {
+            std::mt19937 generator(seed);
+            for (std::size_t e = 0; e < weights.size(); ++e)
+                weights[e] = std::nextafter(original[e], (generator() & 1) ? HUGE_VAL : -HUGE_VAL);
+            const double after =
+                osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic).curvature;
+            smallest = std::min(smallest, after);
+            largest = std::max(largest, after);
+            largestChange = std::max(largestChange, std::abs(after - before));
+        }
+        std::printf("[ %-14s ] curvature gap %.2e; every weight moved by one ulp: %.2e .. %.2e\n", name, before,
+                    smallest, largest);
+        if (std::string(name) == "catmark_bishop") {
+            EXPECT_GT(smallest, 1e-9);
+            EXPECT_GT(largestChange, 0.1 * before);
+        } else {
+            EXPECT_LE(largest, 1e-9);
+        }
+    }
+}
+
+// Every stencil row sums to 1 (affine invariance) to a few roundings, so that
+// the surface of a cage far from the origin is the moved surface.
+TEST(PatchTable, EveryStencilRowSumsToOne) {
+    for (const char* name : {"catmark_cube", "catmark_car", "catmark_bishop", "catmark_pole64", "catmark_nonquads"}) {
+        const Built g2 = build(shape(name));
+        const far::StencilTable& stencils = g2.table->GetControlPointStencilTable();
+        double worst = 0.0;
+        for (int s = 0; s < stencils.GetNumStencils(); ++s) {
+            if (stencils.sizes[s] == 0) continue;  // the replaced Gregory points
+            long double sum = 0.0L;
+            for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e) sum += stencils.weights[e];
+            worst = std::max(worst, static_cast<double>(std::abs(sum - 1.0L)));
+        }
+        EXPECT_LE(worst, 4e-15) << name;
+    }
 }
 
 TEST(G2OnShapes, EveryVariantIsG2) {

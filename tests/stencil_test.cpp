@@ -153,8 +153,16 @@ TEST(CapStencil, EveryRowSumsToOne) {
             const CapStencil& table = *capStencil(n, variant);
             ASSERT_EQ(table.weights.cols(), 6 * n + 1);
             ASSERT_EQ(table.weights.rows(), table.pointsPerPatch());
-            const double error = (table.weights.rowwise().sum().array() - 1.0).abs().maxCoeff();
-            EXPECT_LE(error, 1e-12) << variantName(variant) << " n=" << n;
+            // To the rounding of one weight (the sum taken in long double):
+            // row sums off by 1e-14 moved the bishop's caps by 2e-14 and
+            // their curvature by 1e-6 of 1/D.
+            double error = 0.0;
+            for (int row = 0; row < table.weights.rows(); ++row) {
+                long double sum = 0.0L;
+                for (int column = 0; column < table.weights.cols(); ++column) sum += table.weights(row, column);
+                error = std::max(error, static_cast<double>(std::abs(sum - 1.0L)));
+            }
+            EXPECT_LE(error, 2.5e-16) << variantName(variant) << " n=" << n;
         }
     }
 }
@@ -184,7 +192,9 @@ TEST(CapStencil, EveryModeSystemIsFullRankAndConsistent) {
             for (const ModeDiagnostics& mode : table.modes) {
                 SCOPED_TRACE(std::string(variantName(variant)) + " n=" + std::to_string(n) +
                              " l=" + std::to_string(mode.mode) + " " + mode.constraintSet);
-                if (variant == Variant::Loop04) EXPECT_EQ(mode.rank, mode.unknowns);
+                if (variant == Variant::Loop04) {
+                    EXPECT_EQ(mode.rank, mode.unknowns);
+                }
                 EXPECT_LE(mode.residual, 1e-11);
                 EXPECT_TRUE(std::isfinite(mode.conditionNumber));
                 EXPECT_LE(mode.conditionNumber, 1e5);

@@ -44,8 +44,12 @@ struct Summary {
 Summary summarize(const CapStencil& table) {
     Summary summary;
     summary.minimumWeight = table.weights.minCoeff();
-    for (int r = 0; r < table.weights.rows(); ++r)
-        summary.rowSumError = std::max(summary.rowSumError, std::abs(table.weights.row(r).sum() - 1.0));
+    // Summed in long double, so that the figure is the weights' and not the summation's.
+    for (int r = 0; r < table.weights.rows(); ++r) {
+        long double sum = 0.0L;
+        for (int c = 0; c < table.weights.cols(); ++c) sum += table.weights(r, c);
+        summary.rowSumError = std::max(summary.rowSumError, static_cast<double>(std::abs(sum - 1.0L)));
+    }
     // Counted in sector 0's stencil; weights below 1e-14 in magnitude are rounding.
     for (int r = 0; r < table.weights.rows(); ++r)
         for (int c = 0; c < table.weights.cols(); ++c)

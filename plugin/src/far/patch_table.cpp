@@ -656,9 +656,12 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     // Compose each cap stencil with the level's vertex stencils. Row r of
     // sector k is sum_c W(r, c) S(rot_k^-1(c)), W the sector-0 weights
     // (CapStencil::sectorWeight) and S(c) the base stencil of 2-ring column
-    // c; summed for eight rows at a time, rows contiguous.
+    // c; summed for eight rows at a time, rows contiguous. The sums carry
+    // their rounding errors along (Knuth's two-sum) and add them at the end:
+    // summed plainly, the rows of valence-64 caps were off affine invariance
+    // by 6e-15 (long double sums cost a fifth of the construction).
     static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
-    std::vector<double> sums;  // [slot * 64 + r]
+    std::vector<double> sums, errors;  // [slot * 8 + r]
     for (const Cover& cover : covers) {
         const stencil::CapStencil& cap = *cover.cap;
         const TwoRing& ring = cover.ring;
@@ -691,13 +694,20 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
             constexpr int kBlock = 8;
             for (int r0 = 0; r0 < 64; r0 += kBlock) {
                 sums.assign(kBlock * m, 0.0);
+                errors.assign(kBlock * m, 0.0);
                 for (int column = 0; column < cap.columns(); ++column) {
                     const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
                     const double* w = cap.weights.col(column).data() + r0;
                     for (int e = cover.columnStart[label]; e < cover.columnStart[label + 1]; ++e) {
-                        double* sum = &sums[kBlock * static_cast<std::size_t>(cover.columnSlot[e])];
+                        const std::size_t at = kBlock * static_cast<std::size_t>(cover.columnSlot[e]);
+                        double* sum = &sums[at];
+                        double* error = &errors[at];
                         const double scale = cover.columnWeight[e];
-                        for (int r = 0; r < kBlock; ++r) sum[r] += scale * w[r];
+                        for (int r = 0; r < kBlock; ++r) {
+                            const double term = scale * w[r], total = sum[r] + term, back = total - sum[r];
+                            error[r] += (sum[r] - (total - back)) + (term - back);
+                            sum[r] = total;
+                        }
                     }
                 }
                 for (int r = r0; r < r0 + kBlock; ++r) {
@@ -707,7 +717,8 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
                     stencilIndex = stencils.GetNumStencils();
                     stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
                     for (std::size_t slot = 0; slot < m; ++slot) {
-                        const double weight = sums[kBlock * slot + (r - r0)];
+                        const std::size_t at = kBlock * slot + (r - r0);
+                        const double weight = sums[at] + errors[at];
                         if (weight == 0.0) continue;
                         stencils.indices.push_back(cover.support[slot]);
                         stencils.weights.push_back(weight);

@@ -224,12 +224,17 @@ std::vector<Eigen::Vector3d> patchPointsRelativeTo(const far::PatchTable& table,
                                                    const Eigen::Vector3d& origin) {
     const far::PatchTable::Patch& p = table.GetPatch(patch);
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
-    std::vector<Eigen::Vector3d> points(p.numControlPoints, Eigen::Vector3d::Zero());
+    using PointLong = Eigen::Matrix<long double, 3, 1>;
+    const PointLong originLong = origin.cast<long double>();
+    std::vector<Eigen::Vector3d> points(p.numControlPoints);
     const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
     for (int k = 0; k < p.numControlPoints; ++k) {
         const int s = indices[k];
+        PointLong sum = PointLong::Zero();
         for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e)
-            points[k] += stencils.weights[e] * (basePositions[stencils.indices[e]] - origin);
+            sum += static_cast<long double>(stencils.weights[e]) *
+                   (basePositions[stencils.indices[e]].cast<long double>() - originLong);
+        points[k] = sum.cast<double>();
     }
     return points;
 }

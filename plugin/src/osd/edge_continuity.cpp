@@ -84,8 +84,14 @@ EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Ei
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
     for (const SharedEdge& edge : sharedEdges(table, kind, samplesPerEdge, bothSides)) {
         const far::PatchTable::Patch& a = table.GetPatch(edge.patchA);
-        const Eigen::Vector3d origin =
+        // The origin is patch A's first control point (taken relative to a
+        // base vertex first), so that both sides' points carry rounding at the
+        // scale of the patches: the bishop's caps are 2.6e-3 of the model and
+        // 1e-2 from the base vertex, and points rounded relative to that
+        // vertex took its gap from 1.2e-8 to 8e-8 of 1/D.
+        const Eigen::Vector3d anchor =
             basePositions[stencils.indices[stencils.offsets[table.GetPatchControlPoints()[a.firstControlPoint]]]];
+        const Eigen::Vector3d origin = anchor + patchPointsRelativeTo(table, edge.patchA, basePositions, anchor)[0];
         const std::vector<Eigen::Vector3d> pointsA = patchPointsRelativeTo(table, edge.patchA, basePositions, origin);
         const std::vector<Eigen::Vector3d> pointsB = patchPointsRelativeTo(table, edge.patchB, basePositions, origin);
         ++gap.edges;

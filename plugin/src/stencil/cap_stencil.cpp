@@ -686,6 +686,17 @@ CapStencil computeBiseptic(int n, Variant variant) {
             stencil.weights.col(1 + 6 * k + (m - 1)) = column / n;
         }
     }
+    // Affine invariance to the last bit: every row sums to 1 through its a00
+    // weight. The solves leave row sums 1 +- 1e-14 (for the fair variants the
+    // energy minimum's error, which lies in the null space of the G1/G2 rows:
+    // G2-consistent, and so is moving it onto a00); left in, a cage 1 away
+    // from the origin moved the bishop's caps by 2e-14 and their curvature by
+    // 1e-6 of 1/D.
+    for (int r = 0; r < 64; ++r) {
+        long double others = 0.0L;
+        for (int c = 1; c < 6 * n + 1; ++c) others += stencil.weights(r, c);
+        stencil.weights(r, 0) = static_cast<double>(1.0L - others);
+    }
     return stencil;
 }
 

@@ -64,8 +64,9 @@ LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vect
 LimitSample evaluatePatch(const far::PatchTable& table, int patch, const Eigen::Vector3d* patchPoints, double u,
                           double v);
 // The patch's control points relative to `origin`, straight from the base cage:
-// sum_k w_k (base_k - origin). Affine invariance makes this exact, and it keeps
-// the rounding at the scale of the patch for small features far from the origin.
+// sum_k w_k (base_k - origin), summed in long double. Affine invariance makes
+// this exact, and it keeps the rounding at the scale of the patch (with an
+// origin near it) for small features far from the origin.
 std::vector<Eigen::Vector3d> patchPointsRelativeTo(const far::PatchTable& table, int patch,
                                                    const std::vector<Eigen::Vector3d>& basePositions,
                                                    const Eigen::Vector3d& origin);

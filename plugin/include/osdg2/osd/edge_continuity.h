@@ -41,7 +41,8 @@ std::vector<SharedEdge> sharedEdges(const far::PatchTable& table, far::PatchKind
 // at `samplesPerEdge` points per edge. Gregory second derivatives come from
 // finite differences of exact first derivatives (OpenSubdiv's own are
 // approximate), one-sided into the patch. Both patches are evaluated from
-// control points relative to a common nearby origin (patchPointsRelativeTo).
+// control points relative to a common origin at patch A's first control point
+// (patchPointsRelativeTo, summed in long double).
 EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
                               far::PatchKind kind, int samplesPerEdge = 9, bool bothSides = false);
 
