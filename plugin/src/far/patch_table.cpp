@@ -700,14 +700,18 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
                     const double* w = cap.weights.col(column).data() + r0;
                     for (int e = cover.columnStart[label]; e < cover.columnStart[label + 1]; ++e) {
                         const std::size_t at = kBlock * static_cast<std::size_t>(cover.columnSlot[e]);
-                        double* sum = &sums[at];
-                        double* error = &errors[at];
                         const double scale = cover.columnWeight[e];
+                        // Local copies, so that the eight lanes vectorize.
+                        std::array<double, kBlock> sum, error;
+                        std::copy_n(&sums[at], kBlock, sum.begin());
+                        std::copy_n(&errors[at], kBlock, error.begin());
                         for (int r = 0; r < kBlock; ++r) {
                             const double term = scale * w[r], total = sum[r] + term, back = total - sum[r];
                             error[r] += (sum[r] - (total - back)) + (term - back);
                             sum[r] = total;
                         }
+                        std::copy_n(sum.begin(), kBlock, &sums[at]);
+                        std::copy_n(error.begin(), kBlock, &errors[at]);
                     }
                 }
                 for (int r = r0; r < r0 + kBlock; ++r) {
