@@ -60,38 +60,29 @@ int count(const far::PatchTable& table, far::PatchKind kind) {
 
 // === G2 across every edge touching a biseptic patch
 
-struct G2Case {
-    const char* shape;
-    // Relative curvature-tensor tolerance: 1e-9 wherever double weights can
-    // hold it. The bishop's caps are 2.6e-3 of the model, nearly flat, and
-    // their stencils reach base vertices 1e-2 away: perturbing every weight
-    // of its table by one rounding (1.1e-16 relative) moves its gap by 1e-8
-    // of 1/D, so 1e-9 is below what double weights resolve there (README).
-    double tolerance;
-};
-
-void PrintTo(const G2Case& c, std::ostream* out) { *out << c.shape << " (tolerance " << c.tolerance << ")"; }
-
-class G2OnShapes : public ::testing::TestWithParam<G2Case> {};
+// measureEdgeContinuity evaluates the table's surface in long double: the
+// bishop's caps are nearly flat, and double evaluation alone puts 1e-8 of 1/D
+// of noise on their curvature (README).
+class G2OnShapes : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(G2OnShapes, BisepticEdgesAreG2AndGregoryEdgesAreNot) {
-    const G2Case& c = GetParam();
-    const Built g2 = build(shape(c.shape));
+    const char* name = GetParam();
+    const Built g2 = build(shape(name));
     ASSERT_GT(count(*g2.table, far::PatchKind::Biseptic), 0);
     const osd::EdgeGap gap = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic);
     far::PatchTableOptions gregoryOptions;
     gregoryOptions.g2EndCaps = false;
     gregoryOptions.isolationLevel = g2.table->GetIsolationLevel();
-    const Built gregory = build(shape(c.shape), gregoryOptions);
+    const Built gregory = build(shape(name), gregoryOptions);
     ASSERT_EQ(count(*gregory.table, far::PatchKind::Biseptic), 0);
     const osd::EdgeGap baseline =
         osd::measureEdgeContinuity(*gregory.table, gregory.mesh.positions, far::PatchKind::Gregory);
     std::printf("[ %-22s ] level %d, %d biseptic edges: curvature gap %.2e, normal %.2e rad, position %.1e | "
                 "Gregory: %d edges, curvature gap %.3f, normal %.1e\n",
-                c.shape, g2.table->GetIsolationLevel(), gap.edges, gap.curvature, gap.normalAngle, gap.position,
+                name, g2.table->GetIsolationLevel(), gap.edges, gap.curvature, gap.normalAngle, gap.position,
                 baseline.edges, baseline.curvature, baseline.normalAngle);
     EXPECT_GT(gap.edges, 0);
-    EXPECT_LE(gap.curvature, c.tolerance);
+    EXPECT_LE(gap.curvature, 1e-9);
     EXPECT_LE(gap.normalAngle, 1e-9);
     EXPECT_LE(gap.position, 1e-12);
     // The same test on OpenSubdiv's Gregory end caps must fail.
@@ -99,15 +90,12 @@ TEST_P(G2OnShapes, BisepticEdgesAreG2AndGregoryEdgesAreNot) {
     EXPECT_GT(baseline.curvature, 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Shapes, G2OnShapes,
-    ::testing::Values(G2Case{"catmark_cube", 1e-9}, G2Case{"catmark_lefthanded", 1e-9},
-                      G2Case{"catmark_righthanded", 1e-9}, G2Case{"catmark_toroidal_tet", 1e-9},
-                      G2Case{"catmark_pyramid", 1e-9}, G2Case{"catmark_car", 1e-9}, G2Case{"catmark_bishop", 3e-8},
-                      G2Case{"catmark_rook", 1e-9}, G2Case{"catmark_pawn", 1e-9},
-                      G2Case{"catmark_xord_interior", 1e-9}, G2Case{"catmark_pole8", 1e-9},
-                      G2Case{"catmark_pole64", 1e-9}, G2Case{"catmark_nonquads", 1e-9}),
-    [](const auto& parameter) { return std::string(parameter.param.shape); });
+INSTANTIATE_TEST_SUITE_P(Shapes, G2OnShapes,
+                         ::testing::Values("catmark_cube", "catmark_lefthanded", "catmark_righthanded",
+                                           "catmark_toroidal_tet", "catmark_pyramid", "catmark_car", "catmark_bishop",
+                                           "catmark_rook", "catmark_pawn", "catmark_xord_interior", "catmark_pole8",
+                                           "catmark_pole64", "catmark_nonquads"),
+                         [](const auto& parameter) { return std::string(parameter.param); });
 
 TEST(G2OnJitteredMeshes, RandomCagesStayG2) {
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_xord_interior", "catmark_nonquads"})
@@ -115,44 +103,12 @@ TEST(G2OnJitteredMeshes, RandomCagesStayG2) {
             const Built g2 = build(jittered(shape(name), seed, 0.05));
             const osd::EdgeGap gap = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic);
             SCOPED_TRACE(std::string(name) + " seed " + std::to_string(seed));
+            std::printf("[ %-22s ] jittered, seed %u: %d biseptic edges, curvature gap %.2e\n", name, seed, gap.edges,
+                        gap.curvature);
             EXPECT_GT(gap.edges, 0);
             EXPECT_LE(gap.curvature, 1e-9);
             EXPECT_LE(gap.normalAngle, 1e-9);
         }
-}
-
-// The gap left on the bishop is the rounding floor of its double weights:
-// moving every weight of the table by one unit in the last place (random
-// directions, three draws) moves the bishop's gap by a good part of itself
-// and leaves it above the 1e-9 of issue 3, while the rook stays below. (The
-// table is the test's own, not const: its weights are edited in place
-// through the const accessor.)
-TEST(G2OnShapes, BishopGapIsTheRoundingFloorOfDoubleWeights) {
-    for (const char* name : {"catmark_bishop", "catmark_rook"}) {
-        const Built g2 = build(shape(name));
-        const double before = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic).curvature;
-        auto& weights = const_cast<std::vector<double>&>(g2.table->GetControlPointStencilTable().weights);
-        const std::vector<double> original = weights;
-        double smallest = HUGE_VAL, largest = 0.0, largestChange = 0.0;
-        for (unsigned seed = 1; seed <= 3; ++seed) {
-            std::mt19937 generator(seed);
-            for (std::size_t e = 0; e < weights.size(); ++e)
-                weights[e] = std::nextafter(original[e], (generator() & 1) ? HUGE_VAL : -HUGE_VAL);
-            const double after =
-                osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic).curvature;
-            smallest = std::min(smallest, after);
-            largest = std::max(largest, after);
-            largestChange = std::max(largestChange, std::abs(after - before));
-        }
-        std::printf("[ %-14s ] curvature gap %.2e; every weight moved by one ulp: %.2e .. %.2e\n", name, before,
-                    smallest, largest);
-        if (std::string(name) == "catmark_bishop") {
-            EXPECT_GT(smallest, 1e-9);
-            EXPECT_GT(largestChange, 0.1 * before);
-        } else {
-            EXPECT_LE(largest, 1e-9);
-        }
-    }
 }
 
 // Every stencil row sums to 1 (affine invariance) to a few roundings, so that

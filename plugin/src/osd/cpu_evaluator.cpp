@@ -219,14 +219,15 @@ LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vect
     return evaluatePatch(table, patch, patchPoints.data(), u, v);
 }
 
-std::vector<Eigen::Vector3d> patchPointsRelativeTo(const far::PatchTable& table, int patch,
-                                                   const std::vector<Eigen::Vector3d>& basePositions,
-                                                   const Eigen::Vector3d& origin) {
+template <class Real>
+std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTable& table, int patch,
+                                                             const std::vector<Eigen::Vector3d>& basePositions,
+                                                             const Eigen::Vector3d& origin) {
     const far::PatchTable::Patch& p = table.GetPatch(patch);
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
     using PointLong = Eigen::Matrix<long double, 3, 1>;
     const PointLong originLong = origin.cast<long double>();
-    std::vector<Eigen::Vector3d> points(p.numControlPoints);
+    std::vector<Eigen::Matrix<Real, 3, 1>> points(p.numControlPoints);
     const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
     for (int k = 0; k < p.numControlPoints; ++k) {
         const int s = indices[k];
@@ -234,9 +235,15 @@ std::vector<Eigen::Vector3d> patchPointsRelativeTo(const far::PatchTable& table,
         for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e)
             sum += static_cast<long double>(stencils.weights[e]) *
                    (basePositions[stencils.indices[e]].cast<long double>() - originLong);
-        points[k] = sum.cast<double>();
+        points[k] = sum.cast<Real>();
     }
     return points;
 }
+
+template std::vector<Eigen::Vector3d> patchPointsRelativeTo<double>(const far::PatchTable&, int,
+                                                                    const std::vector<Eigen::Vector3d>&,
+                                                                    const Eigen::Vector3d&);
+template std::vector<Eigen::Matrix<long double, 3, 1>> patchPointsRelativeTo<long double>(
+    const far::PatchTable&, int, const std::vector<Eigen::Vector3d>&, const Eigen::Vector3d&);
 
 }  // namespace osdg2::osd

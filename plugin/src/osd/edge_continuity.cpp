@@ -1,5 +1,6 @@
 #include "osdg2/osd/edge_continuity.h"
 
+#include "osdg2/stencil/bernstein.h"
 #include "osdg2/stencil/continuity.h"
 
 #include <algorithm>
@@ -8,6 +9,61 @@
 namespace osdg2::osd {
 
 namespace Far = OpenSubdiv::Far;
+
+namespace {
+
+using PointLong = Eigen::Matrix<long double, 3, 1>;
+
+// Position and derivatives of a biseptic or interior regular patch (its
+// B-spline net in Bezier form) summed in long double from points in long
+// double, as LimitSample: false for the other patches. On the bishop's small,
+// nearly flat caps the normal part of the second derivatives is 1e-7 of
+// their size, and double evaluation alone (even from points rounded to double
+// near the patch, errors of 2e-19) moves their curvature by 1e-8 of 1/D.
+bool evaluateInLongDouble(const far::PatchTable& table, int patch, const std::vector<PointLong>& points, double u,
+                          double v, LimitSample& sample) {
+    const far::PatchTable::Patch& p = table.GetPatch(patch);
+    int degree = 0;
+    std::vector<PointLong> net;
+    if (p.kind == far::PatchKind::Biseptic) {
+        degree = 7;
+        net = points;
+    } else if (p.kind == far::PatchKind::Regular && p.param.GetBoundary() == 0) {
+        // Far's regular patch: point 4 * row + column, the column along u.
+        degree = 3;
+        net.assign(16, PointLong::Zero());
+        const Eigen::Matrix<long double, 4, 4>& q = stencil::bsplineToBezier<long double>();
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j)
+                for (int r = 0; r < 4; ++r)
+                    for (int c = 0; c < 4; ++c) net[i * 4 + j] += q(i, r) * q(j, c) * points[4 * c + r];
+    } else {
+        return false;
+    }
+    double s = u, t = v;
+    p.param.Normalize(s, t);
+    // EvaluateBasis's derivative scale (far::PatchTable::EvaluateBasis).
+    const long double scale = static_cast<long double>(1 << p.param.GetDepth());
+    const auto bu = stencil::evaluateBernstein<long double>(degree, s);
+    const auto bv = stencil::evaluateBernstein<long double>(degree, t);
+    PointLong sums[6];
+    for (PointLong& sum : sums) sum.setZero();
+    for (int i = 0; i <= degree; ++i)
+        for (int j = 0; j <= degree; ++j) {
+            const PointLong& point = net[i * (degree + 1) + j];
+            sums[0] += bu.value[i] * bv.value[j] * point;
+            sums[1] += scale * bu.first[i] * bv.value[j] * point;
+            sums[2] += scale * bu.value[i] * bv.first[j] * point;
+            sums[3] += scale * scale * bu.second[i] * bv.value[j] * point;
+            sums[4] += scale * scale * bu.first[i] * bv.first[j] * point;
+            sums[5] += scale * scale * bu.value[i] * bv.second[j] * point;
+        }
+    Eigen::Vector3d* outputs[6] = {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv, &sample.dvv};
+    for (int o = 0; o < 6; ++o) *outputs[o] = sums[o].cast<double>();
+    return true;
+}
+
+}  // namespace
 
 LimitSample evaluateForCurvature(const far::PatchTable& table, int patch, const Eigen::Vector3d* points, double u,
                                  double v) {
@@ -85,22 +141,31 @@ EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Ei
     for (const SharedEdge& edge : sharedEdges(table, kind, samplesPerEdge, bothSides)) {
         const far::PatchTable::Patch& a = table.GetPatch(edge.patchA);
         // The origin is patch A's first control point (taken relative to a
-        // base vertex first), so that both sides' points carry rounding at the
-        // scale of the patches: the bishop's caps are 2.6e-3 of the model and
-        // 1e-2 from the base vertex, and points rounded relative to that
-        // vertex took its gap from 1.2e-8 to 8e-8 of 1/D.
+        // base vertex first), so that both sides' points are small numbers
+        // and keep the patches' digits.
         const Eigen::Vector3d anchor =
             basePositions[stencils.indices[stencils.offsets[table.GetPatchControlPoints()[a.firstControlPoint]]]];
         const Eigen::Vector3d origin = anchor + patchPointsRelativeTo(table, edge.patchA, basePositions, anchor)[0];
-        const std::vector<Eigen::Vector3d> pointsA = patchPointsRelativeTo(table, edge.patchA, basePositions, origin);
-        const std::vector<Eigen::Vector3d> pointsB = patchPointsRelativeTo(table, edge.patchB, basePositions, origin);
+        const std::vector<PointLong> pointsA =
+            patchPointsRelativeTo<long double>(table, edge.patchA, basePositions, origin);
+        const std::vector<PointLong> pointsB =
+            patchPointsRelativeTo<long double>(table, edge.patchB, basePositions, origin);
+        // Biseptic and interior regular patches in long double; the others
+        // (Gregory, boundary) from their points rounded to double.
+        auto sampleOf = [&](int patch, const std::vector<PointLong>& points, const Eigen::Vector2d& uv) {
+            LimitSample sample;
+            if (evaluateInLongDouble(table, patch, points, uv.x(), uv.y(), sample)) return sample;
+            std::vector<Eigen::Vector3d> rounded(points.size());
+            for (std::size_t k = 0; k < points.size(); ++k) rounded[k] = points[k].cast<double>();
+            return evaluateForCurvature(table, patch, rounded.data(), uv.x(), uv.y());
+        };
         ++gap.edges;
         // The gap is relative to the curvature along this edge (both sides,
         // every sample), floored by 1/D on flat regions.
         double edgeScale = 1.0 / diagonal, edgeGap = 0.0;
         for (std::size_t s = 0; s < edge.a.size(); ++s) {
-            const LimitSample sa = evaluateForCurvature(table, edge.patchA, pointsA.data(), edge.a[s].x(), edge.a[s].y());
-            const LimitSample sb = evaluateForCurvature(table, edge.patchB, pointsB.data(), edge.b[s].x(), edge.b[s].y());
+            const LimitSample sa = sampleOf(edge.patchA, pointsA, edge.a[s]);
+            const LimitSample sb = sampleOf(edge.patchB, pointsB, edge.b[s]);
             const auto ka = stencil::curvatureTensor({sa.position, sa.du, sa.dv, sa.duu, sa.duv, sa.dvv});
             const auto kb = stencil::curvatureTensor({sb.position, sb.du, sb.dv, sb.duu, sb.duv, sb.dvv});
             edgeScale = std::max({edgeScale, ka.tensor.norm(), kb.tensor.norm()});

@@ -11,18 +11,20 @@ double binomial(int n, int k) {
     return result;
 }
 
-BernsteinValues evaluateBernstein(int degree, double t) {
+template <class Real>
+BernsteinValuesOf<Real> evaluateBernstein(int degree, Real t) {
     // Power table + binomial formulation: a straight evaluation without
     // in-place recurrences (the shaders use the same form, see TOOLCHAIN.md).
-    BernsteinValues values;
-    values.value = Eigen::VectorXd::Zero(degree + 1);
-    values.first = Eigen::VectorXd::Zero(degree + 1);
-    values.second = Eigen::VectorXd::Zero(degree + 1);
-    auto basis = [](int d, int i, double s) {
-        if (i < 0 || i > d) return 0.0;
-        double term = binomial(d, i);
+    using Vector = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
+    BernsteinValuesOf<Real> values;
+    values.value = Vector::Zero(degree + 1);
+    values.first = Vector::Zero(degree + 1);
+    values.second = Vector::Zero(degree + 1);
+    auto basis = [](int d, int i, Real s) {
+        if (i < 0 || i > d) return Real(0);
+        Real term = static_cast<Real>(binomial(d, i));  // an integer, exact
         for (int k = 0; k < i; ++k) term *= s;
-        for (int k = 0; k < d - i; ++k) term *= (1.0 - s);
+        for (int k = 0; k < d - i; ++k) term *= (1 - s);
         return term;
     };
     for (int i = 0; i <= degree; ++i) {
@@ -31,11 +33,14 @@ BernsteinValues evaluateBernstein(int degree, double t) {
             values.first[i] = degree * (basis(degree - 1, i - 1, t) - basis(degree - 1, i, t));
         if (degree >= 2)
             values.second[i] = degree * (degree - 1) *
-                               (basis(degree - 2, i - 2, t) - 2.0 * basis(degree - 2, i - 1, t) +
+                               (basis(degree - 2, i - 2, t) - 2 * basis(degree - 2, i - 1, t) +
                                 basis(degree - 2, i, t));
     }
     return values;
 }
+
+template BernsteinValuesOf<double> evaluateBernstein<double>(int, double);
+template BernsteinValuesOf<long double> evaluateBernstein<long double>(int, long double);
 
 Eigen::MatrixXd bernsteinToPower(int degree) {
     // B_i^d(t) = sum_k C(d,i) C(d-i,k-i) (-1)^(k-i) t^k.
@@ -81,14 +86,19 @@ SurfaceDerivatives evaluateBezierPatch(const std::vector<Eigen::Vector3d>& point
     return result;
 }
 
-const Eigen::Matrix4d& bsplineToBezier() {
-    static const Eigen::Matrix4d q = (Eigen::Matrix4d() << 1, 4, 1, 0,  //
-                                      0, 4, 2, 0,                        //
-                                      0, 2, 4, 0,                        //
-                                      0, 1, 4, 1)
-                                         .finished() /
-                                     6.0;
+template <class Real>
+const Eigen::Matrix<Real, 4, 4>& bsplineToBezier() {
+    using Matrix = Eigen::Matrix<Real, 4, 4>;
+    static const Matrix q = (Matrix() << 1, 4, 1, 0,  //
+                             0, 4, 2, 0,               //
+                             0, 2, 4, 0,               //
+                             0, 1, 4, 1)
+                                .finished() /
+                            Real(6);
     return q;
 }
+
+template const Eigen::Matrix<double, 4, 4>& bsplineToBezier<double>();
+template const Eigen::Matrix<long double, 4, 4>& bsplineToBezier<long double>();
 
 }  // namespace osdg2::stencil

@@ -26,6 +26,10 @@ namespace osdg2::stencil {
 namespace {
 
 using Complex = std::complex<double>;
+// The mode solutions and their inverse DFT are carried in long double and the
+// spatial weights rounded once (see refineSolution).
+using ComplexLong = std::complex<long double>;
+using MatrixLong = Eigen::Matrix<ComplexLong, Eigen::Dynamic, Eigen::Dynamic>;
 
 // === Linear forms over [unknowns | mode data]
 
@@ -434,26 +438,26 @@ CleanRows cleanRows(const RowMatrix& rows, int unknownCount) {
 }
 
 // Iterative refinement of a solution x of the consistent system a x = -data,
-// with the residual computed in long double. After the SVD solve (and the
-// energy step in the null space) the residual is up to 1e-14..1e-11 of the
-// data; caps small against the model turn that into curvature gaps of 1e-7
-// of 1/D (catmark_bishop), and two refinement steps take it to rounding level.
-Eigen::MatrixXcd refineSolution(const Eigen::JacobiSVD<Eigen::MatrixXcd>& svd, const Eigen::MatrixXcd& a,
-                                const Eigen::MatrixXcd& data, Eigen::MatrixXcd x) {
-    using ComplexLong = std::complex<long double>;
-    using MatrixLong = Eigen::Matrix<ComplexLong, Eigen::Dynamic, Eigen::Dynamic>;
+// with the solution and the residual kept in long double (mixed-precision
+// refinement: the corrections come from the double SVD). After the SVD solve
+// (and the energy step in the null space) the residual is up to 1e-14..1e-11
+// of the data; caps small against the model turn that into curvature gaps of
+// 1e-7 of 1/D (catmark_bishop). Three steps take it below double rounding,
+// so that the rounded spatial weights are G2 to their last bit.
+MatrixLong refineSolution(const Eigen::JacobiSVD<Eigen::MatrixXcd>& svd, const Eigen::MatrixXcd& a,
+                          const Eigen::MatrixXcd& data, const Eigen::MatrixXcd& start) {
     const MatrixLong aLong = a.cast<ComplexLong>(), dataLong = data.cast<ComplexLong>();
-    for (int step = 0; step < 2; ++step) {
-        const MatrixLong residual = aLong * x.cast<ComplexLong>() + dataLong;
-        x -= svd.solve(Eigen::MatrixXcd(residual.cast<Complex>()));
+    MatrixLong x = start.cast<ComplexLong>();
+    for (int step = 0; step < 3; ++step) {
+        const MatrixLong residual = aLong * x + dataLong;
+        x -= svd.solve(Eigen::MatrixXcd(residual.cast<Complex>())).cast<ComplexLong>();
     }
     return x;
 }
 
-double relativeResidual(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& solution,
-                        const Eigen::MatrixXcd& data) {
+double relativeResidual(const Eigen::MatrixXcd& a, const MatrixLong& solution, const Eigen::MatrixXcd& data) {
     const double scale = std::max(1.0, data.norm());
-    return (a * solution + data).norm() / scale;
+    return static_cast<double>((a.cast<ComplexLong>() * solution + data.cast<ComplexLong>()).norm()) / scale;
 }
 
 // 64 x 64 Gram matrix of E = int |d^4P/du^4|^2 + |d^4P/dv^4|^2 over the unit
@@ -506,7 +510,7 @@ double conditionOf(const Eigen::MatrixXcd& matrix) {
 
 // Solution of one mode: the 64 x 7 matrix from mode data to the mode patch.
 struct ModeSolution {
-    Eigen::MatrixXcd points;  // 64 x kDataCount
+    MatrixLong points;  // 64 x kDataCount
     ModeDiagnostics diagnostics;
 };
 
@@ -518,37 +522,39 @@ ModeSolution solveLoop04(const ModePatch& patch, const Constraints& constraints,
     const Eigen::MatrixXcd a = clean.unknownPart.leftCols(kCoreUnknowns);
     Eigen::JacobiSVD<Eigen::MatrixXcd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
     svd.setThreshold(1e-10);
-    const Eigen::MatrixXcd core = refineSolution(svd, a, clean.dataPart, svd.solve(-clean.dataPart));  // 17 x 7
+    const MatrixLong core = refineSolution(svd, a, clean.dataPart, svd.solve(-clean.dataPart));  // 17 x 7
 
     Eigen::MatrixXcd fromUnknowns, fromData;
     patchMatrices(patch, fromUnknowns, fromData);
-    Eigen::MatrixXcd unknowns = Eigen::MatrixXcd::Zero(kUnknowns, kDataCount);
+    MatrixLong unknowns = MatrixLong::Zero(kUnknowns, kDataCount);
     unknowns.topRows(kCoreUnknowns) = core;
-    Eigen::MatrixXcd points = fromUnknowns * unknowns + fromData;  // centres still zero
+    MatrixLong points = fromUnknowns.cast<ComplexLong>() * unknowns + fromData.cast<ComplexLong>();  // centres still zero
 
     // Centre points (Section 9): give the curves c_3., c_4., c_.3, c_.4 degree 5
     // by cancelling their t^7 and t^6 power coefficients, then average.
+    // The power coefficients are integers, exact in double.
     const Eigen::MatrixXd power = bernsteinToPower(7);
     Eigen::Matrix2d leading;
     leading << power(7, 3), power(7, 4), power(6, 3), power(6, 4);
-    const Eigen::Matrix2d inverse = leading.inverse();
+    const MatrixLong inverse = Eigen::MatrixXd(leading).cast<long double>().inverse().cast<ComplexLong>();
     auto reduce = [&](auto&& index) {  // index(j) -> point row of the curve's j-th coefficient
-        Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(2, kDataCount);
+        MatrixLong rhs = MatrixLong::Zero(2, kDataCount);
         for (int j = 0; j < 8; ++j) {
             if (j == 3 || j == 4) continue;
-            rhs.row(0) -= power(7, j) * points.row(index(j));
-            rhs.row(1) -= power(6, j) * points.row(index(j));
+            rhs.row(0) -= ComplexLong(power(7, j)) * points.row(index(j));
+            rhs.row(1) -= ComplexLong(power(6, j)) * points.row(index(j));
         }
-        return Eigen::MatrixXcd(inverse * rhs);
+        return MatrixLong(inverse * rhs);
     };
-    const Eigen::MatrixXcd row3 = reduce([](int j) { return 3 * 8 + j; });
-    const Eigen::MatrixXcd row4 = reduce([](int j) { return 4 * 8 + j; });
-    const Eigen::MatrixXcd column3 = reduce([](int i) { return i * 8 + 3; });
-    const Eigen::MatrixXcd column4 = reduce([](int i) { return i * 8 + 4; });
-    points.row(3 * 8 + 3) = 0.5 * (row3.row(0) + column3.row(0));
-    points.row(3 * 8 + 4) = 0.5 * (row3.row(1) + column4.row(0));
-    points.row(4 * 8 + 3) = 0.5 * (row4.row(0) + column3.row(1));
-    points.row(4 * 8 + 4) = 0.5 * (row4.row(1) + column4.row(1));
+    const MatrixLong row3 = reduce([](int j) { return 3 * 8 + j; });
+    const MatrixLong row4 = reduce([](int j) { return 4 * 8 + j; });
+    const MatrixLong column3 = reduce([](int i) { return i * 8 + 3; });
+    const MatrixLong column4 = reduce([](int i) { return i * 8 + 4; });
+    const ComplexLong half(0.5L);
+    points.row(3 * 8 + 3) = half * (row3.row(0) + column3.row(0));
+    points.row(3 * 8 + 4) = half * (row3.row(1) + column4.row(0));
+    points.row(4 * 8 + 3) = half * (row4.row(0) + column3.row(1));
+    points.row(4 * 8 + 4) = half * (row4.row(1) + column4.row(1));
 
     ModeSolution solution;
     solution.points = points;
@@ -584,12 +590,12 @@ ModeSolution solveFair(const ModePatch& patch, const Constraints& constraints, i
     const Eigen::MatrixXcd basis = fromUnknowns * nullSpace;
     const Eigen::MatrixXcd hessian = basis.adjoint() * energy * basis;
     const Eigen::MatrixXcd gradient = basis.adjoint() * energy * (fromUnknowns * particular + fromData);
-    Eigen::MatrixXcd unknowns = particular;
-    if (nullSpace.cols() > 0) unknowns -= nullSpace * hessian.ldlt().solve(gradient);
-    unknowns = refineSolution(svd, clean.unknownPart, clean.dataPart, unknowns);
+    Eigen::MatrixXcd start = particular;
+    if (nullSpace.cols() > 0) start -= nullSpace * hessian.ldlt().solve(gradient);
+    const MatrixLong unknowns = refineSolution(svd, clean.unknownPart, clean.dataPart, start);
 
     ModeSolution solution;
-    solution.points = fromUnknowns * unknowns + fromData;
+    solution.points = fromUnknowns.cast<ComplexLong>() * unknowns + fromData.cast<ComplexLong>();
     auto& diagnostics = solution.diagnostics;
     diagnostics.mode = l;
     diagnostics.unknowns = kUnknowns;
@@ -618,8 +624,7 @@ Eigen::Vector2cd limitTangentFunctional(Complex rotation) {
     return functional / functional(0);
 }
 
-Eigen::MatrixXcd solveMode(int n, int l, Variant variant, ModeDiagnostics& diagnostics,
-                           Complex& tangentScale) {
+MatrixLong solveMode(int n, int l, Variant variant, ModeDiagnostics& diagnostics, Complex& tangentScale) {
     const Valence valence(n);
     const Complex rotation = std::polar(1.0, 2.0 * M_PI * l / n);
     const ModePatch patch = buildModePatch(valence, l);
@@ -645,8 +650,8 @@ Eigen::MatrixXcd solveMode(int n, int l, Variant variant, ModeDiagnostics& diagn
         };
         const ModeSolution atZero = solveFor(0.0), atOne = solveFor(1.0);
         const Eigen::MatrixXcd& energy = fourthDerivativeEnergy().cast<Complex>();
-        const Eigen::MatrixXcd base = atZero.points.rightCols(kDataCount - 1);
-        const Eigen::MatrixXcd slope = atOne.points.rightCols(kDataCount - 1) - base;
+        const Eigen::MatrixXcd base = atZero.points.rightCols(kDataCount - 1).cast<Complex>();
+        const Eigen::MatrixXcd slope = Eigen::MatrixXcd(atOne.points.rightCols(kDataCount - 1).cast<Complex>()) - base;
         tangentScale = -(slope.adjoint() * energy * base).trace() / (slope.adjoint() * energy * slope).trace();
         solution = solveFor(tangentScale);
     }
@@ -663,7 +668,7 @@ CapStencil computeBiseptic(int n, Variant variant) {
     stencil.variant = variant;
     stencil.degree = kBisepticDegree;
     const int modeCount = n / 2 + 1;
-    std::vector<Eigen::MatrixXcd> modes(modeCount);
+    std::vector<MatrixLong> modes(modeCount);
     for (int l = 0; l < modeCount; ++l) {
         ModeDiagnostics diagnostics;
         modes[l] = solveMode(n, l, variant, diagnostics, stencil.tangentScale);
@@ -671,19 +676,25 @@ CapStencil computeBiseptic(int n, Variant variant) {
     }
     // Inverse DFT (Section 2) with mode n-l the conjugate of mode l:
     // c^0_ij = sum_l M^l x^l, x^l_m = (1/n) sum_k conj(E)^(k l) a^k_m.
+    // Summed in long double, rounded once. Phases by (k l) mod n from one table.
+    const long double pi = std::acos(-1.0L);
+    std::vector<ComplexLong> phases(n);
+    for (int j = 0; j < n; ++j) phases[j] = std::polar(1.0L, -2.0L * pi * j / n);
+    using VectorLong = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
     stencil.weights = Eigen::MatrixXd::Zero(64, 6 * n + 1);
-    stencil.weights.col(0) = modes[0].col(kA00).real();
+    stencil.weights.col(0) = modes[0].col(kA00).real().cast<double>();
     for (int k = 0; k < n; ++k) {
         for (int m = 1; m < kDataCount; ++m) {
-            Eigen::VectorXd column = Eigen::VectorXd::Zero(64);
+            VectorLong column = VectorLong::Zero(64);
             for (int l = 0; l < n; ++l) {
                 const bool mirrored = l >= modeCount;
-                const Eigen::VectorXcd mode = mirrored ? Eigen::VectorXcd(modes[n - l].col(m).conjugate())
-                                                       : Eigen::VectorXcd(modes[l].col(m));
-                const Complex phase = std::polar(1.0, -2.0 * M_PI * double((k * l) % n) / n);
-                column += (mode * phase).real();
+                const ComplexLong phase = phases[(static_cast<long>(k) * l) % n];
+                if (mirrored)
+                    column += (modes[n - l].col(m).conjugate() * phase).real();
+                else
+                    column += (modes[l].col(m) * phase).real();
             }
-            stencil.weights.col(1 + 6 * k + (m - 1)) = column / n;
+            stencil.weights.col(1 + 6 * k + (m - 1)) = (column / static_cast<long double>(n)).cast<double>();
         }
     }
     // Affine invariance to the last bit: every row sums to 1 through its a00

@@ -64,11 +64,13 @@ LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vect
 LimitSample evaluatePatch(const far::PatchTable& table, int patch, const Eigen::Vector3d* patchPoints, double u,
                           double v);
 // The patch's control points relative to `origin`, straight from the base cage:
-// sum_k w_k (base_k - origin), summed in long double. Affine invariance makes
-// this exact, and it keeps the rounding at the scale of the patch (with an
-// origin near it) for small features far from the origin.
-std::vector<Eigen::Vector3d> patchPointsRelativeTo(const far::PatchTable& table, int patch,
-                                                   const std::vector<Eigen::Vector3d>& basePositions,
-                                                   const Eigen::Vector3d& origin);
+// sum_k w_k (base_k - origin), summed in long double and returned in Real
+// (double, or long double for the continuity measurement). Affine invariance
+// makes this exact, and it keeps the rounding at the scale of the patch (with
+// an origin near it) for small features far from the origin.
+template <class Real = double>
+std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTable& table, int patch,
+                                                             const std::vector<Eigen::Vector3d>& basePositions,
+                                                             const Eigen::Vector3d& origin);
 
 }  // namespace osdg2::osd

@@ -40,9 +40,11 @@ std::vector<SharedEdge> sharedEdges(const far::PatchTable& table, far::PatchKind
 // with `bothSides`) is of `kind`,
 // at `samplesPerEdge` points per edge. Gregory second derivatives come from
 // finite differences of exact first derivatives (OpenSubdiv's own are
-// approximate), one-sided into the patch. Both patches are evaluated from
-// control points relative to a common origin at patch A's first control point
-// (patchPointsRelativeTo, summed in long double).
+// approximate), one-sided into the patch. Both patches' control points are
+// taken relative to a common origin at patch A's first control point
+// (patchPointsRelativeTo, in long double), and biseptic and interior regular
+// patches are evaluated from them in long double: the measurement sees the
+// surface of the table's weights, not the rounding of evaluating it.
 EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
                               far::PatchKind kind, int samplesPerEdge = 9, bool bothSides = false);
 

@@ -16,11 +16,15 @@ namespace osdg2::stencil {
 double binomial(int n, int k);
 
 // Values of B_0^d(t) .. B_d^d(t) and their first and second derivatives.
-// Each output vector has d+1 entries; d >= 0.
-struct BernsteinValues {
-    Eigen::VectorXd value, first, second;
+// Each output vector has d+1 entries; d >= 0. Real is double, or long double
+// for the continuity measurement (osd::measureEdgeContinuity).
+template <class Real>
+struct BernsteinValuesOf {
+    Eigen::Matrix<Real, Eigen::Dynamic, 1> value, first, second;
 };
-BernsteinValues evaluateBernstein(int degree, double t);
+using BernsteinValues = BernsteinValuesOf<double>;
+template <class Real>
+BernsteinValuesOf<Real> evaluateBernstein(int degree, Real t);
 
 // (d+1) x (d+1) matrix taking Bernstein coefficients to power-basis
 // coefficients: p = bernsteinToPower(d) * b, p_k multiplies t^k.
@@ -56,6 +60,7 @@ std::vector<Point> elevateDegree(const std::vector<Point>& coefficients) {
 
 // Cubic B-spline to Bezier conversion for one uniform span (NOTES.md, eq. 2):
 // b = Q P Q^T for a 4 x 4 B-spline control grid P.
-const Eigen::Matrix4d& bsplineToBezier();
+template <class Real = double>
+const Eigen::Matrix<Real, 4, 4>& bsplineToBezier();
 
 }  // namespace osdg2::stencil
