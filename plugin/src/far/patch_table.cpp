@@ -661,7 +661,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     // summed plainly, the rows of valence-64 caps were off affine invariance
     // by 6e-15 (long double sums cost a fifth of the construction).
     static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
-    std::vector<double> sums, errors;  // [slot * 8 + r]
+    std::vector<double> sums;  // slot -> 8 sums, then their 8 rounding errors
     for (const Cover& cover : covers) {
         const stencil::CapStencil& cap = *cover.cap;
         const TwoRing& ring = cover.ring;
@@ -693,25 +693,21 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
             // Eight rows at a time, so that the sums stay in cache for large supports.
             constexpr int kBlock = 8;
             for (int r0 = 0; r0 < 64; r0 += kBlock) {
-                sums.assign(kBlock * m, 0.0);
-                errors.assign(kBlock * m, 0.0);
+                sums.assign(2 * kBlock * m, 0.0);
                 for (int column = 0; column < cap.columns(); ++column) {
                     const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
-                    const double* w = cap.weights.col(column).data() + r0;
+                    // A local copy of the weights and sums beside their errors
+                    // in one block: no aliasing, so the eight lanes vectorize.
+                    double w[kBlock];
+                    std::copy_n(cap.weights.col(column).data() + r0, kBlock, w);
                     for (int e = cover.columnStart[label]; e < cover.columnStart[label + 1]; ++e) {
-                        const std::size_t at = kBlock * static_cast<std::size_t>(cover.columnSlot[e]);
+                        double* block = &sums[2 * kBlock * static_cast<std::size_t>(cover.columnSlot[e])];
                         const double scale = cover.columnWeight[e];
-                        // Local copies, so that the eight lanes vectorize.
-                        std::array<double, kBlock> sum, error;
-                        std::copy_n(&sums[at], kBlock, sum.begin());
-                        std::copy_n(&errors[at], kBlock, error.begin());
                         for (int r = 0; r < kBlock; ++r) {
-                            const double term = scale * w[r], total = sum[r] + term, back = total - sum[r];
-                            error[r] += (sum[r] - (total - back)) + (term - back);
-                            sum[r] = total;
+                            const double term = scale * w[r], total = block[r] + term, back = total - block[r];
+                            block[kBlock + r] += (block[r] - (total - back)) + (term - back);
+                            block[r] = total;
                         }
-                        std::copy_n(sum.begin(), kBlock, &sums[at]);
-                        std::copy_n(error.begin(), kBlock, &errors[at]);
                     }
                 }
                 for (int r = r0; r < r0 + kBlock; ++r) {
@@ -721,8 +717,8 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
                     stencilIndex = stencils.GetNumStencils();
                     stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
                     for (std::size_t slot = 0; slot < m; ++slot) {
-                        const std::size_t at = kBlock * slot + (r - r0);
-                        const double weight = sums[at] + errors[at];
+                        const double* block = &sums[2 * kBlock * slot];
+                        const double weight = block[r - r0] + block[kBlock + r - r0];
                         if (weight == 0.0) continue;
                         stencils.indices.push_back(cover.support[slot]);
                         stencils.weights.push_back(weight);
