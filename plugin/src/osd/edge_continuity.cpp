@@ -152,20 +152,25 @@ EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Ei
             patchPointsRelativeTo<long double>(table, edge.patchB, basePositions, origin);
         // Biseptic and interior regular patches in long double; the others
         // (Gregory, boundary) from their points rounded to double.
-        auto sampleOf = [&](int patch, const std::vector<PointLong>& points, const Eigen::Vector2d& uv) {
+        auto rounded = [](const std::vector<PointLong>& points) {
+            std::vector<Eigen::Vector3d> doubles(points.size());
+            for (std::size_t k = 0; k < points.size(); ++k) doubles[k] = points[k].cast<double>();
+            return doubles;
+        };
+        const std::vector<Eigen::Vector3d> roundedA = rounded(pointsA), roundedB = rounded(pointsB);
+        auto sampleOf = [&](int patch, const std::vector<PointLong>& points, const std::vector<Eigen::Vector3d>& doubles,
+                            const Eigen::Vector2d& uv) {
             LimitSample sample;
             if (evaluateInLongDouble(table, patch, points, uv.x(), uv.y(), sample)) return sample;
-            std::vector<Eigen::Vector3d> rounded(points.size());
-            for (std::size_t k = 0; k < points.size(); ++k) rounded[k] = points[k].cast<double>();
-            return evaluateForCurvature(table, patch, rounded.data(), uv.x(), uv.y());
+            return evaluateForCurvature(table, patch, doubles.data(), uv.x(), uv.y());
         };
         ++gap.edges;
         // The gap is relative to the curvature along this edge (both sides,
         // every sample), floored by 1/D on flat regions.
         double edgeScale = 1.0 / diagonal, edgeGap = 0.0;
         for (std::size_t s = 0; s < edge.a.size(); ++s) {
-            const LimitSample sa = sampleOf(edge.patchA, pointsA, edge.a[s]);
-            const LimitSample sb = sampleOf(edge.patchB, pointsB, edge.b[s]);
+            const LimitSample sa = sampleOf(edge.patchA, pointsA, roundedA, edge.a[s]);
+            const LimitSample sb = sampleOf(edge.patchB, pointsB, roundedB, edge.b[s]);
             const auto ka = stencil::curvatureTensor({sa.position, sa.du, sa.dv, sa.duu, sa.duv, sa.dvv});
             const auto kb = stencil::curvatureTensor({sb.position, sb.du, sb.dv, sb.duu, sb.duv, sb.dvv});
             edgeScale = std::max({edgeScale, ka.tensor.norm(), kb.tensor.norm()});
