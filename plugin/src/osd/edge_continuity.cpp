@@ -1,5 +1,6 @@
 #include "osdg2/osd/edge_continuity.h"
 
+#include "osdg2/osd/tessellation.h"
 #include "osdg2/stencil/bernstein.h"
 #include "osdg2/stencil/continuity.h"
 
@@ -137,14 +138,11 @@ EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Ei
     Eigen::AlignedBox3d box;
     for (const Eigen::Vector3d& p : basePositions) box.extend(p);
     const double diagonal = std::max(box.diagonal().norm(), 1e-300);
-    const far::StencilTable& stencils = table.GetControlPointStencilTable();
     for (const SharedEdge& edge : sharedEdges(table, kind, samplesPerEdge, bothSides)) {
-        const far::PatchTable::Patch& a = table.GetPatch(edge.patchA);
-        // The origin is patch A's first control point (taken relative to a
-        // base vertex first), so that both sides' points are small numbers
-        // and keep the patches' digits.
-        const Eigen::Vector3d anchor =
-            basePositions[stencils.indices[stencils.offsets[table.GetPatchControlPoints()[a.firstControlPoint]]]];
+        // The origin is patch A's first control point (taken relative to its
+        // anchor first), so that both sides' points are small numbers and
+        // keep the patches' digits.
+        const Eigen::Vector3d anchor = patchAnchor(table, edge.patchA, basePositions);
         const Eigen::Vector3d origin = anchor + patchPointsRelativeTo(table, edge.patchA, basePositions, anchor)[0];
         const std::vector<PointLong> pointsA =
             patchPointsRelativeTo<long double>(table, edge.patchA, basePositions, origin);

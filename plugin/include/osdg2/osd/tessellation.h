@@ -75,8 +75,8 @@ CpuTessellation tessellate(const far::PatchTable& table, const std::vector<Eigen
                            int samples);
 
 // The base vertex a patch's points are taken relative to: the first base
-// vertex of its first control point's stencil (the origin
-// osd::measureEdgeContinuity uses).
+// vertex of its first control point's stencil (osd::measureEdgeContinuity
+// starts its origin from it).
 Eigen::Vector3d patchAnchor(const far::PatchTable& table, int patch, const std::vector<Eigen::Vector3d>& basePositions);
 
 }  // namespace osdg2::osd
