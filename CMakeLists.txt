@@ -12,6 +12,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/third_party/cmake)
 
+# OpenSubdiv's regression shapes: the tests' data and the benchmarks' and the
+# viewer's default meshes, found through this path only.
+set(OSDG2_SHAPES_DIR ${PROJECT_SOURCE_DIR}/third_party/opensubdiv-shapes CACHE PATH
+    "Folder of OpenSubdiv's catmark_*.obj regression shapes")
+
 option(OSDG2_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(OSDG2_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(OSDG2_BUILD_VIEWER "Build osdg2-viewer (GLFW + Vulkan + Dear ImGui; viewer/)" ON)

@@ -21,6 +21,7 @@ add_executable(osdg2
   cli/fairness_command.cpp
 )
 target_include_directories(osdg2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_compile_definitions(osdg2 PRIVATE OSDG2_SHAPES_DIR="${OSDG2_SHAPES_DIR}")
 
 # OpenSubdiv bridge: base cages and Far tables; no Vulkan.
 find_package(OpenSubdiv REQUIRED)

@@ -6,7 +6,7 @@
 //
 // Bernstein values use a power table and binomial coefficients, never an
 // in-place de Casteljau loop: lavapipe silently miscompiled two such loops
-// (../shared/TOOLCHAIN.md). Every path is tested against the CPU evaluator
+// (Mesa 22.3). Every path is tested against the CPU evaluator
 // (tests/vulkan_test.cpp).
 //
 // Precision: compiled twice, with OSDG2_DOUBLE (control points and all

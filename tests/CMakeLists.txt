@@ -1,9 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Real test data: OpenSubdiv's regression shapes in ../shared (see DEVELOPERS.md).
-get_filename_component(OSDG2_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
-set(OSDG2_MESH_DIR ${OSDG2_SHARED_DIR}/meshes/opensubdiv)
+# Real test data: OpenSubdiv's regression shapes (third_party/opensubdiv-shapes).
+set(OSDG2_MESH_DIR ${OSDG2_SHAPES_DIR})
 
 function(osdg2_add_test name)
   add_executable(${name} ${ARGN})

@@ -1,6 +1,6 @@
 // The Vulkan back end (issue 4) against the CPU evaluator in double: every
 // shader is checked here, since lavapipe has silently miscompiled Bernstein
-// loops before (../shared/TOOLCHAIN.md). Runs on lavapipe (VK_ICD_FILENAMES
+// loops before (Mesa 22.3). Runs on lavapipe (VK_ICD_FILENAMES
 // set by CTest); without a device the tests skip and say why, except under
 // CI=true, where they fail.
 #include "built.h"

@@ -23,6 +23,7 @@ foreach(stage vert frag)
 endforeach()
 
 add_executable(osdg2-viewer main.cpp scene.cpp renderer.cpp window.cpp ${spirv_headers})
+target_compile_definitions(osdg2-viewer PRIVATE OSDG2_SHAPES_DIR="${OSDG2_SHAPES_DIR}")
 target_include_directories(osdg2-viewer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${spirv_dir})
 target_link_libraries(osdg2-viewer PRIVATE osdg2_vk osdg2_far Vulkan::Vulkan PkgConfig::OSDG2_VIEWER_DEPS)
 # `VkFooInfo info{VK_STRUCTURE_TYPE_FOO_INFO};` (sType set, the rest zero) is

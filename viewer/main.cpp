@@ -222,8 +222,7 @@ int runScreenshot(const Options& options) {
 // upload per frame).
 int runBench(Options options) {
     if (options.meshPath.empty()) {
-        options.meshPath = osdg2::far::sharedMeshPath("catmark_car.obj");
-        if (options.meshPath.empty()) throw UsageError("cannot find catmark_car.obj (../shared/meshes/opensubdiv); pass MESH.obj");
+        options.meshPath = std::string(OSDG2_SHAPES_DIR) + "/catmark_car.obj";
     }
     using Clock = std::chrono::steady_clock;
     const far::Mesh mesh = loadMesh(options);

@@ -218,9 +218,7 @@ int benchPatches(const std::vector<std::string>& args) {
     }
     if (embedded && !meshPath.empty()) throw UsageError("--mesh and --default exclude each other");
     if (!embedded && meshPath.empty()) {
-        meshPath = far::sharedMeshPath("catmark_bishop.obj");
-        if (meshPath.empty())
-            throw UsageError("cannot find catmark_bishop.obj (../shared/meshes/opensubdiv); pass --mesh FILE or --default");
+        meshPath = std::string(OSDG2_SHAPES_DIR) + "/catmark_bishop.obj";
     }
 
     // === Input

@@ -238,8 +238,7 @@ int benchVulkan(const std::vector<std::string>& args) {
     if (largeLevel < 2 || largeLevel > 64) throw UsageError("--large-level must lie in 2..64");
     if (repeats < 1) throw UsageError("--repeats must be positive");
     if (meshPath.empty()) {
-        meshPath = far::sharedMeshPath("catmark_bishop.obj");
-        if (meshPath.empty()) throw UsageError("cannot find catmark_bishop.obj (../shared/meshes/opensubdiv); pass --mesh FILE");
+        meshPath = std::string(OSDG2_SHAPES_DIR) + "/catmark_bishop.obj";
     }
     const far::Mesh small = far::readObj(meshPath);
     std::printf("osdg2 bench vulkan: best of %d runs each; one process, the same points for every evaluator\n", repeats);

@@ -602,19 +602,4 @@ Mesh refineUniformly(const Mesh& mesh, int levels) {
     return cage;
 }
 
-std::string sharedMeshPath(const std::string& name) {
-    std::vector<std::filesystem::path> folders;
-    std::error_code error;
-    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
-    if (!error) {
-        folders.push_back(exe.parent_path() / "../../../shared/meshes/opensubdiv");
-        folders.push_back(exe.parent_path() / "../../shared/meshes/opensubdiv");
-    }
-    folders.push_back("../shared/meshes/opensubdiv");
-    folders.push_back("shared/meshes/opensubdiv");
-    for (const auto& folder : folders)
-        if (std::filesystem::exists(folder / name, error)) return (folder / name).lexically_normal().string();
-    return "";
-}
-
 }  // namespace osdg2::far

@@ -1,6 +1,6 @@
 // Biseptic G2 caps: Charles Loop, "Second Order Smoothness over Extraordinary
 // Vertices", Eurographics SGP 2004, with the corrections recorded in
-// shared/paper/NOTES.md; and the fair variants of issue 6.
+// docs/loop2004-notes.md; and the fair variants of issue 6.
 //
 // Everything is built numerically from the definitions. Per frequency mode l
 // (Section 3) the mode patch is a complex biseptic net c_ij whose entries are
@@ -152,7 +152,7 @@ Eigen::Matrix<double, 5, 4> psiNet(const Valence& valence) {
     return psi;
 }
 
-// One entry of the B-spline grid P^k of the missing bicubic patch (NOTES.md,
+// One entry of the B-spline grid P^k of the missing bicubic patch (docs/loop2004-notes.md,
 // equation (2) restored): rows u = -1..2, columns v = -1..2. `sectorOffset` is
 // relative to k; `label` a DataIndex; the corner (-1,-1) does not matter.
 struct GridEntry {
@@ -196,7 +196,7 @@ BoundaryNet modeBoundaryNet(Complex rotation, bool modeZero) {
 
 // The three rows c_i7, c_i6, c_i5 (i = 0..7) along the external edge v = 1,
 // from C = B o psi (Section 8, equations (5)-(8), with (6) as corrected in
-// NOTES.md). `net[i][j]` is the bicubic boundary net, i the x index.
+// docs/loop2004-notes.md). `net[i][j]` is the bicubic boundary net, i the x index.
 struct EdgeRows {
     std::array<std::array<Form, 8>, 3> rows;  // rows[d][i] = c_{i, 7-d}
     double truncation = 0.0;                  // power coefficients above degree 7
@@ -297,7 +297,7 @@ Constraints buildConstraints(const ModePatch& patch, const Valence& valence, Com
         return toPower(bernstein);
     };
     const Complex e = rotation;
-    // G(u,v) = C(u,v), H(u,v) = E^l C(v,u) along v = 0 (NOTES.md conventions).
+    // G(u,v) = C(u,v), H(u,v) = E^l C(v,u) along v = 0 (docs/loop2004-notes.md conventions).
     const FormPolynomial gu = curve([&](int i) { return 7.0 * (c[i + 1][0] - c[i][0]); }, 7);
     const FormPolynomial gv = curve([&](int i) { return 7.0 * (c[i][1] - c[i][0]); }, 8);
     const FormPolynomial hv = curve([&](int j) { return (7.0 * e) * (c[1][j] - c[0][j]); }, 8);
@@ -353,7 +353,7 @@ const std::vector<std::string>& continuityRowNames() {
     return names;
 }
 
-// Section 9's constraint table with the corrections of NOTES.md.
+// Section 9's constraint table with the corrections of docs/loop2004-notes.md.
 std::vector<std::string> loopConstraintSet(int n, int l) {
     std::vector<std::string> set = {"C0"};
     const bool halfTurn = (n % 2 == 0) && (2 * l == n) && n >= 6;
@@ -409,7 +409,7 @@ RowMatrix stackRows(const Constraints& constraints, const std::vector<std::strin
 }
 
 // Rows that vanish up to rounding are dropped before the rest are scaled to
-// unit length (NOTES.md: otherwise the tangent plane at the centre collapses).
+// unit length (docs/loop2004-notes.md: otherwise the tangent plane at the centre collapses).
 struct CleanRows {
     Eigen::MatrixXcd unknownPart, dataPart;
     double inconsistency = 0.0;  // largest data part of a row with no unknowns

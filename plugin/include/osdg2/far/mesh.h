@@ -67,12 +67,6 @@ std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> createTopologyRefiner(const Me
 // creases, corners or holes. `levels` 0 returns the mesh as it is.
 Mesh refineUniformly(const Mesh& mesh, int levels);
 
-// Path of one of OpenSubdiv's regression shapes (`name` such as
-// "catmark_car.obj") in ../shared/meshes/opensubdiv beside the executable's
-// checkout (build/bin/X -> <repo>/../shared/...) or the working directory;
-// empty when it is not there.
-std::string sharedMeshPath(const std::string& name);
-
 // The embedded default mesh used when no file is given: a closed, manifold
 // all-quad cage (22 vertices, 20 faces) with vertices of valence 3, 4 and 5.
 Mesh defaultMesh();

@@ -2,7 +2,7 @@
 // evaluator that every table in osdg2 is checked with.
 //
 // Convention (Loop 2004, Section 2, with the exponent misprint corrected as in
-// shared/paper/NOTES.md): B_i^d(t) = C(d,i) (1-t)^(d-i) t^i.
+// docs/loop2004-notes.md): B_i^d(t) = C(d,i) (1-t)^(d-i) t^i.
 #pragma once
 
 #include <Eigen/Dense>
@@ -58,7 +58,7 @@ std::vector<Point> elevateDegree(const std::vector<Point>& coefficients) {
     return raised;
 }
 
-// Cubic B-spline to Bezier conversion for one uniform span (NOTES.md, eq. 2):
+// Cubic B-spline to Bezier conversion for one uniform span (docs/loop2004-notes.md, eq. 2):
 // b = Q P Q^T for a 4 x 4 B-spline control grid P.
 template <class Real = double>
 const Eigen::Matrix<Real, 4, 4>& bsplineToBezier();

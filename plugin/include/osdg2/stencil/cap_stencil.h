@@ -6,7 +6,7 @@
 // control points of the patch of sector 0; sector k uses the same weights with
 // the 2-ring's sector indices rotated by k (see sectorWeight()).
 //
-// 2-ring labels (NOTES.md conventions): column 0 is a00, then for each sector
+// 2-ring labels (docs/loop2004-notes.md conventions): column 0 is a00, then for each sector
 // k = 0..n-1 the six labels (1,0),(2,0),(1,1),(1,2),(2,1),(2,2), with the
 // sharing rule a^k_i0 = a^(k+1)_0i. Patch k has the extraordinary point at
 // (u,v) = (0,0), u toward a^k_10, and C^k(u,0) = C^(k+1)(0,u).
@@ -25,7 +25,7 @@ namespace osdg2::stencil {
 
 // The construction that fixes the control points.
 enum class Variant {
-    Loop04,     // the paper's degree-reduction rules (Section 9, NOTES.md corrections)
+    Loop04,     // the paper's degree-reduction rules (Section 9, docs/loop2004-notes.md corrections)
     Fair,       // same G2 constraints, leftover freedom by minimum fourth-derivative energy
     FairLimit,  // Fair, plus the common point and tangent plane of the Catmull-Clark limit
     Proxy,      // the bicubic boundary nets b^k of Section 4 (C2 outside, only C0 inside)
