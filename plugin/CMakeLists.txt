@@ -28,6 +28,13 @@ find_package(OpenSubdiv REQUIRED)
 add_library(osdg2_far STATIC
   src/far/mesh.cpp
   src/far/patch_table.cpp
+  src/far/patch_table_builder.cpp
+  src/far/base_level.cpp
+  src/far/vertex_classification.cpp
+  src/far/two_ring.cpp
+  src/far/vertex_stencils.cpp
+  src/far/local_points.cpp
+  src/far/cap_composition.cpp
   src/osd/cpu_evaluator.cpp
   src/far/export_table.cpp
   src/osd/edge_continuity.cpp

@@ -129,7 +129,7 @@ public:
     const Far::TopologyRefiner& GetRefiner() const;
 
 private:
-    friend struct PatchTableBuilder;
+    friend class PatchTableBuilder;
     std::unique_ptr<Far::TopologyRefiner> refiner_;  // adaptively refined copy of the caller's base level, or null
     std::unique_ptr<const Far::PatchTable> farTable_;
     std::shared_ptr<const FaceLocator> locator_;

@@ -1,0 +1,109 @@
+// The caps' control points as stencils over the base cage: each cap stencil
+// (CapStencil, per valence) composed with the 2-ring's own stencils, and the
+// patch's points placed in its ptex frame.
+#include "patch_table_builder.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace osdg2::far {
+
+void PatchTableBuilder::reserveCapRows() {
+    StencilTable& stencils = out_.stencils_;
+    stencils.sizes.reserve(stencils.sizes.size() + newRows_);
+    stencils.offsets.reserve(stencils.offsets.size() + newRows_);
+    stencils.indices.reserve(stencils.indices.size() + newEntries_);
+    stencils.weights.reserve(stencils.weights.size() + newEntries_);
+    out_.controlPointIndices_.reserve(out_.controlPointIndices_.size() + newRows_);
+}
+
+// Row r of sector k is sum_c W(r, c) S(rot_k^-1(c)), W the sector-0 weights
+// (CapStencil::sectorWeight) and S(c) the base stencil of 2-ring column c;
+// summed for eight rows at a time, rows contiguous. The sums carry their
+// rounding errors along (Knuth's two-sum) and add them at the end: summed
+// plainly, the rows of valence-64 caps were off affine invariance by 6e-15
+// (long double sums cost a fifth of the construction).
+void PatchTableBuilder::composeCap(const Cover& cover) {
+    const stencil::CapStencil& cap = *cover.cap;
+    const int n = cover.ring.valence;
+    // Neighbouring sectors share their common boundary: C^k(u,0) =
+    // C^(k+1)(0,u), point (i,0) of patch k is point (0,i) of patch k+1
+    // (CapStencil's convention), and the centre is common to all. Those
+    // points get one stencil, so the caps meet exactly (bitwise) and the
+    // update does not compute them twice. Checked on the weights first.
+    double sharingGap = 0.0;
+    for (int i = 0; i < 8; ++i)
+        for (int column = 0; column < cap.columns(); ++column)
+            sharingGap =
+                std::max(sharingGap, std::abs(cap.sectorWeight(0, i * 8, column) - cap.sectorWeight(1, i, column)));
+    const bool shareEdges = sharingGap <= 1e-12;
+    std::vector<int> stencilOf(64 * static_cast<std::size_t>(n), -1);  // (sector, point) -> stencil
+    const std::size_t m = cover.support.size();
+    std::vector<double> sums;  // slot -> 8 sums, then their 8 rounding errors
+    for (int k = 0; k < n; ++k) {
+        if (shareEdges && k > 0)
+            for (int i = 0; i < 8; ++i) stencilOf[64 * k + i] = stencilOf[64 * (k - 1) + i * 8];
+        if (shareEdges && k == n - 1 && k > 0)
+            for (int i = 1; i < 8; ++i) stencilOf[64 * k + i * 8] = stencilOf[i];
+        // Eight rows at a time, so that the sums stay in cache for large supports.
+        constexpr int kBlock = 8;
+        for (int r0 = 0; r0 < 64; r0 += kBlock) {
+            sums.assign(2 * kBlock * m, 0.0);
+            for (int column = 0; column < cap.columns(); ++column) {
+                const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
+                // A local copy of the weights and sums beside their errors
+                // in one block: no aliasing, so the eight lanes vectorize.
+                double w[kBlock];
+                std::copy_n(cap.weights.col(column).data() + r0, kBlock, w);
+                for (int e = cover.columnStart[label]; e < cover.columnStart[label + 1]; ++e) {
+                    double* block = &sums[2 * kBlock * static_cast<std::size_t>(cover.columnSlot[e])];
+                    const double scale = cover.columnWeight[e];
+                    for (int r = 0; r < kBlock; ++r) {
+                        const double term = scale * w[r], total = block[r] + term, back = total - block[r];
+                        block[kBlock + r] += (block[r] - (total - back)) + (term - back);
+                        block[r] = total;
+                    }
+                }
+            }
+            for (int r = r0; r < r0 + kBlock; ++r) {
+                int& stencilIndex = stencilOf[64 * k + r];
+                if (stencilIndex >= 0) continue;
+                StencilTable& stencils = out_.stencils_;
+                stencilIndex = stencils.GetNumStencils();
+                stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
+                for (std::size_t slot = 0; slot < m; ++slot) {
+                    const double* block = &sums[2 * kBlock * slot];
+                    const double weight = block[r - r0] + block[kBlock + r - r0];
+                    if (weight == 0.0) continue;
+                    stencils.indices.push_back(cover.support[slot]);
+                    stencils.weights.push_back(weight);
+                }
+                stencils.sizes.push_back(static_cast<int>(stencils.indices.size()) - stencils.offsets.back());
+            }
+        }
+        orientCapPatch(cover, k, stencilOf);
+    }
+}
+
+// The biseptic patch of sector k takes the place of its Gregory end cap; cap
+// point (i, j) at (u, v) = (i/7, j/7) goes to the face's ptex frame, with the
+// extraordinary vertex at the face's corner c.
+void PatchTableBuilder::orientCapPatch(const Cover& cover, int sector, const std::vector<int>& stencilOf) {
+    static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
+    PatchTable::Patch& patch = out_.patches_[cover.capPatches[sector]];
+    patch.kind = PatchKind::Biseptic;
+    patch.degree = 7;
+    patch.firstControlPoint = static_cast<int>(out_.controlPointIndices_.size());
+    patch.numControlPoints = 64;
+    out_.controlPointIndices_.resize(out_.controlPointIndices_.size() + 64);
+    const int c = cover.ring.corners[sector];
+    const int du1 = cornerU[(c + 1) % 4] - cornerU[c], dv1 = cornerV[(c + 1) % 4] - cornerV[c];
+    const int du3 = cornerU[(c + 3) % 4] - cornerU[c], dv3 = cornerV[(c + 3) % 4] - cornerV[c];
+    for (int r = 0; r < 64; ++r) {
+        const int i = r / 8, j = r % 8;
+        const int I = 7 * cornerU[c] + i * du1 + j * du3, J = 7 * cornerV[c] + i * dv1 + j * dv3;
+        out_.controlPointIndices_[patch.firstControlPoint + I * 8 + J] = stencilOf[64 * sector + r];
+    }
+}
+
+}  // namespace osdg2::far

@@ -1,0 +1,97 @@
+// The patch table's construction in named steps (private to the far layer),
+// after OpenSubdiv's builder context: refine, take Far's table and vertex
+// stencils, classify the extraordinary vertices, compose the local points of
+// the Gregory patches that stay, compose the caps.
+#pragma once
+
+#include "face_locator.h"
+#include "osdg2/far/patch_table.h"
+
+#include <opensubdiv/far/stencilTable.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace osdg2::far {
+
+// === Steps used by the builder, each in its own file
+
+// base_level.cpp: a copy of `source`'s base level to refine adaptively: an
+// independent copy (the table keeps it), or one sharing the base level with
+// `source` (construction only). Throws std::runtime_error if OpenSubdiv fails.
+std::unique_ptr<Far::TopologyRefiner> refinerToRefine(const Far::TopologyRefiner& source, bool independent);
+
+// vertex_classification.cpp: a vertex that may be extraordinary, at the
+// deepest level it was refined to.
+struct Candidate {
+    int level;
+    Far::Index vertex;
+};
+// Base vertices that are not regular, and the centres of non-quad base faces.
+std::vector<Candidate> extraordinaryVertices(const Far::TopologyRefiner& refiner);
+// Why the vertex cannot take a cap regardless of depth; empty if smooth interior.
+std::string featureAt(const Far::TopologyLevel& level, Far::Index vertex);
+
+// vertex_stencils.cpp: the base vertices as identity stencils, then Far's
+// stencils of the refined vertices (indices counting the base vertices
+// first), with room reserved for `extraRows` and `extraEntries` more so that
+// the table does not move while they are appended. Throws std::runtime_error
+// when Far's table has fewer weights than indices.
+StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVertices, std::size_t extraRows,
+                     std::size_t extraEntries);
+
+// A vertex that takes a cap: its stencil, 2-ring, the patches it replaces,
+// and the 2-ring columns' stencils over the base cage in compact form.
+struct Cover {
+    std::shared_ptr<const stencil::CapStencil> cap;
+    TwoRing ring;
+    int level = 0;
+    std::vector<int> capPatches;        // patch of sector k
+    std::vector<int> support;           // base vertices, in order of first appearance
+    std::vector<int> columnStart;       // 2-ring column c's entries: [columnStart[c], columnStart[c+1])
+    std::vector<int> columnSlot;        // entry -> slot in support
+    std::vector<double> columnWeight;   // entry -> weight of that base vertex
+};
+
+// The result of one construction at a fixed isolation level.
+struct Attempt {
+    std::unique_ptr<PatchTable> table;
+    int depthFixable = 0;  // fallbacks that more isolation could remove
+};
+
+class PatchTableBuilder {
+public:
+    static Attempt build(const Far::TopologyRefiner& source, int isolationLevel, const PatchTableOptions& options);
+
+private:
+    PatchTableBuilder(const PatchTableOptions& options, int isolationLevel);
+
+    // patch_table_builder.cpp
+    void refine(const Far::TopologyRefiner& source);
+    void takeVertexStencils();
+    void takeFarPatches();
+    // vertex_classification.cpp: coverage of every candidate, covers_ for those covered.
+    void classifyVertices();
+    std::string checkCapFaces(const Candidate& candidate, const TwoRing& ring, std::vector<int>& capPatches);
+    void gatherSupport(Cover& cover);
+    // local_points.cpp: the local points of the Gregory patches that stay.
+    void composeLocalPoints();
+    // cap_composition.cpp
+    void reserveCapRows();
+    void composeCap(const Cover& cover);
+    void orientCapPatch(const Cover& cover, int sector, const std::vector<int>& stencilOf);
+
+    const PatchTableOptions& options_;
+    const int isolationLevel_;
+    Attempt attempt_;
+    PatchTable& out_;
+    std::unique_ptr<Far::TopologyRefiner> refined_;
+    int numLocalPoints_ = 0;
+    std::size_t numGregory_ = 0;
+    std::vector<Cover> covers_;
+    std::size_t newRows_ = 0, newEntries_ = 0;  // cap rows and entries to reserve
+    std::vector<int> supportSlot_;  // base vertex -> slot in the current support, -1 elsewhere
+};
+
+}  // namespace osdg2::far
