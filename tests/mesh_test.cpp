@@ -214,11 +214,28 @@ TEST(MeshParse, ParsesAllFaceForms) {
     EXPECT_EQ(mesh.faceCount(), 4);
     EXPECT_EQ(mesh.faceVertexIndices, (std::vector<int>{0, 1, 2, 0, 2, 3, 0, 1, 3, 1, 2, 3}));
     EXPECT_EQ(mesh.positions[1], Eigen::Vector3d(1, 0, 0));
-    EXPECT_TRUE(mesh.warnings.empty());
+    // The first face has no texture indices: the channel is dropped, with a warning naming it.
+    EXPECT_TRUE(mesh.faceUvIndices.empty());
+    ASSERT_EQ(mesh.warnings.size(), 1u);
+    EXPECT_EQ(mesh.warnings[0], "forms.obj:14: face without texture coordinates; the texture coordinates are ignored");
+}
+
+TEST(MeshParse, TextureCoordinatesBecomeAFaceVaryingChannel) {
+    Mesh mesh = parse("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1 0\nvt 0.5\n"
+                      "f 1/1 2/2 3/3 4/-1\nt facevaryinginterpolateboundary 1/0/0 0\n");
+    ASSERT_EQ(mesh.uvs.size(), 4u);
+    EXPECT_EQ(mesh.uvs[3], Eigen::Vector2d(0.5, 0));
+    EXPECT_EQ(mesh.faceUvIndices, (std::vector<int>{0, 1, 2, 3}));
+    EXPECT_EQ(mesh.faceVaryingInterpolation, osdg2::far::FaceVaryingInterpolation::None);
+    auto refiner = osdg2::far::createTopologyRefiner(mesh);
+    ASSERT_EQ(refiner->GetNumFVarChannels(), 1);
+    EXPECT_EQ(refiner->GetLevel(0).GetNumFVarValues(0), 4);
+    // Without texture indices there is no channel.
+    EXPECT_EQ(osdg2::far::createTopologyRefiner(parse("v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nf 1 2 3\n"))->GetNumFVarChannels(), 0);
 }
 
 TEST(MeshParse, NegativeIndicesAreRelative) {
-    Mesh mesh = parse("v 0 0 0\nv 1 0 0\nv 1 1 0\nf -3 -2 -1\nv 0 1 0\nf -4/-1 -2 -1\n");
+    Mesh mesh = parse("v 0 0 0\nv 1 0 0\nv 1 1 0\nf -3 -2 -1\nv 0 1 0\nvt 0 0\nf -4/-1 -2 -1\n");
     EXPECT_EQ(mesh.faceVertexIndices, (std::vector<int>{0, 1, 2, 0, 2, 3}));
 }
 
@@ -247,7 +264,8 @@ TEST(MeshParse, PolygonsAndTags) {
     EXPECT_EQ(mesh.holes, std::vector<int>{5});
     EXPECT_TRUE(mesh.chaikinCreases);
     EXPECT_EQ(mesh.boundaryInterpolation, BoundaryInterpolation::None);
-    EXPECT_EQ(mesh.warnings.size(), 2u);
+    EXPECT_EQ(mesh.faceVaryingInterpolation, osdg2::far::FaceVaryingInterpolation::CornersOnly);
+    EXPECT_EQ(mesh.warnings.size(), 1u);  // smoothtriangles
     auto refiner = osdg2::far::createTopologyRefiner(mesh);
     EXPECT_TRUE(refiner->GetLevel(0).IsFaceHole(5));
 

@@ -176,6 +176,25 @@ void validateMesh(const Mesh& mesh, const SourceLines* lines) {
         if (mesh.holes[h] < 0 || mesh.holes[h] >= mesh.faceCount())
             fail(where("hole", holeLines, h) + "hole face " + std::to_string(mesh.holes[h]) + " out of range (" +
                  std::to_string(mesh.faceCount()) + " faces)");
+    if (!mesh.faceUvIndices.empty()) {
+        if (mesh.faceUvIndices.size() != mesh.faceVertexIndices.size())
+            fail(mesh.name + ": faceUvIndices has " + std::to_string(mesh.faceUvIndices.size()) +
+                 " entries, faceVertexIndices " + std::to_string(mesh.faceVertexIndices.size()));
+        const long long uvCount = static_cast<long long>(mesh.uvs.size());
+        for (size_t v = 0; v < mesh.uvs.size(); ++v)
+            if (!mesh.uvs[v].allFinite()) fail(mesh.name + ": texture coordinate " + std::to_string(v) + " is not finite");
+        size_t corner = 0;
+        for (size_t f = 0; f < mesh.faceVertexCounts.size(); ++f)
+            for (int i = 0; i < mesh.faceVertexCounts[f]; ++i, ++corner) {
+                const int uv = mesh.faceUvIndices[corner];
+                if (uv < 0 || uv >= uvCount)
+                    fail(where("face", faceLines, f) + "texture index " +
+                         std::to_string(static_cast<long long>(uv) + (lines ? 1 : 0)) + " out of range (" +
+                         std::to_string(uvCount) + " texture coordinates)");
+            }
+    }
+    const int fvarMode = static_cast<int>(mesh.faceVaryingInterpolation);
+    if (fvarMode < 0 || fvarMode > 5) fail(mesh.name + ": invalid face-varying interpolation " + std::to_string(fvarMode));
     const int mode = static_cast<int>(mesh.boundaryInterpolation);
     if (mode < 0 || mode > 2) fail(mesh.name + ": invalid boundary interpolation " + std::to_string(mode));
 }
@@ -193,6 +212,12 @@ public:
             parseLine(line);
         }
         if (in_.bad()) throw InputError(mesh_.name + ":" + std::to_string(lineNumber_) + ": read error");
+        if (firstFaceWithoutUvs_ > 0 && anyFaceWithUvs_) {
+            mesh_.warnings.push_back(mesh_.name + ":" + std::to_string(firstFaceWithoutUvs_) +
+                                     ": face without texture coordinates; the texture coordinates are ignored");
+            mesh_.faceUvIndices.clear();
+        }
+        if (mesh_.faceUvIndices.empty()) mesh_.uvs.clear();
         validateMesh(mesh_, &lines_);
         return std::move(mesh_);
     }
@@ -214,9 +239,11 @@ private:
             parseFace(tokens);
         } else if (keyword == "t") {
             parseTag(tokens);
-        } else if (keyword == "vt" || keyword == "vn" || keyword == "o" || keyword == "g" || keyword == "s" ||
-                   keyword == "usemtl" || keyword == "mtllib") {
-            // Texture coordinates, normals, grouping and materials do not affect the cage.
+        } else if (keyword == "vt") {
+            parseTextureCoordinate(tokens);
+        } else if (keyword == "vn" || keyword == "o" || keyword == "g" || keyword == "s" || keyword == "usemtl" ||
+                   keyword == "mtllib") {
+            // Normals, grouping and materials do not affect the cage.
         } else {
             fail("unknown statement " + quote(keyword));
         }
@@ -238,10 +265,35 @@ private:
         mesh_.positions.push_back(position);
     }
 
-    // Forms v, v/vt, v//vn, v/vt/vn; only v is used. Positive indices are
-    // range-checked once the whole file is read (validateMesh); negative ones
-    // are relative to the vertices read so far, as OBJ defines them.
-    int parseFaceIndex(std::string_view token) {
+    // `vt u [v [w]]`: (u, v), v = 0 when absent.
+    void parseTextureCoordinate(const std::vector<std::string_view>& tokens) {
+        if (tokens.size() < 2 || tokens.size() > 4) fail("'vt' expects 1 to 3 coordinates");
+        Eigen::Vector2d uv(0.0, 0.0);
+        for (size_t i = 1; i < tokens.size(); ++i) {
+            double value = 0.0;
+            if (!parseReal(tokens[i], value)) fail("non-numeric texture coordinate " + quote(tokens[i]));
+            if (!std::isfinite(value)) fail("texture coordinate " + quote(tokens[i]) + " is not finite");
+            if (i < 3) uv[static_cast<int>(i) - 1] = value;
+        }
+        if (mesh_.uvs.size() >= static_cast<size_t>(INT32_MAX)) fail("too many texture coordinates");
+        mesh_.uvs.push_back(uv);
+    }
+
+    // A 1-based OBJ index of `what` ("face" or "texture"): positive ones are
+    // range-checked once the whole file is read (validateMesh); negative
+    // ones are relative to the `count` read so far, as OBJ defines them.
+    int objIndex(std::string_view text, long long index, long long count, const char* what, const char* things) {
+        if (index == 0) fail(std::string(what) + " index 0 (OBJ indices start at 1)");
+        if (index > INT32_MAX) fail(std::string(what) + " index " + quote(text) + " out of range");
+        if (index > 0) return static_cast<int>(index - 1);
+        if (index < -count)
+            fail("relative " + std::string(what) + " index " + quote(text) + " out of range (" + std::to_string(count) +
+                 " " + things + " so far)");
+        return static_cast<int>(count + index);
+    }
+
+    // Forms v, v/vt, v//vn, v/vt/vn; v and vt are used (uv is -1 without vt).
+    int parseFaceIndex(std::string_view token, int& uv) {
         std::string_view parts[3];
         int partCount = 0;
         size_t begin = 0;
@@ -252,26 +304,37 @@ private:
             if (slash == std::string_view::npos) break;
             begin = slash + 1;
         }
-        long long ignored = 0;
-        const bool textureOk = partCount < 2 || (partCount == 3 && parts[1].empty()) || parseInt(parts[1], ignored);
+        long long ignored = 0, texture = 0;
+        const bool hasTexture = partCount >= 2 && !parts[1].empty();
+        const bool textureOk = !hasTexture ? (partCount < 2 || partCount == 3) : parseInt(parts[1], texture);
         const bool normalOk = partCount < 3 || parseInt(parts[2], ignored);
         long long index = 0;
         if (!parseInt(parts[0], index) || !textureOk || !normalOk) fail("malformed face vertex " + quote(token));
-        const long long vertexCount = static_cast<long long>(mesh_.positions.size());
-        if (index == 0) fail("face index 0 (OBJ indices start at 1)");
-        if (index > INT32_MAX) fail("face index " + quote(parts[0]) + " out of range");
-        if (index > 0) return static_cast<int>(index - 1);
-        if (index < -vertexCount)
-            fail("relative face index " + quote(parts[0]) + " out of range (" + std::to_string(vertexCount) +
-                 " vertices so far)");
-        return static_cast<int>(vertexCount + index);
+        uv = hasTexture ? objIndex(parts[1], texture, static_cast<long long>(mesh_.uvs.size()), "texture",
+                                   "texture coordinates")
+                        : -1;
+        return objIndex(parts[0], index, static_cast<long long>(mesh_.positions.size()), "face", "vertices");
     }
 
     void parseFace(const std::vector<std::string_view>& tokens) {
         const size_t count = tokens.size() - 1;
         if (count < 3) fail("face with " + std::to_string(count) + " vertices (at least 3)");
         if (count > static_cast<size_t>(INT32_MAX)) fail("face too large");
-        for (size_t i = 1; i < tokens.size(); ++i) mesh_.faceVertexIndices.push_back(parseFaceIndex(tokens[i]));
+        bool allUvs = true;
+        for (size_t i = 1; i < tokens.size(); ++i) {
+            int uv = -1;
+            mesh_.faceVertexIndices.push_back(parseFaceIndex(tokens[i], uv));
+            faceUvs_.push_back(uv);
+            allUvs = allUvs && uv >= 0;
+        }
+        // The channel holds while every face has texture indices on every corner.
+        anyFaceWithUvs_ = anyFaceWithUvs_ || allUvs;
+        if (allUvs && firstFaceWithoutUvs_ == 0) {
+            mesh_.faceUvIndices.insert(mesh_.faceUvIndices.end(), faceUvs_.begin(), faceUvs_.end());
+        } else if (firstFaceWithoutUvs_ == 0) {
+            firstFaceWithoutUvs_ = lineNumber_;
+        }
+        faceUvs_.clear();
         mesh_.faceVertexCounts.push_back(static_cast<int>(count));
         lines_.face.push_back(lineNumber_);
     }
@@ -361,8 +424,12 @@ private:
             } else {
                 fail("creasemethod " + quote(strings[0]) + " (expected normal or chaikin)");
             }
-        } else if (tagName == "smoothtriangles" || tagName == "facevaryinginterpolateboundary" ||
-                   tagName == "vertexedit" || tagName == "edgeedit" || tagName == "faceedit") {
+        } else if (tagName == "facevaryinginterpolateboundary") {
+            expect(ints.size() == 1 && floats.empty() && strings.empty(), "1/0/0 (mode)");
+            if (ints[0] < 0 || ints[0] > 5)
+                fail("facevaryinginterpolateboundary mode " + std::to_string(ints[0]) + " (0 to 5)");
+            mesh_.faceVaryingInterpolation = static_cast<FaceVaryingInterpolation>(ints[0]);
+        } else if (tagName == "smoothtriangles" || tagName == "vertexedit" || tagName == "edgeedit" || tagName == "faceedit") {
             warnOnce(std::string(tagName));
         } else {
             fail("unknown tag " + quote(tagName));
@@ -382,6 +449,9 @@ private:
     Mesh mesh_;
     SourceLines lines_;
     std::vector<std::string> warnedTags_;
+    std::vector<int> faceUvs_;      // the current face's texture indices
+    int firstFaceWithoutUvs_ = 0;  // line of the first face without texture indices, 0 while none
+    bool anyFaceWithUvs_ = false;
     int lineNumber_ = 0;
 };
 
@@ -482,6 +552,8 @@ std::unique_ptr<TopologyRefiner> createTopologyRefiner(const Mesh& mesh) {
         break;
     }
     options.SetCreasingMethod(mesh.chaikinCreases ? Sdc::Options::CREASE_CHAIKIN : Sdc::Options::CREASE_UNIFORM);
+    options.SetFVarLinearInterpolation(
+        static_cast<Sdc::Options::FVarLinearInterpolation>(static_cast<int>(mesh.faceVaryingInterpolation)));
 
     std::vector<int> creaseVertexPairs, cornerVertices;
     std::vector<float> creaseWeights, cornerWeights;
@@ -508,6 +580,13 @@ std::unique_ptr<TopologyRefiner> createTopologyRefiner(const Mesh& mesh) {
     descriptor.cornerWeights = cornerWeights.data();
     descriptor.numHoles = static_cast<int>(mesh.holes.size());
     descriptor.holeIndices = mesh.holes.data();
+    TopologyDescriptor::FVarChannel uvChannel;
+    if (!mesh.faceUvIndices.empty()) {
+        uvChannel.numValues = static_cast<int>(mesh.uvs.size());
+        uvChannel.valueIndices = mesh.faceUvIndices.data();
+        descriptor.numFVarChannels = 1;
+        descriptor.fvarChannels = &uvChannel;
+    }
 
     using Factory = TopologyRefinerFactory<TopologyDescriptor>;
     Factory::Options factoryOptions(Sdc::SCHEME_CATMARK, options);

@@ -22,6 +22,10 @@ public:
 };
 
 enum class BoundaryInterpolation { None = 0, EdgeOnly = 1, EdgeAndCorner = 2 };
+// Sdc::Options::FVarLinearInterpolation, in its order (and that of the OBJ
+// tag `t facevaryinginterpolateboundary 1/0/0 N`): None is smooth everywhere,
+// All linear everywhere (Sdc's default).
+enum class FaceVaryingInterpolation { None = 0, CornersOnly, CornersPlus1, CornersPlus2, Boundaries, All };
 
 struct Mesh {
     std::string name;  // the file path, or "<embedded default>" etc.
@@ -39,6 +43,11 @@ struct Mesh {
     std::vector<Crease> creases;
     std::vector<Corner> corners;
     std::vector<int> holes;  // face indices
+    // One face-varying channel of texture coordinates: face vertex k (of
+    // faceVertexIndices) has uvs[faceUvIndices[k]]. Both empty without one.
+    std::vector<Eigen::Vector2d> uvs;
+    std::vector<int> faceUvIndices;
+    FaceVaryingInterpolation faceVaryingInterpolation = FaceVaryingInterpolation::All;
     BoundaryInterpolation boundaryInterpolation = BoundaryInterpolation::EdgeOnly;
     bool chaikinCreases = false;  // `t creasemethod ... chaikin`
     std::vector<std::string> warnings;  // e.g. ignored hierarchical edits, one line each
@@ -46,18 +55,23 @@ struct Mesh {
     int faceCount() const { return static_cast<int>(faceVertexCounts.size()); }
 };
 
-// Reads an OBJ file: `v`, `f` (any polygon size, v, v/vt, v//vn, v/vt/vn and
-// negative indices), OpenSubdiv's `t` tags (crease, corner, hole,
-// interpolateboundary, creasemethod; hierarchical edits are ignored with a
-// warning). Throws InputError naming file and line for unreadable files,
-// malformed lines, out-of-range indices, non-finite coordinates, faces with
-// fewer than 3 vertices or a repeated vertex, and files without faces.
+// Reads an OBJ file: `v`, `vt`, `f` (any polygon size, v, v/vt, v//vn,
+// v/vt/vn and negative indices), OpenSubdiv's `t` tags (crease, corner, hole,
+// interpolateboundary, creasemethod, facevaryinginterpolateboundary;
+// hierarchical edits are ignored with a warning). The `vt` indices of the
+// faces become the texture coordinate channel when every face has them;
+// when only some have, the channel is dropped with a warning naming the
+// first face without. Throws InputError naming file and line for unreadable
+// files, malformed lines, out-of-range indices, non-finite coordinates,
+// faces with fewer than 3 vertices or a repeated vertex, and files without
+// faces.
 // Tag indices are 0-based (vertices for crease/corner, faces for hole), as in
 // OpenSubdiv's shapes; `name` prefixes every message of parseObj.
 Mesh readObj(const std::string& path);
 Mesh parseObj(std::istream& in, const std::string& name);
 
-// Builds a Catmark TopologyRefiner. Throws InputError (naming the mesh) for
+// Builds a Catmark TopologyRefiner, with the texture coordinates as
+// face-varying channel 0 when the mesh has them. Throws InputError (naming the mesh) for
 // topology OpenSubdiv cannot represent or that osdg2 rejects (see the
 // implementation's contract comment for non-manifold cases).
 std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> createTopologyRefiner(const Mesh& mesh);
