@@ -37,6 +37,7 @@ add_library(osdg2_far STATIC
   src/far/cap_composition.cpp
   src/osd/cpu_evaluator.cpp
   src/far/export_table.cpp
+  src/far/face_varying.cpp
   src/osd/edge_continuity.cpp
   src/osd/fairness.cpp
 )

@@ -43,8 +43,8 @@ Surface loadSurface(const SurfaceOptions& options) {
     if (options.meshPath.empty() && !options.defaultMesh) throw UsageError("MESH.obj (or --default) is required");
     Surface surface;
     surface.mesh = options.defaultMesh ? far::defaultMesh() : far::readObj(options.meshPath);
-    const auto refiner = far::createTopologyRefiner(surface.mesh);
-    surface.table = far::PatchTableFactory::Create(*refiner, options.table);
+    surface.refiner = far::createTopologyRefiner(surface.mesh);
+    surface.table = far::PatchTableFactory::Create(*surface.refiner, options.table);
     if (!surface.table) throw std::runtime_error(surface.mesh.name + ": could not build a patch table");
     return surface;
 }

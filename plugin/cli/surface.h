@@ -26,6 +26,7 @@ bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index
 
 struct Surface {
     far::Mesh mesh;
+    std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner;  // the base cage (unrefined), its UVs as channel 0
     std::unique_ptr<far::PatchTable> table;
 };
 

@@ -1,0 +1,126 @@
+// Face-varying patches alongside the G2 patch table: a second adaptive
+// refinement of the base level with the table's options and Far's
+// face-varying tables, the channel values refined through every level
+// (Far::PrimvarRefiner) and completed by Far's local point stencils.
+// Smooth face-varying interpolation needs the refinement to isolate
+// face-varying features (AdaptiveOptions::considerFVarChannels), which
+// changes the vertex patches; without it Far's smooth face-varying patches
+// are off by up to a fifth of the UV range (catmark_lefthanded against
+// Bfr), so only linear channels are taken until the patch table isolates
+// them itself.
+#include "osdg2/far/face_varying.h"
+
+#include "osdg2/far/export_table.h"
+
+#include <utility>
+
+#include <opensubdiv/far/primvarRefiner.h>
+#include <opensubdiv/far/patchTableFactory.h>
+#include <opensubdiv/far/topologyDescriptor.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace osdg2::far {
+
+namespace {
+
+struct Value {
+    double u = 0, v = 0;
+    void Clear(void* = nullptr) { u = v = 0; }
+    void AddWithWeight(const Value& source, double weight) {
+        u += weight * source.u;
+        v += weight * source.v;
+    }
+};
+
+}  // namespace
+
+FaceVaryingTable::FaceVaryingTable(const Far::TopologyRefiner& base, const PatchTable& table,
+                                   const std::vector<std::vector<Eigen::Vector2d>>& values)
+    : table_(table) {
+    if (static_cast<int>(values.size()) != base.GetNumFVarChannels())
+        throw std::invalid_argument("face-varying: " + std::to_string(values.size()) + " value arrays for " +
+                                    std::to_string(base.GetNumFVarChannels()) + " channels");
+    for (int c = 0; c < base.GetNumFVarChannels(); ++c)
+        if (static_cast<int>(values[c].size()) != base.GetLevel(0).GetNumFVarValues(c))
+            throw std::invalid_argument("face-varying: channel " + std::to_string(c) + " has " +
+                                        std::to_string(base.GetLevel(0).GetNumFVarValues(c)) + " values, given " +
+                                        std::to_string(values[c].size()));
+    for (int c = 0; c < base.GetNumFVarChannels(); ++c)
+        if (base.GetFVarLinearInterpolation(c) != OpenSubdiv::Sdc::Options::FVAR_LINEAR_ALL)
+            throw std::invalid_argument(
+                "face-varying: only linear interpolation (facevaryinginterpolateboundary 5, the default) is supported: "
+                "the patch table does not isolate face-varying features");
+    // The copy shares the base level, face-varying channels included.
+    std::unique_ptr<Far::TopologyRefiner> refiner(Far::TopologyRefinerFactory<Far::TopologyDescriptor>::Create(base));
+    if (!refiner) throw std::runtime_error("face-varying: OpenSubdiv could not copy the base level");
+    // PatchTableBuilder's options, plus the face-varying tables.
+    Far::PatchTableFactory::Options options(table.GetIsolationLevel());
+    options.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
+    options.shareEndCapPatchPoints = false;
+    options.generateVaryingTables = false;
+    options.SetPatchPrecision<double>();
+    const Far::TopologyRefiner::AdaptiveOptions adaptive = options.GetRefineAdaptiveOptions();
+    options.generateFVarTables = true;
+    options.generateFVarLegacyLinearPatches = true;  // linear channels only (above)
+    options.SetFVarPatchPrecision<double>();
+    refiner->RefineAdaptive(adaptive);
+    farTable_.reset(Far::PatchTableFactory::Create(*refiner, options));
+    if (!farTable_) throw std::runtime_error("face-varying: OpenSubdiv could not build a patch table");
+    const Far::PatchTable& mine = *farTable_;
+    const Far::PatchTable& theirs = table.GetFarPatchTable();
+    bool same = mine.GetNumPatchesTotal() == theirs.GetNumPatchesTotal() &&
+                mine.GetNumPatchArrays() == theirs.GetNumPatchArrays();
+    for (int p = 0; same && p < table.GetNumPatches(); ++p) {
+        const Far::PatchTable::PatchHandle& handle = table.GetPatch(p).farHandle;
+        const Far::PatchParam a = mine.GetPatchParam(handle), b = theirs.GetPatchParam(handle);
+        same = a.GetFaceId() == b.GetFaceId() && a.GetU() == b.GetU() && a.GetV() == b.GetV() &&
+               a.GetDepth() == b.GetDepth() && a.NonQuadRoot() == b.NonQuadRoot();
+    }
+    if (!same) throw std::logic_error("face-varying: OpenSubdiv's face-varying table does not match the patch table");
+
+    for (int c = 0; c < base.GetNumFVarChannels(); ++c) {
+        const int refined = refiner->GetNumFVarValuesTotal(c);
+        const int local = mine.GetNumLocalPointsFaceVarying(c);
+        std::vector<Value> all(static_cast<std::size_t>(refined + local));
+        for (std::size_t k = 0; k < values[c].size(); ++k) all[k] = {values[c][k].x(), values[c][k].y()};
+        const Far::PrimvarRefinerReal<double> primvar(*refiner);
+        Value* source = all.data();
+        for (int level = 1; level < refiner->GetNumLevels(); ++level) {
+            Value* destination = source + refiner->GetLevel(level - 1).GetNumFVarValues(c);
+            primvar.InterpolateFaceVarying(level, source, destination, c);
+            source = destination;
+        }
+        if (local > 0) mine.GetLocalPointFaceVaryingStencilTable<double>(c)->UpdateValues(all.data(), all.data() + refined);
+        std::vector<Eigen::Vector2d> channel(all.size());
+        for (std::size_t k = 0; k < all.size(); ++k) channel[k] = Eigen::Vector2d(all[k].u, all[k].v);
+        values_.push_back(std::move(channel));
+    }
+}
+
+FaceVaryingTable::~FaceVaryingTable() = default;
+
+Eigen::Vector2d FaceVaryingTable::Evaluate(int channel, int patch, double u, double v) const {
+    const Far::PatchTable::PatchHandle& handle = table_.GetPatch(patch).farHandle;
+    const Far::ConstIndexArray points = farTable_->GetPatchFVarValues(handle, channel);
+    double weights[20];
+    farTable_->EvaluateBasisFaceVarying<double>(handle, u, v, weights, nullptr, nullptr, nullptr, nullptr, nullptr,
+                                                channel);
+    Eigen::Vector2d value = Eigen::Vector2d::Zero();
+    for (int k = 0; k < points.size(); ++k) value += weights[k] * values_[channel][points[k]];
+    return value;
+}
+
+std::vector<Eigen::Vector2d> FaceVaryingTable::ExportCorners(int channel) const {
+    std::vector<Eigen::Vector2d> out;
+    out.reserve(4 * static_cast<std::size_t>(table_.GetNumPatches()));
+    for (int p = 0; p < table_.GetNumPatches(); ++p) {
+        const PtexRange range = ptexRange(table_.GetPatch(p).param);
+        for (const auto& [s, t] : {std::pair(0.0, 0.0), std::pair(1.0, 0.0), std::pair(1.0, 1.0), std::pair(0.0, 1.0)})
+            out.push_back(Evaluate(channel, p, range.u0 + s * range.size, range.v0 + t * range.size));
+    }
+    return out;
+}
+
+}  // namespace osdg2::far
