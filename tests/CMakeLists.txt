@@ -64,3 +64,46 @@ if(OSDG2_BUILD_VIEWER)
     OSDG2_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
   add_dependencies(viewer_test osdg2-viewer)
 endif()
+
+# The export's reference shaders (shaders/export): the GLSL compiled with
+# glslangValidator, the HLSL with its HLSL front end (-D), both to SPIR-V
+# headers for export_shader_test, which runs them on lavapipe against the
+# stand-alone reader (tools/export_reader).
+set(OSDG2_EXPORT_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders/export)
+set(OSDG2_EXPORT_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/export_shaders)
+file(GLOB OSDG2_EXPORT_SHADER_SOURCES ${OSDG2_EXPORT_SHADER_DIR}/*)
+set(OSDG2_EXPORT_SPIRV_HEADERS)
+# name | source | glslangValidator arguments (HLSL: entry point, renamed to main)
+foreach(spec
+    "glsl_stencils|stencils.comp|"
+    "glsl_evaluate|evaluate.comp|"
+    "glsl_tessellate_vertices|tessellate_vertices.comp|"
+    "glsl_tessellate_triangles|tessellate_triangles.comp|"
+    "hlsl_stencils|stencils.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-e,main,--source-entrypoint,Stencils"
+    "hlsl_evaluate|evaluate.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-e,main,--source-entrypoint,Evaluate"
+    "hlsl_tessellate_vertices|tessellate.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-e,main,--source-entrypoint,TessellateVertices"
+    "hlsl_tessellate_triangles|tessellate.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-DOSDG2_TRIANGLES,-e,main,--source-entrypoint,TessellateTriangles")
+  string(REPLACE "|" ";" parts "${spec}")
+  list(GET parts 0 name)
+  list(GET parts 1 source)
+  list(LENGTH parts count)
+  set(arguments)
+  if(count GREATER 2)
+    list(GET parts 2 arguments)
+    string(REPLACE "," ";" arguments "${arguments}")
+  endif()
+  set(header ${OSDG2_EXPORT_SPIRV_DIR}/${name}.spv.h)
+  add_custom_command(
+    OUTPUT ${header}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${OSDG2_EXPORT_SPIRV_DIR}
+    COMMAND ${OSDG2_GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${arguments} -I${OSDG2_EXPORT_SHADER_DIR}
+            --vn osdg2_export_spv_${name} -o ${header} ${OSDG2_EXPORT_SHADER_DIR}/${source}
+    DEPENDS ${OSDG2_EXPORT_SHADER_SOURCES}
+    COMMENT "glslangValidator shaders/export/${source} (${name})"
+    VERBATIM)
+  list(APPEND OSDG2_EXPORT_SPIRV_HEADERS ${header})
+endforeach()
+osdg2_add_test(export_shader_test export_shader_test.cpp ${OSDG2_EXPORT_SPIRV_HEADERS})
+target_link_libraries(export_shader_test PRIVATE osdg2_vk)
+target_include_directories(export_shader_test PRIVATE ${OSDG2_EXPORT_SPIRV_DIR})
+add_dependencies(export_shader_test osdg2)

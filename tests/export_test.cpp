@@ -9,6 +9,7 @@
 #include "built.h"
 #include "json.h"
 #include "run_tool.h"
+#include "watertight.h"
 
 #include "osdg2/far/export_table.h"
 #include "osdg2/far/face_varying.h"
@@ -387,6 +388,44 @@ TEST(ExportTable, RegularToBezierReproducesBoundaryPatches) {
             }
     }
     EXPECT_GT(boundary, 0) << "catmark_edgecorner should have boundary patches";
+}
+
+// The reference tessellation rule of the reader (the shaders' rule, and the
+// engine host's): on closed shapes with T-junctions, welded, every edge is
+// shared by two consistently oriented triangles; without the transition
+// flags (the plain grid) there are cracks.
+TEST(ExportReader, ReferenceTessellationIsWatertight) {
+    for (const std::string shape : {"catmark_pyramid", "catmark_toroidal_tet", "catmark_lefthanded"}) {
+        const Reference reference(shape);
+        const osdg2_export::Table table = exportAndRead(shape, "", ".bin");
+        const std::vector<double> points = table.controlPoints(reference.base);
+        for (const int samples : {2, 3, 5})
+            for (const bool ignore : {false, true}) {
+                const int vertexSlots = osdg2_export::tessellationVertexCount(samples);
+                std::vector<Eigen::Vector3d> positions;
+                std::vector<std::uint32_t> indices;
+                for (int p = 0; p < static_cast<int>(table.patches.size()); ++p) {
+                    for (int slot = 0; slot < vertexSlots; ++slot) {
+                        const std::array<float, 2> st = osdg2_export::tessellationVertex(samples, slot);
+                        positions.push_back(vec(table.evaluateLocal<double>(points, p, st[0], st[1]).position));
+                    }
+                    const unsigned transition = ignore ? 0u : static_cast<unsigned>(table.patches[p].transition);
+                    for (int slot = 0; slot < osdg2_export::tessellationTriangleCount(samples); ++slot) {
+                        const auto triangle = osdg2_export::tessellationTriangle(samples, transition, slot);
+                        if (triangle[0] == triangle[1] && triangle[1] == triangle[2]) continue;  // unused slot
+                        for (std::uint32_t corner : triangle) indices.push_back(static_cast<std::uint32_t>(p * vertexSlots) + corner);
+                    }
+                }
+                const test::EdgeReport report = test::checkEdges(positions, indices, 1e-6 * reference.scale);
+                SCOPED_TRACE(shape + " N = " + std::to_string(samples) + (ignore ? " plain grid" : ""));
+                if (ignore) {
+                    EXPECT_GT(report.open, 0);
+                } else {
+                    EXPECT_TRUE(report.closedManifold()) << report.open << " open, " << report.overShared << " over-shared";
+                    EXPECT_EQ(report.misoriented, 0);
+                }
+            }
+    }
 }
 
 // === Malformed files: one clear line each (std::runtime_error), never a crash.

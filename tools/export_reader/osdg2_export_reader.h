@@ -114,8 +114,11 @@ struct Table {
     int numControlPoints() const { return stencilOffsets.empty() ? 0 : static_cast<int>(stencilOffsets.size() - 1); }
 
     // Control points (xyz interleaved) from base positions (xyz interleaved,
-    // numBaseVertices of them): point c = sum_k weights[k] * base[index k], k
-    // in increasing order, in Real. Throws std::invalid_argument for a wrong size.
+    // numBaseVertices of them), in Real: point c = b + sum_k weights[k] *
+    // (base[index k] - b), k in increasing order, b the stencil's first base
+    // vertex (the weights sum to 1), so that the rounding is at the scale of
+    // the stencil's support rather than of the coordinates. Throws
+    // std::invalid_argument for a wrong size.
     template <class Real>
     std::vector<Real> controlPoints(const std::vector<Real>& basePositions) const;
 
@@ -447,17 +450,21 @@ std::vector<Real> Table::controlPoints(const std::vector<Real>& basePositions) c
     const int count = numControlPoints();
     std::vector<Real> points(3 * static_cast<std::size_t>(count));
     for (int c = 0; c < count; ++c) {
+        const std::uint32_t begin = stencilOffsets[c], end = stencilOffsets[c + 1];
+        if (begin == end) continue;
+        // Relative to the stencil's first base vertex (the rows are affine).
+        const Real* origin = basePositions.data() + 3 * static_cast<std::size_t>(stencilIndices[begin]);
         Real x = 0, y = 0, z = 0;
-        for (std::uint32_t k = stencilOffsets[c]; k < stencilOffsets[c + 1]; ++k) {
+        for (std::uint32_t k = begin; k < end; ++k) {
             const Real weight = static_cast<Real>(weights[k]);
             const Real* base = basePositions.data() + 3 * static_cast<std::size_t>(stencilIndices[k]);
-            x += weight * base[0];
-            y += weight * base[1];
-            z += weight * base[2];
+            x += weight * (base[0] - origin[0]);
+            y += weight * (base[1] - origin[1]);
+            z += weight * (base[2] - origin[2]);
         }
-        points[3 * static_cast<std::size_t>(c)] = x;
-        points[3 * static_cast<std::size_t>(c) + 1] = y;
-        points[3 * static_cast<std::size_t>(c) + 2] = z;
+        points[3 * static_cast<std::size_t>(c)] = origin[0] + x;
+        points[3 * static_cast<std::size_t>(c) + 1] = origin[1] + y;
+        points[3 * static_cast<std::size_t>(c) + 2] = origin[2] + z;
     }
     return points;
 }
