@@ -81,4 +81,8 @@ target_include_directories(osdg2_vk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include $
                            PRIVATE ${OSDG2_SPIRV_DIR})
 target_link_libraries(osdg2_vk PUBLIC osdg2_far ${CMAKE_DL_LIBS})
 target_link_libraries(osdg2 PRIVATE osdg2_vk)
-target_sources(osdg2 PRIVATE cli/tessellate_command.cpp cli/bench_vulkan_command.cpp)
+target_sources(osdg2 PRIVATE cli/tessellate_command.cpp cli/gltf_output.cpp cli/bench_vulkan_command.cpp)
+# glTF output of `osdg2 tessellate` (Debian: libtinygltf-dev, libmeshoptimizer-dev).
+find_package(TinyGLTF REQUIRED)
+find_package(meshoptimizer REQUIRED)
+target_link_libraries(osdg2 PRIVATE TinyGLTF::TinyGLTF meshoptimizer::meshoptimizer)

@@ -1,43 +1,60 @@
 // osdg2 tessellate: every patch sampled on an N x N grid of its own (s, t),
 // plus the midpoints of its edges to finer neighbours (osd::tessellationPattern,
 // watertight), evaluated by osd::tessellate on the CPU or
-// vk::VkEvaluator::Tessellate on Vulkan, written
-// as OBJ (positions, normals) or binary PLY (positions, normals, H, K, k1, k2).
+// vk::VkEvaluator::Tessellate on Vulkan, written as OBJ (positions, UVs,
+// normals), binary PLY (positions, normals, H, K, k1, k2) or glTF 2.0
+// (.glb/.gltf: positions, normals, UVs, _MEAN_CURVATURE, _GAUSSIAN_CURVATURE).
 #include "command.h"
 #include "surface.h"
 
+#include "gltf_output.h"
+
+#include "osdg2/far/export_table.h"
+#include "osdg2/far/face_varying.h"
 #include "osdg2/osd/tessellation.h"
 #include "osdg2/vk/evaluator.h"
 
 #include <cstdint>
 #include <iostream>
+#include <memory>
 
 namespace osdg2::cli {
 
 namespace {
 
-// One output vertex: position, normal, H, K, k1, k2 (float, as PLY stores them).
+// One output vertex: position, normal, H, K, k1, k2 (float, as PLY stores
+// them), then the texture coordinates.
 struct OutputVertex {
     float values[10];
+    float uv[2];
 };
 
 bool endsWith(const std::string& text, const std::string& suffix) {
     return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-void writeObj(std::ostream& out, const std::vector<OutputVertex>& vertices, const std::vector<std::uint32_t>& indices) {
+void writeObj(std::ostream& out, const std::vector<OutputVertex>& vertices, const std::vector<std::uint32_t>& indices,
+              bool withUvs) {
     char line[160];
     for (const OutputVertex& v : vertices) {
         std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", v.values[0], v.values[1], v.values[2]);
         out << line;
     }
+    if (withUvs)
+        for (const OutputVertex& v : vertices) {
+            std::snprintf(line, sizeof line, "vt %.9g %.9g\n", v.uv[0], v.uv[1]);
+            out << line;
+        }
     for (const OutputVertex& v : vertices) {
         std::snprintf(line, sizeof line, "vn %.9g %.9g %.9g\n", v.values[3], v.values[4], v.values[5]);
         out << line;
     }
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
         const unsigned a = indices[t] + 1, b = indices[t + 1] + 1, c = indices[t + 2] + 1;
-        std::snprintf(line, sizeof line, "f %u//%u %u//%u %u//%u\n", a, a, b, b, c, c);
+        if (withUvs)
+            std::snprintf(line, sizeof line, "f %u/%u/%u %u/%u/%u %u/%u/%u\n", a, a, a, b, b, b, c, c, c);
+        else
+            std::snprintf(line, sizeof line, "f %u//%u %u//%u %u//%u\n", a, a, b, b, c, c);
         out << line;
     }
 }
@@ -53,13 +70,37 @@ void writePly(std::ostream& out, const std::vector<OutputVertex>& vertices, cons
         << "property float k1\nproperty float k2\n"
         << "element face " << indices.size() / 3 << "\n"
         << "property list uchar uint vertex_indices\nend_header\n";
-    out.write(reinterpret_cast<const char*>(vertices.data()),
-              static_cast<std::streamsize>(vertices.size() * sizeof(OutputVertex)));
+    for (const OutputVertex& v : vertices) out.write(reinterpret_cast<const char*>(v.values), sizeof v.values);
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
         const unsigned char three = 3;
         out.write(reinterpret_cast<const char*>(&three), 1);
         out.write(reinterpret_cast<const char*>(&indices[t]), 3 * sizeof(std::uint32_t));
     }
+}
+
+// The texture coordinates of every sample from Far's face-varying tables
+// (far::FaceVaryingTable), when the mesh has them in a form it takes;
+// false (and a note for the unsupported form) otherwise.
+bool addTextureCoordinates(const Surface& surface, const std::vector<osd::TessellationSample>& samples,
+                           std::vector<OutputVertex>& vertices) {
+    if (surface.mesh.faceUvIndices.empty()) return false;
+    std::unique_ptr<far::FaceVaryingTable> faceVarying;
+    try {
+        faceVarying = std::make_unique<far::FaceVaryingTable>(*surface.refiner, *surface.table,
+                                                              std::vector<std::vector<Eigen::Vector2d>>{surface.mesh.uvs});
+    } catch (const std::invalid_argument& error) {
+        std::cerr << "osdg2 tessellate: " << surface.mesh.name << ": no texture coordinates written: " << error.what()
+                  << "\n";
+        return false;
+    }
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+        const far::PtexRange range = far::ptexRange(surface.table->GetPatch(samples[k].patch).param);
+        const Eigen::Vector2d uv = faceVarying->Evaluate(0, samples[k].patch, range.u0 + samples[k].s * range.size,
+                                                         range.v0 + samples[k].t * range.size);
+        vertices[k].uv[0] = static_cast<float>(uv.x());
+        vertices[k].uv[1] = static_cast<float>(uv.y());
+    }
+    return true;
 }
 
 }  // namespace
@@ -88,14 +129,16 @@ int runTessellate(const std::vector<std::string>& args) {
         throw UsageError("--backend: unknown backend '" + backend + "' (expected cpu or vulkan)");
     if (options.meshPath.empty()) throw UsageError("MESH.obj is required");
     if (samples == 0) throw UsageError("--level N (samples per patch side) is required");
-    if (output.empty()) throw UsageError("--out OUT.obj|OUT.ply is required");
-    const bool ply = endsWith(output, ".ply");
-    if (!ply && !endsWith(output, ".obj")) throw UsageError("--out: expected a .obj or .ply file, got '" + output + "'");
+    if (output.empty()) throw UsageError("--out OUT.obj|OUT.ply|OUT.glb|OUT.gltf is required");
+    const bool ply = endsWith(output, ".ply"), glb = endsWith(output, ".glb"), gltf = endsWith(output, ".gltf");
+    if (!ply && !glb && !gltf && !endsWith(output, ".obj"))
+        throw UsageError("--out: expected a .obj, .ply, .glb or .gltf file, got '" + output + "'");
 
     const Surface surface = loadSurface(options);
     const far::PatchTable& table = *surface.table;
     std::vector<OutputVertex> vertices;
     std::vector<std::uint32_t> indices;
+    std::vector<osd::TessellationSample> tessellationSamples;
     if (backend == "vulkan") {
         vk::Tessellation tessellation;
         try {
@@ -110,9 +153,10 @@ int runTessellate(const std::vector<std::string>& args) {
         for (std::size_t k = 0; k < vertices.size(); ++k) {
             const vk::PointRecord& r = tessellation.vertices[k];
             vertices[k] = {{r.position[0], r.position[1], r.position[2], r.normal[0], r.normal[1], r.normal[2], r.mean,
-                            r.gaussian, r.kMax, r.kMin}};
+                            r.gaussian, r.kMax, r.kMin}, {0, 0}};
         }
         indices = tessellation.pattern->indices;
+        tessellationSamples = tessellation.pattern->vertices;
     } else {
         const osd::CpuTessellation tessellation = osd::tessellate(table, surface.mesh.positions, samples);
         vertices.resize(tessellation.vertices.size());
@@ -122,18 +166,37 @@ int runTessellate(const std::vector<std::string>& args) {
             vertices[k] = {{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()),
                             static_cast<float>(c.normal.x()), static_cast<float>(c.normal.y()),
                             static_cast<float>(c.normal.z()), static_cast<float>(c.mean),
-                            static_cast<float>(c.gaussian), static_cast<float>(c.kMax), static_cast<float>(c.kMin)}};
+                            static_cast<float>(c.gaussian), static_cast<float>(c.kMax), static_cast<float>(c.kMin)},
+                           {0, 0}};
         }
         indices = tessellation.pattern->indices;
+        tessellationSamples = tessellation.pattern->vertices;
+    }
+    const bool withUvs = addTextureCoordinates(surface, tessellationSamples, vertices);
+    if (glb || gltf) {
+        std::vector<GltfVertex> gltfVertices(vertices.size());
+        for (std::size_t k = 0; k < vertices.size(); ++k) {
+            const float* v = vertices[k].values;
+            gltfVertices[k] = {{v[0], v[1], v[2]}, {v[3], v[4], v[5]}, {vertices[k].uv[0], vertices[k].uv[1]}, v[6], v[7]};
+        }
+        GltfStatistics stats;
+        writeOutput(output, [&](std::ostream& out) {
+            stats = writeGltf(out, std::move(gltfVertices), indices, withUvs, glb, "osdg2 tessellate");
+        });
+        std::cerr << "osdg2 tessellate: " << table.GetNumPatches() << " patches, " << stats.inputVertices
+                  << " vertices (" << stats.vertices << " after merging equal ones), " << stats.triangles
+                  << " triangles, vertex cache miss ratio " << stats.acmrBefore << " -> " << stats.acmrAfter
+                  << (withUvs ? ", UVs" : "") << " -> " << output << "\n";
+        return 0;
     }
     writeOutput(output, [&](std::ostream& out) {
         if (ply)
             writePly(out, vertices, indices);
         else
-            writeObj(out, vertices, indices);
+            writeObj(out, vertices, indices, withUvs);
     });
     std::cerr << "osdg2 tessellate: " << table.GetNumPatches() << " patches, " << vertices.size() << " vertices, "
-              << indices.size() / 3 << " triangles -> " << output << "\n";
+              << indices.size() / 3 << " triangles" << (withUvs ? ", UVs" : "") << " -> " << output << "\n";
     return 0;
 }
 
