@@ -20,10 +20,18 @@ set(OSDG2_SHAPES_DIR ${PROJECT_SOURCE_DIR}/third_party/opensubdiv-shapes CACHE P
 option(OSDG2_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(OSDG2_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(OSDG2_BUILD_VIEWER "Build osdg2-viewer (GLFW + Vulkan + Dear ImGui; viewer/)" ON)
+option(OSDG2_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see tools/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-deprecated-copy)
 if(OSDG2_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(OSDG2_FUZZ)
+  # Every library instrumented for coverage and the sanitizers; the fuzzer
+  # executables add libFuzzer's main (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -34,6 +42,10 @@ add_subdirectory(plugin)
 if(OSDG2_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(OSDG2_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/scratch/CMakeLists.txt AND OSDG2_SCRATCH)

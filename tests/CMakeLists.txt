@@ -26,6 +26,7 @@ target_link_libraries(mesh_test PRIVATE osdg2_far)
 
 osdg2_add_test(export_test export_test.cpp)
 target_link_libraries(export_test PRIVATE osdg2_far)
+target_compile_definitions(export_test PRIVATE OSDG2_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
 add_dependencies(export_test osdg2)
 
 osdg2_add_test(cli_mesh_test cli_mesh_test.cpp)
@@ -107,3 +108,13 @@ osdg2_add_test(export_shader_test export_shader_test.cpp ${OSDG2_EXPORT_SPIRV_HE
 target_link_libraries(export_shader_test PRIVATE osdg2_vk)
 target_include_directories(export_shader_test PRIVATE ${OSDG2_EXPORT_SPIRV_DIR})
 add_dependencies(export_shader_test osdg2)
+
+# glTF output of `osdg2 tessellate`, validated by Khronos's glTF validator
+# (npm gltf-validator, installed into the build folder by the test itself).
+osdg2_add_test(gltf_test gltf_test.cpp)
+find_package(TinyGLTF REQUIRED)
+target_link_libraries(gltf_test PRIVATE osdg2_far TinyGLTF::TinyGLTF)
+target_compile_definitions(gltf_test PRIVATE
+  OSDG2_GLTF_VALIDATOR_DIR="${CMAKE_BINARY_DIR}/gltf-validator"
+  OSDG2_GLTF_VALIDATE_JS="${CMAKE_CURRENT_SOURCE_DIR}/gltf_validate.js")
+add_dependencies(gltf_test osdg2)

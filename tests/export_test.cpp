@@ -491,6 +491,29 @@ TEST(ExportReader, RejectsMalformedFiles) {
     EXPECT_NE(errorOf("{\"format\": \"osdg2-stencils\", \"version\": 2, \"base_vertices\": 1e300}"), "");
 }
 
+// The fuzzer's seed corpus and every input that once broke the reader
+// (tests/fuzz): each reads or throws std::runtime_error (under ASan and
+// UBSan in the sanitizer build).
+TEST(ExportReader, FuzzCorpusAndRegressionsReadOrFailCleanly) {
+    int files = 0, read = 0;
+    for (const char* folder : {"/corpus/export_reader", "/regressions/export_reader"})
+        for (const auto& entry : std::filesystem::directory_iterator(std::string(OSDG2_FUZZ_DIR) + folder)) {
+            ++files;
+            SCOPED_TRACE(entry.path().string());
+            try {
+                const osdg2_export::Table table = osdg2_export::readBuffer(readFile(entry.path().string()));
+                ++read;
+                for (int p = 0; p < static_cast<int>(table.patches.size()); ++p)
+                    EXPECT_EQ(table.findPatch(table.patches[p].face, table.patches[p].u0() + 0.5 * table.patches[p].size(),
+                                              table.patches[p].v0() + 0.5 * table.patches[p].size()), p);
+            } catch (const std::runtime_error& error) {
+                EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos);
+            }
+        }
+    EXPECT_GT(files, 10);
+    EXPECT_GT(read, 5);
+}
+
 TEST(ExportReader, RejectsInconsistentTables) {
     // Two patches on the same square of a face, a patch outside its level,
     // a control point index past the table: JSON built by hand.

@@ -11,6 +11,10 @@ packages=(
   mesa-vulkan-drivers glslang-tools xvfb xauth
   # Vulkan validation for the viewer's and the compute back end's tests
   vulkan-validationlayers
+  # glTF output of `osdg2 tessellate`
+  libtinygltf-dev libmeshoptimizer-dev
+  # the libFuzzer targets (tools/fuzz.sh)
+  clang libclang-rt-14-dev
 )
 
 missing=()
