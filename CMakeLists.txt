@@ -38,6 +38,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(plugin)
+add_subdirectory(examples/engine_host)
 
 if(OSDG2_BUILD_TESTS)
   enable_testing()

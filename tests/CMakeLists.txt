@@ -26,7 +26,9 @@ target_link_libraries(mesh_test PRIVATE osdg2_far)
 
 osdg2_add_test(export_test export_test.cpp)
 target_link_libraries(export_test PRIVATE osdg2_far)
-target_compile_definitions(export_test PRIVATE OSDG2_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+target_compile_definitions(export_test PRIVATE OSDG2_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz"
+  OSDG2_ENGINE_HOST="$<TARGET_FILE:engine_host>")
+add_dependencies(export_test engine_host)
 add_dependencies(export_test osdg2)
 
 osdg2_add_test(cli_mesh_test cli_mesh_test.cpp)

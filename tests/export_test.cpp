@@ -25,6 +25,9 @@
 
 #include <gtest/gtest.h>
 
+#include "osdg2/osd/tessellation.h"
+
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -426,6 +429,67 @@ TEST(ExportReader, ReferenceTessellationIsWatertight) {
                 }
             }
     }
+}
+
+// examples/engine_host (the reader alone, the shaders' code path on the CPU)
+// writes osdg2's own tessellation: the vertices of osd::tessellationPattern
+// in its order, evaluated to float rounding of the model, and the same
+// triangles per patch; on a closed shape watertight.
+TEST(EngineHost, WritesOsdg2sTessellation) {
+    for (const std::string shape : {"catmark_car", "catmark_pyramid"}) {
+        SCOPED_TRACE(shape);
+        const Reference reference(shape);
+        const std::string table = ::testing::TempDir() + "host_" + shape + ".bin", out = ::testing::TempDir() + "host_" + shape + ".obj";
+        ASSERT_EQ(runTool("export " + meshPath(shape) + " --stencils " + table).exitCode, 0);
+        constexpr int kSamples = 4;
+        const test::ToolRun run = test::runCommand(std::string(OSDG2_ENGINE_HOST) + " " + table + " " + meshPath(shape) + " " +
+                                                            std::to_string(kSamples) + " " + out);
+        ASSERT_EQ(run.exitCode, 0) << run.output;
+        std::vector<Eigen::Vector3d> positions;
+        std::vector<std::uint32_t> indices;
+        std::ifstream in(out);
+        std::string line;
+        while (std::getline(in, line)) {
+            std::istringstream fields(line);
+            std::string keyword;
+            fields >> keyword;
+            if (keyword == "v") {
+                double x, y, z;
+                fields >> x >> y >> z;
+                positions.emplace_back(x, y, z);
+            } else if (keyword == "f") {
+                std::string corner;
+                while (fields >> corner) indices.push_back(static_cast<std::uint32_t>(std::stoul(corner)) - 1);
+            }
+        }
+        const osd::CpuTessellation cpu = osd::tessellate(reference.table(), reference.built.mesh.positions, kSamples);
+        ASSERT_EQ(positions.size(), cpu.vertices.size());
+        double worst = 0;
+        for (std::size_t k = 0; k < positions.size(); ++k)
+            worst = std::max(worst, (positions[k] - cpu.vertices[k].position).norm() / reference.scale);
+        std::printf("%s: engine host N = %d: %zu vertices, %zu triangles, position against osd::tessellate %.2g\n",
+                    shape.c_str(), kSamples, positions.size(), indices.size() / 3, worst);
+        EXPECT_LE(worst, 1e-6);
+        // The same triangles (each rotated to start at its smallest index).
+        const auto canonical = [](std::vector<std::uint32_t> list) {
+            std::vector<std::array<std::uint32_t, 3>> triangles;
+            for (std::size_t t = 0; t + 2 < list.size(); t += 3) {
+                std::array<std::uint32_t, 3> tri = {list[t], list[t + 1], list[t + 2]};
+                std::rotate(tri.begin(), std::min_element(tri.begin(), tri.end()), tri.end());
+                triangles.push_back(tri);
+            }
+            std::sort(triangles.begin(), triangles.end());
+            return triangles;
+        };
+        EXPECT_EQ(canonical(indices), canonical(cpu.pattern->indices));
+        if (shape == "catmark_pyramid") {
+            const test::EdgeReport report = test::checkEdges(positions, indices, 1e-6 * reference.scale);
+            EXPECT_TRUE(report.closedManifold());
+        }
+    }
+    EXPECT_EQ(test::runCommand(std::string(OSDG2_ENGINE_HOST) + " x.bin y.obj 1 out.obj").exitCode, 2);
+    EXPECT_EQ(test::runCommand(std::string(OSDG2_ENGINE_HOST) + " /no/such.bin " + meshPath("catmark_cube") + " 3 " +
+                                     ::testing::TempDir() + "never.obj").exitCode, 1);
 }
 
 // === Malformed files: one clear line each (std::runtime_error), never a crash.

@@ -27,18 +27,6 @@ using namespace osdg2;
 
 std::string meshPath(const std::string& shape) { return std::string(OSDG2_MESH_DIR) + "/" + shape + ".obj"; }
 
-// The output of a shell command (stdout and stderr) and its exit code.
-test::ToolRun shell(const std::string& command) {
-    FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-    if (!pipe) return {-1, ""};
-    std::string output;
-    char buffer[4096];
-    std::size_t count;
-    while ((count = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, count);
-    const int status = pclose(pipe);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
 // Khronos's validator, installed on first use; empty with the reason when it cannot run.
 struct Validator {
     bool available = false;
@@ -50,7 +38,7 @@ const Validator& validator() {
         const std::string dir = OSDG2_GLTF_VALIDATOR_DIR;
         if (!std::filesystem::exists(dir + "/node_modules/gltf-validator/package.json")) {
             std::filesystem::create_directories(dir);
-            const test::ToolRun install = shell("cd '" + dir + "' && npm install --no-audit --no-fund --no-save "
+            const test::ToolRun install = test::runCommand("cd '" + dir + "' && npm install --no-audit --no-fund --no-save "
                                                 "gltf-validator@2.0.0-dev.3.10");
             if (install.exitCode != 0) {
                 v.why = "npm install gltf-validator failed: " + install.output.substr(0, install.output.find('\n'));
@@ -69,7 +57,7 @@ struct Report {
 };
 
 Report validate(const std::string& path) {
-    const test::ToolRun run = shell("NODE_PATH='" + std::string(OSDG2_GLTF_VALIDATOR_DIR) + "/node_modules' node '" +
+    const test::ToolRun run = test::runCommand("NODE_PATH='" + std::string(OSDG2_GLTF_VALIDATOR_DIR) + "/node_modules' node '" +
                                     OSDG2_GLTF_VALIDATE_JS + "' '" + path + "'");
     Report report;
     report.line = run.output;

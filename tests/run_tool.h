@@ -1,4 +1,5 @@
-// Runs the osdg2 command-line tool (OSDG2_BINARY) for the CLI tests.
+// Runs the osdg2 command-line tool (OSDG2_BINARY), or any shell command, for
+// the CLI tests.
 #pragma once
 
 #include <cstdio>
@@ -12,8 +13,9 @@ struct ToolRun {
     std::string output;  // stdout and stderr together
 };
 
-inline ToolRun runTool(const std::string& arguments) {
-    const std::string command = std::string(OSDG2_BINARY) + " " + arguments + " 2>&1";
+// A shell command line, stdout and stderr together.
+inline ToolRun runCommand(const std::string& commandLine) {
+    const std::string command = commandLine + " 2>&1";
     FILE* pipe = popen(command.c_str(), "r");
     if (!pipe) return {-1, ""};
     std::string output;
@@ -23,5 +25,7 @@ inline ToolRun runTool(const std::string& arguments) {
     const int status = pclose(pipe);
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
+
+inline ToolRun runTool(const std::string& arguments) { return runCommand(std::string(OSDG2_BINARY) + " " + arguments); }
 
 }  // namespace osdg2::test
