@@ -185,6 +185,18 @@ TEST(ExportCommand, FloatBinaryIsCompactAndKeepsTheSurface) {
     }
 }
 
+TEST(ExportCommand, PrecisionArgument) {
+    const std::string cube = meshPath("catmark_cube"), out = ::testing::TempDir() + "precision.bin";
+    const test::ToolRun bad = runTool("export " + cube + " --stencils " + out + " --precision half");
+    EXPECT_EQ(bad.exitCode, 2);
+    EXPECT_NE(bad.output.find("--precision: unknown precision 'half'"), std::string::npos) << bad.output;
+    EXPECT_EQ(runTool("export " + cube + " --bezier " + out + ".json --precision float").exitCode, 2);
+    ASSERT_EQ(runTool("export " + cube + " --stencils " + out + " --precision double").exitCode, 0);
+    EXPECT_TRUE(osdg2_export::readFile(out).doublePrecision);
+    ASSERT_EQ(runTool("export " + cube + " --stencils " + out + ".json --precision float").exitCode, 0);
+    EXPECT_FALSE(osdg2_export::readFile(out + ".json").doublePrecision);
+}
+
 TEST(ExportCommand, GregoryDerivativesAreTheTrueOnes) {
     // Central differences of the reader's own positions (h = 1e-4 of the
     // patch): the true derivatives agree to O(h^2); OpenSubdiv's
