@@ -11,6 +11,7 @@
 #include "osdg2/far/face_varying.h"
 
 #include "osdg2/far/export_table.h"
+#include "patch_table_builder.h"
 
 #include <utility>
 
@@ -55,12 +56,8 @@ FaceVaryingTable::FaceVaryingTable(const Far::TopologyRefiner& base, const Patch
     // The copy shares the base level, face-varying channels included.
     std::unique_ptr<Far::TopologyRefiner> refiner(Far::TopologyRefinerFactory<Far::TopologyDescriptor>::Create(base));
     if (!refiner) throw std::runtime_error("face-varying: OpenSubdiv could not copy the base level");
-    // PatchTableBuilder's options, plus the face-varying tables.
-    Far::PatchTableFactory::Options options(table.GetIsolationLevel());
-    options.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
-    options.shareEndCapPatchPoints = false;
-    options.generateVaryingTables = false;
-    options.SetPatchPrecision<double>();
+    // The patch table's options, plus the face-varying tables.
+    Far::PatchTableFactory::Options options = farPatchOptions(table.GetIsolationLevel());
     const Far::TopologyRefiner::AdaptiveOptions adaptive = options.GetRefineAdaptiveOptions();
     options.generateFVarTables = true;
     options.generateFVarLegacyLinearPatches = true;  // linear channels only (above)

@@ -35,15 +35,20 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     return std::move(builder.attempt_);
 }
 
-// Adaptive refinement and Far's table with Gregory end caps, the baseline
-// that the caps then replace patch by patch.
-void PatchTableBuilder::refine(const Far::TopologyRefiner& source) {
-    refined_ = refinerToRefine(source, options_.keepTopology);
-    Far::PatchTableFactory::Options patchOptions(isolationLevel_);
+Far::PatchTableFactory::Options farPatchOptions(int isolationLevel) {
+    Far::PatchTableFactory::Options patchOptions(isolationLevel);
     patchOptions.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
     patchOptions.shareEndCapPatchPoints = false;
     patchOptions.generateVaryingTables = false;
     patchOptions.SetPatchPrecision<double>();
+    return patchOptions;
+}
+
+// Adaptive refinement and Far's table with Gregory end caps, the baseline
+// that the caps then replace patch by patch.
+void PatchTableBuilder::refine(const Far::TopologyRefiner& source) {
+    refined_ = refinerToRefine(source, options_.keepTopology);
+    const Far::PatchTableFactory::Options patchOptions = farPatchOptions(isolationLevel_);
     refined_->RefineAdaptive(patchOptions.GetRefineAdaptiveOptions());
     out_.farTable_.reset(Far::PatchTableFactory::Create(*refined_, patchOptions));
     if (!out_.farTable_) throw std::runtime_error("OpenSubdiv could not build a patch table");

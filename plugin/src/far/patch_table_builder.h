@@ -7,6 +7,7 @@
 #include "face_locator.h"
 #include "osdg2/far/patch_table.h"
 
+#include <opensubdiv/far/patchTableFactory.h>
 #include <opensubdiv/far/stencilTable.h>
 
 #include <memory>
@@ -16,6 +17,11 @@
 namespace osdg2::far {
 
 // === Steps used by the builder, each in its own file
+
+// patch_table_builder.cpp: the options of Far's table that the caps replace
+// patches of (Gregory basis end caps, not shared, double precision); the
+// face-varying tables (face_varying.cpp) are built with the same.
+Far::PatchTableFactory::Options farPatchOptions(int isolationLevel);
 
 // base_level.cpp: a copy of `source`'s base level to refine adaptively: an
 // independent copy (the table keeps it), or one sharing the base level with
