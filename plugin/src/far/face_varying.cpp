@@ -13,14 +13,13 @@
 #include "osdg2/far/export_table.h"
 #include "patch_table_builder.h"
 
-#include <utility>
-
-#include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/patchTableFactory.h>
+#include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace osdg2::far {
 
