@@ -22,7 +22,12 @@ void main() {
     const uint c = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * dispatch.rowLength;
     if (c >= dispatch.count) return;
     const uint begin = stencilOffsets[c], end = stencilOffsets[c + 1u];
-    if (begin == end) return;
+    if (begin == end) {
+        controlPoints[3u * c] = 0.0;
+        controlPoints[3u * c + 1u] = 0.0;
+        controlPoints[3u * c + 2u] = 0.0;
+        return;
+    }
     // Relative to the stencil's first base vertex (the weights sum to 1).
     const uint o = 3u * stencilIndices[begin];
     const vec3 origin = vec3(basePositions[o], basePositions[o + 1u], basePositions[o + 2u]);

@@ -18,7 +18,12 @@ void Stencils(uint3 id : SV_DispatchThreadID) {
     const uint c = id.x + id.y * osdg2Dispatch.rowLength;
     if (c >= osdg2Dispatch.count) return;
     const uint begin = stencilOffsets[c], end = stencilOffsets[c + 1u];
-    if (begin == end) return;
+    if (begin == end) {
+        controlPoints[3u * c] = 0.0;
+        controlPoints[3u * c + 1u] = 0.0;
+        controlPoints[3u * c + 2u] = 0.0;
+        return;
+    }
     // Relative to the stencil's first base vertex (the weights sum to 1).
     const uint o = 3u * stencilIndices[begin];
     const float3 origin = float3(basePositions[o], basePositions[o + 1u], basePositions[o + 2u]);

@@ -451,7 +451,7 @@ std::vector<Real> Table::controlPoints(const std::vector<Real>& basePositions) c
     std::vector<Real> points(3 * static_cast<std::size_t>(count));
     for (int c = 0; c < count; ++c) {
         const std::uint32_t begin = stencilOffsets[c], end = stencilOffsets[c + 1];
-        if (begin == end) continue;
+        if (begin == end) continue;  // an empty stencil is the point 0
         // Relative to the stencil's first base vertex (the rows are affine).
         const Real* origin = basePositions.data() + 3 * static_cast<std::size_t>(stencilIndices[begin]);
         Real x = 0, y = 0, z = 0;
