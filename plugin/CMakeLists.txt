@@ -1,13 +1,28 @@
-# Stencil math: no OpenSubdiv, no Vulkan.
-add_library(osdg2_stencil STATIC
+# The libraries: static unless BUILD_SHARED_LIBS, position-independent either
+# way (CMAKE_POSITION_INDEPENDENT_CODE). Targets osdg2_<name>, files
+# libosdg2_<name>.a (or .so), used as osdg2::<name> (ALIAS here, EXPORT_NAME
+# in the installed package).
+function(osdg2_library name)
+  add_library(osdg2_${name} ${ARGN})
+  add_library(osdg2::${name} ALIAS osdg2_${name})
+  set_target_properties(osdg2_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(osdg2_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+endfunction()
+
+# Stencil math: no OpenSubdiv, no Vulkan. The public headers include
+# <Eigen/Dense>, so Eigen is a usage requirement.
+osdg2_library(stencil
   src/stencil/bernstein.cpp
   src/stencil/cap_stencil.cpp
   src/stencil/continuity.cpp
 )
-target_include_directories(osdg2_stencil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(osdg2_stencil PUBLIC Eigen3::Eigen)
-find_package(Threads REQUIRED)
-target_link_libraries(osdg2_stencil PUBLIC Threads::Threads)
+target_compile_features(osdg2_stencil PUBLIC cxx_std_17)
+target_link_libraries(osdg2_stencil PUBLIC Eigen3::Eigen Threads::Threads)
+if(OSDG2_SANITIZE)
+  # Whoever links the instrumented libraries needs the sanitizer runtimes.
+  target_link_options(osdg2_stencil INTERFACE ${OSDG2_SANITIZE_FLAGS})
+endif()
 
 # Command-line tool.
 add_executable(osdg2
@@ -19,13 +34,15 @@ add_executable(osdg2
   cli/export_command.cpp
   cli/eval_command.cpp
   cli/fairness_command.cpp
+  cli/tessellate_command.cpp
 )
 target_include_directories(osdg2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_compile_definitions(osdg2 PRIVATE OSDG2_SHAPES_DIR="${OSDG2_SHAPES_DIR}")
+target_compile_definitions(osdg2 PRIVATE OSDG2_SHAPES_DIR="${OSDG2_SHAPES_DIR}"
+                           OSDG2_VULKAN=$<BOOL:${OSDG2_VULKAN}>)
 
 # OpenSubdiv bridge: base cages and Far tables; no Vulkan.
 find_package(OpenSubdiv REQUIRED)
-add_library(osdg2_far STATIC
+osdg2_library(far
   src/far/mesh.cpp
   src/far/patch_table.cpp
   src/far/patch_table_builder.cpp
@@ -40,44 +57,54 @@ add_library(osdg2_far STATIC
   src/osd/edge_continuity.cpp
   src/osd/fairness.cpp
 )
-target_include_directories(osdg2_far PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(osdg2_far PUBLIC osdg2_stencil OpenSubdiv::osdCPU)
 target_link_libraries(osdg2 PRIVATE osdg2_far)
 
 # CPU tessellation (the reference for the Vulkan one).
 target_sources(osdg2_far PRIVATE src/osd/tessellation.cpp)
 
+# osdg2::osdg2: every library of this build.
+add_library(osdg2_all INTERFACE)
+add_library(osdg2::osdg2 ALIAS osdg2_all)
+set_target_properties(osdg2_all PROPERTIES EXPORT_NAME osdg2)
+target_link_libraries(osdg2_all INTERFACE osdg2_far)
+
 # Vulkan compute back end. The shaders (../shaders) are compiled to SPIR-V at
 # build time and embedded as uint32_t arrays in generated headers (build dir
-# only). The loader is opened at run time (dlopen), so only the headers are
-# needed to build.
-find_program(OSDG2_GLSLANG_VALIDATOR glslangValidator REQUIRED)
-find_path(OSDG2_VULKAN_INCLUDE_DIR vulkan/vulkan.h REQUIRED)
-set(OSDG2_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
-set(OSDG2_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders)
-set(OSDG2_SPIRV_HEADERS)
-# Each shader in float (_f32) and double (_f64, -DOSDG2_DOUBLE).
-foreach(shader stencils eval_patches tessellate)
-  foreach(precision f32 f64)
-    set(defines)
-    if(precision STREQUAL "f64")
-      set(defines -DOSDG2_DOUBLE)
-    endif()
-    set(header ${OSDG2_SPIRV_DIR}/${shader}_${precision}.spv.h)
-    add_custom_command(
-      OUTPUT ${header}
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${OSDG2_SPIRV_DIR}
-      COMMAND ${OSDG2_GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${defines} -I${OSDG2_SHADER_DIR}
-              --vn osdg2_spv_${shader}_${precision} -o ${header} ${OSDG2_SHADER_DIR}/${shader}.comp
-      DEPENDS ${OSDG2_SHADER_DIR}/${shader}.comp ${OSDG2_SHADER_DIR}/patch_eval.glsl
-      COMMENT "glslangValidator ${shader}.comp (${precision})"
-      VERBATIM)
-    list(APPEND OSDG2_SPIRV_HEADERS ${header})
+# only). The loader is opened at run time (dlopen): only the headers are used
+# (Vulkan::Headers; FindVulkan also wants the loader's development library,
+# which Debian ships with them in libvulkan-dev).
+if(OSDG2_VULKAN)
+  find_program(OSDG2_GLSLANG_VALIDATOR glslangValidator REQUIRED)
+  find_package(Vulkan REQUIRED)
+  set(OSDG2_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
+  set(OSDG2_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders)
+  set(OSDG2_SPIRV_HEADERS)
+  # Each shader in float (_f32) and double (_f64, -DOSDG2_DOUBLE).
+  foreach(shader stencils eval_patches tessellate)
+    foreach(precision f32 f64)
+      set(defines)
+      if(precision STREQUAL "f64")
+        set(defines -DOSDG2_DOUBLE)
+      endif()
+      set(header ${OSDG2_SPIRV_DIR}/${shader}_${precision}.spv.h)
+      add_custom_command(
+        OUTPUT ${header}
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${OSDG2_SPIRV_DIR}
+        COMMAND ${OSDG2_GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${defines} -I${OSDG2_SHADER_DIR}
+                --vn osdg2_spv_${shader}_${precision} -o ${header} ${OSDG2_SHADER_DIR}/${shader}.comp
+        DEPENDS ${OSDG2_SHADER_DIR}/${shader}.comp ${OSDG2_SHADER_DIR}/patch_eval.glsl
+        COMMENT "glslangValidator ${shader}.comp (${precision})"
+        VERBATIM)
+      list(APPEND OSDG2_SPIRV_HEADERS ${header})
+    endforeach()
   endforeach()
-endforeach()
-add_library(osdg2_vk STATIC src/vk/context.cpp src/vk/evaluator.cpp ${OSDG2_SPIRV_HEADERS})
-target_include_directories(osdg2_vk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${OSDG2_VULKAN_INCLUDE_DIR}
-                           PRIVATE ${OSDG2_SPIRV_DIR})
-target_link_libraries(osdg2_vk PUBLIC osdg2_far ${CMAKE_DL_LIBS})
-target_link_libraries(osdg2 PRIVATE osdg2_vk)
-target_sources(osdg2 PRIVATE cli/tessellate_command.cpp cli/bench_vulkan_command.cpp)
+  add_custom_target(osdg2_vk_shaders DEPENDS ${OSDG2_SPIRV_HEADERS})
+  osdg2_library(vk src/vk/context.cpp src/vk/evaluator.cpp)
+  add_dependencies(osdg2_vk osdg2_vk_shaders)
+  target_include_directories(osdg2_vk PRIVATE ${OSDG2_SPIRV_DIR})
+  target_link_libraries(osdg2_vk PUBLIC osdg2_far Vulkan::Headers PRIVATE ${CMAKE_DL_LIBS})
+  target_link_libraries(osdg2 PRIVATE osdg2_vk)
+  target_link_libraries(osdg2_all INTERFACE osdg2_vk)
+  target_sources(osdg2 PRIVATE cli/bench_vulkan_command.cpp)
+endif()

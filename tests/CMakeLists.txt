@@ -47,9 +47,11 @@ add_dependencies(malformed_corpus_test osdg2)
 
 # Vulkan back end; the test selects lavapipe itself (VK_ICD_FILENAMES) unless
 # VK_ICD_FILENAMES, VK_DRIVER_FILES or OSDG2_VK_DEVICE is set.
-osdg2_add_test(vulkan_test vulkan_test.cpp)
-target_link_libraries(vulkan_test PRIVATE osdg2_vk)
-add_dependencies(vulkan_test osdg2)
+if(OSDG2_VULKAN)
+  osdg2_add_test(vulkan_test vulkan_test.cpp)
+  target_link_libraries(vulkan_test PRIVATE osdg2_vk)
+  add_dependencies(vulkan_test osdg2)
+endif()
 
 osdg2_add_test(fairness_test fairness_test.cpp)
 target_link_libraries(fairness_test PRIVATE osdg2_far)

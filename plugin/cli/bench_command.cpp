@@ -432,7 +432,11 @@ int runBench(const std::vector<std::string>& args) {
     const std::vector<std::string> rest(args.begin() + 1, args.end());
     if (args[0] == "stencil") return benchStencil(rest);
     if (args[0] == "patches") return benchPatches(rest);
+#if OSDG2_VULKAN
     if (args[0] == "vulkan") return benchVulkan(rest);
+#else
+    if (args[0] == "vulkan") return reportNoVulkan("bench vulkan");
+#endif
     throw UsageError("unknown benchmark '" + args[0] + "' (expected stencil or patches)");
 }
 

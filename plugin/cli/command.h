@@ -27,13 +27,18 @@ const std::string& optionValue(const std::vector<std::string>& args, std::size_t
 // writes to standard output. Throws std::runtime_error naming the path.
 void writeOutput(const std::string& path, const std::function<void(std::ostream&)>& write);
 
+// For a Vulkan request in a build configured with -DOSDG2_VULKAN=OFF: prints
+// "osdg2 <what>: no Vulkan back end in this build (...)" and returns 3, the
+// exit code for a missing Vulkan device.
+int reportNoVulkan(const std::string& what);
+
 int runStencil(const std::vector<std::string>& args);
 int runBench(const std::vector<std::string>& args);
 int runInfo(const std::vector<std::string>& args);
 int runExport(const std::vector<std::string>& args);
 int runEval(const std::vector<std::string>& args);
 int runTessellate(const std::vector<std::string>& args);
-// `osdg2 bench vulkan` (bench_vulkan_command.cpp), routed from runBench.
+// `osdg2 bench vulkan` (bench_vulkan_command.cpp, Vulkan builds only), routed from runBench.
 int benchVulkan(const std::vector<std::string>& args);
 int runFairness(const std::vector<std::string>& args);
 

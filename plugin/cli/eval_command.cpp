@@ -5,7 +5,9 @@
 #include "surface.h"
 
 #include "osdg2/osd/cpu_evaluator.h"
+#if OSDG2_VULKAN
 #include "osdg2/vk/evaluator.h"
+#endif
 
 #include <cerrno>
 #include <cmath>
@@ -63,6 +65,46 @@ std::vector<EvalPoint> readPoints(const std::string& path, int numPtexFaces) {
     return points;
 }
 
+#if OSDG2_VULKAN
+// The points on the Vulkan device, from the patch table's own tables (float
+// records); exit 3 without a device.
+int evalOnVulkan(const Surface& surface, const std::vector<EvalPoint>& points, const std::vector<int>& patches,
+                 const std::string& output) {
+    const far::PatchTable& table = *surface.table;
+    std::vector<vk::PointRecord> records(points.size());
+    try {
+        vk::VkEvaluator evaluator(vk::Context::create(), table);
+        std::vector<Osd::PatchCoord> coords(points.size());
+        for (std::size_t p = 0; p < points.size(); ++p) {
+            coords[p].handle.patchIndex = patches[p];
+            coords[p].s = static_cast<float>(points[p].u);
+            coords[p].t = static_cast<float>(points[p].v);
+        }
+        evaluator.EvalStencils(surface.mesh.positions);
+        evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
+    } catch (const vk::Unavailable& error) {
+        std::cerr << "osdg2 eval: " << error.what() << "\n";
+        return 3;
+    }
+    writeOutput(output, [&](std::ostream& out) {
+        std::string line;
+        for (const vk::PointRecord& record : records) {
+            line.clear();
+            for (const float* vector : {record.position, record.du, record.dv, record.duu, record.duv, record.dvv,
+                                        record.normal})
+                for (int c = 0; c < 3; ++c) line += formatNumber(vector[c]) + " ";
+            line += formatNumber(record.mean) + " " + formatNumber(record.gaussian) + "\n";
+            out << line;
+        }
+    });
+    return 0;
+}
+#else
+int evalOnVulkan(const Surface&, const std::vector<EvalPoint>&, const std::vector<int>&, const std::string&) {
+    return reportNoVulkan("eval: --backend vulkan");
+}
+#endif
+
 }  // namespace
 
 int runEval(const std::vector<std::string>& args) {
@@ -93,36 +135,7 @@ int runEval(const std::vector<std::string>& args) {
             throw std::runtime_error(pointsPath + ":" + std::to_string(points[p].line) + ": no patch on ptex face " +
                                      std::to_string(points[p].face) + " (a hole)");
     }
-    if (backend == "vulkan") {
-        // On the device, from the patch table's own tables (float records).
-        std::vector<vk::PointRecord> records(points.size());
-        try {
-            vk::VkEvaluator evaluator(vk::Context::create(), table);
-            std::vector<Osd::PatchCoord> coords(points.size());
-            for (std::size_t p = 0; p < points.size(); ++p) {
-                coords[p].handle.patchIndex = patches[p];
-                coords[p].s = static_cast<float>(points[p].u);
-                coords[p].t = static_cast<float>(points[p].v);
-            }
-            evaluator.EvalStencils(surface.mesh.positions);
-            evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
-        } catch (const vk::Unavailable& error) {
-            std::cerr << "osdg2 eval: " << error.what() << "\n";
-            return 3;
-        }
-        writeOutput(output, [&](std::ostream& out) {
-            std::string line;
-            for (const vk::PointRecord& record : records) {
-                line.clear();
-                for (const float* vector : {record.position, record.du, record.dv, record.duu, record.duv, record.dvv,
-                                            record.normal})
-                    for (int c = 0; c < 3; ++c) line += formatNumber(vector[c]) + " ";
-                line += formatNumber(record.mean) + " " + formatNumber(record.gaussian) + "\n";
-                out << line;
-            }
-        });
-        return 0;
-    }
+    if (backend == "vulkan") return evalOnVulkan(surface, points, patches, output);
     const std::vector<Eigen::Vector3d> controlPoints = osd::controlPoints(table, surface.mesh.positions);
     writeOutput(output, [&](std::ostream& out) {
         std::string line;

@@ -55,6 +55,11 @@ void writeOutput(const std::string& path, const std::function<void(std::ostream&
     }
 }
 
+int reportNoVulkan(const std::string& what) {
+    std::cerr << "osdg2 " << what << ": no Vulkan back end in this build (configured with -DOSDG2_VULKAN=OFF)\n";
+    return 3;
+}
+
 }  // namespace osdg2::cli
 
 namespace {

@@ -7,7 +7,9 @@
 #include "surface.h"
 
 #include "osdg2/osd/tessellation.h"
+#if OSDG2_VULKAN
 #include "osdg2/vk/evaluator.h"
+#endif
 
 #include <cstdint>
 #include <iostream>
@@ -62,6 +64,35 @@ void writePly(std::ostream& out, const std::vector<OutputVertex>& vertices, cons
     }
 }
 
+#if OSDG2_VULKAN
+// vk::VkEvaluator::Tessellate; 3 (after one line) without a Vulkan device, else 0.
+int tessellateOnVulkan(const Surface& surface, int samples, std::vector<OutputVertex>& vertices,
+                       std::vector<std::uint32_t>& indices) {
+    const far::PatchTable& table = *surface.table;
+    vk::Tessellation tessellation;
+    try {
+        vk::VkEvaluator evaluator(vk::Context::create(), table);
+        evaluator.EvalStencils(surface.mesh.positions);
+        evaluator.Tessellate(samples, tessellation);
+    } catch (const vk::Unavailable& error) {
+        std::cerr << "osdg2 tessellate: " << error.what() << "\n";
+        return 3;
+    }
+    vertices.resize(tessellation.vertices.size());
+    for (std::size_t k = 0; k < vertices.size(); ++k) {
+        const vk::PointRecord& r = tessellation.vertices[k];
+        vertices[k] = {{r.position[0], r.position[1], r.position[2], r.normal[0], r.normal[1], r.normal[2], r.mean,
+                        r.gaussian, r.kMax, r.kMin}};
+    }
+    indices = tessellation.pattern->indices;
+    return 0;
+}
+#else
+int tessellateOnVulkan(const Surface&, int, std::vector<OutputVertex>&, std::vector<std::uint32_t>&) {
+    return reportNoVulkan("tessellate: --backend vulkan");
+}
+#endif
+
 }  // namespace
 
 int runTessellate(const std::vector<std::string>& args) {
@@ -97,22 +128,8 @@ int runTessellate(const std::vector<std::string>& args) {
     std::vector<OutputVertex> vertices;
     std::vector<std::uint32_t> indices;
     if (backend == "vulkan") {
-        vk::Tessellation tessellation;
-        try {
-            vk::VkEvaluator evaluator(vk::Context::create(), table);
-            evaluator.EvalStencils(surface.mesh.positions);
-            evaluator.Tessellate(samples, tessellation);
-        } catch (const vk::Unavailable& error) {
-            std::cerr << "osdg2 tessellate: " << error.what() << "\n";
-            return 3;
-        }
-        vertices.resize(tessellation.vertices.size());
-        for (std::size_t k = 0; k < vertices.size(); ++k) {
-            const vk::PointRecord& r = tessellation.vertices[k];
-            vertices[k] = {{r.position[0], r.position[1], r.position[2], r.normal[0], r.normal[1], r.normal[2], r.mean,
-                            r.gaussian, r.kMax, r.kMin}};
-        }
-        indices = tessellation.pattern->indices;
+        const int status = tessellateOnVulkan(surface, samples, vertices, indices);
+        if (status != 0) return status;
     } else {
         const osd::CpuTessellation tessellation = osd::tessellate(table, surface.mesh.positions, samples);
         vertices.resize(tessellation.vertices.size());
