@@ -66,3 +66,42 @@ if(OSDG2_BUILD_VIEWER)
     OSDG2_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
   add_dependencies(viewer_test osdg2-viewer)
 endif()
+
+# Packaging (label `package`, tests/package/package_test.sh): osdg2 as other
+# projects use it. These configure and build whole projects in temporary
+# folders: `install` uses this tree's `cmake --install`, `subproject` builds
+# the CPU library and CLI once more (skipped under OSDG2_SANITIZE, as is the
+# configure-only `cpu_only`).
+set(osdg2_package_test ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh)
+set(osdg2_package_tests package.subproject package.cpu_only package.plugin)
+set(osdg2_package_common
+  cxx=${CMAKE_CXX_COMPILER} generator=${CMAKE_GENERATOR} sanitize=$<BOOL:${OSDG2_SANITIZE}>
+  example=${PROJECT_SOURCE_DIR}/examples/limit_points mesh=${OSDG2_MESH_DIR}/catmark_cube.obj)
+if(OSDG2_INSTALL)
+  add_test(NAME package.install COMMAND bash ${osdg2_package_test} install ${osdg2_package_common}
+           build=${PROJECT_BINARY_DIR} libdir=${CMAKE_INSTALL_LIBDIR} shared=$<BOOL:${BUILD_SHARED_LIBS}>
+           vulkan=$<BOOL:${OSDG2_VULKAN}> viewer=$<BOOL:${OSDG2_BUILD_VIEWER}>)
+  set_tests_properties(package.install PROPERTIES TIMEOUT 300)
+  list(APPEND osdg2_package_tests package.install)
+endif()
+add_test(NAME package.subproject COMMAND bash ${osdg2_package_test} subproject ${osdg2_package_common}
+         source=${PROJECT_SOURCE_DIR})
+add_test(NAME package.cpu_only COMMAND bash ${osdg2_package_test} cpu-only ${osdg2_package_common}
+         source=${PROJECT_SOURCE_DIR})
+set_tests_properties(package.subproject PROPERTIES TIMEOUT 900)
+set_tests_properties(package.cpu_only PROPERTIES TIMEOUT 120)
+
+add_library(osdg2_plugin_probe OBJECT package/plugin_probe.cpp)
+target_link_libraries(osdg2_plugin_probe PRIVATE osdg2_far)
+add_executable(plugin_loader package/plugin_loader.cpp)
+target_link_libraries(plugin_loader PRIVATE ${CMAKE_DL_LIBS})
+set(osdg2_plugin_archives $<TARGET_FILE:osdg2_far> $<TARGET_FILE:osdg2_stencil>)
+if(OSDG2_VULKAN)
+  list(PREPEND osdg2_plugin_archives $<TARGET_FILE:osdg2_vk>)
+endif()
+add_test(NAME package.plugin COMMAND bash ${osdg2_package_test} plugin ${osdg2_package_common}
+         object=$<TARGET_OBJECTS:osdg2_plugin_probe> loader=$<TARGET_FILE:plugin_loader>
+         osdg2=$<TARGET_FILE:osdg2> "archives=${osdg2_plugin_archives}"
+         "libraries=${OpenSubdiv_CPU_LIBRARY};-l${CMAKE_DL_LIBS}")
+set_tests_properties(package.plugin PROPERTIES TIMEOUT 120)
+set_tests_properties(${osdg2_package_tests} PROPERTIES LABELS package SKIP_RETURN_CODE 77)
