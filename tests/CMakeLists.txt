@@ -88,7 +88,8 @@ add_test(NAME package.subproject COMMAND bash ${osdg2_package_test} subproject $
          source=${PROJECT_SOURCE_DIR})
 add_test(NAME package.cpu_only COMMAND bash ${osdg2_package_test} cpu-only ${osdg2_package_common}
          source=${PROJECT_SOURCE_DIR})
-set_tests_properties(package.subproject PROPERTIES TIMEOUT 900)
+# COST: started first in a fresh tree (no CTest timings yet), beside the suites rather than after them.
+set_tests_properties(package.subproject PROPERTIES TIMEOUT 900 COST 1000)
 set_tests_properties(package.cpu_only PROPERTIES TIMEOUT 120)
 
 add_library(osdg2_plugin_probe OBJECT package/plugin_probe.cpp)
