@@ -52,6 +52,7 @@ osdg2_library(far
   src/far/vertex_stencils.cpp
   src/far/local_points.cpp
   src/far/cap_composition.cpp
+  src/far/base_cage_stencils.cpp
   src/osd/cpu_evaluator.cpp
   src/far/export_table.cpp
   src/osd/edge_continuity.cpp
@@ -81,7 +82,7 @@ if(OSDG2_VULKAN)
   set(OSDG2_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders)
   set(OSDG2_SPIRV_HEADERS)
   # Each shader in float (_f32) and double (_f64, -DOSDG2_DOUBLE).
-  foreach(shader stencils eval_patches tessellate)
+  foreach(shader stencils local_points eval_patches tessellate)
     foreach(precision f32 f64)
       set(defines)
       if(precision STREQUAL "f64")

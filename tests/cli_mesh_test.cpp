@@ -49,7 +49,8 @@ int countAfter(const std::string& text, const std::string& label) {
 }
 
 TEST(InfoCommand, CarListsBisepticAndGregoryPatches) {
-    const ToolRun run = runTool("info " + meshPath("catmark_car"));
+    // At level 2 the car's semi-sharp creases have not decayed: Gregory end caps there.
+    const ToolRun run = runTool("info " + meshPath("catmark_car") + " --level 2");
     ASSERT_EQ(run.exitCode, 0) << run.output;
     EXPECT_GT(countAfter(run.output, "biseptic"), 0) << run.output;
     EXPECT_GT(countAfter(run.output, "gregory"), 0) << run.output;

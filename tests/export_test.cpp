@@ -38,6 +38,18 @@ std::string readFile(const std::string& path) {
     return text.str();
 }
 
+// The car at isolation level 2, where its semi-sharp creases leave Gregory
+// end caps, so that the exports carry all three patch kinds.
+far::PatchTableOptions optionsFor(const std::string& shape) {
+    far::PatchTableOptions options;
+    if (shape == "catmark_car") options.isolationLevel = 2;
+    return options;
+}
+std::string levelArgument(const std::string& shape) {
+    const int level = optionsFor(shape).isolationLevel;
+    return level > 0 ? " --level " + std::to_string(level) : "";
+}
+
 struct Reference {
     far::Mesh mesh;
     std::unique_ptr<far::PatchTable> table;
@@ -45,7 +57,7 @@ struct Reference {
     double scale = 1;  // bounding box diagonal of the cage
 
     explicit Reference(const std::string& shape) : mesh(far::readObj(meshPath(shape))) {
-        table = far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh));
+        table = far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), optionsFor(shape));
         points = osd::controlPoints(*table, mesh.positions);
         Eigen::AlignedBox3d box;
         for (const auto& p : mesh.positions) box.extend(p);
@@ -71,7 +83,7 @@ TEST(ExportCommand, StencilFilesReadBackToTheSameSurface) {
         for (const std::string extension : {".json", ".bin"}) {
             SCOPED_TRACE(shape + extension);
             const std::string path = ::testing::TempDir() + "export_" + shape + extension;
-            ASSERT_EQ(runTool("export " + meshPath(shape) + " --stencils " + path), 0);
+            ASSERT_EQ(runTool("export " + meshPath(shape) + levelArgument(shape) + " --stencils " + path), 0);
             const osdg2_export::Table table = osdg2_export::readFile(path);
             ASSERT_EQ(static_cast<int>(table.patches.size()), reference.table->GetNumPatches());
             EXPECT_EQ(table.numBaseVertices, static_cast<int>(reference.mesh.positions.size()));
@@ -111,7 +123,7 @@ TEST(ExportCommand, BezierJsonEvaluatesToTheSameSurface) {
         SCOPED_TRACE(shape);
         const Reference reference(shape);
         const std::string path = ::testing::TempDir() + "bezier_" + shape + ".json";
-        ASSERT_EQ(runTool("export " + meshPath(shape) + " --bezier " + path), 0);
+        ASSERT_EQ(runTool("export " + meshPath(shape) + levelArgument(shape) + " --bezier " + path), 0);
         const test::Json json = test::parseJson(readFile(path));
         const test::Json& patches = json["patches"];
         ASSERT_EQ(static_cast<int>(patches.size()), reference.table->GetNumPatches());

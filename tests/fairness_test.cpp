@@ -26,6 +26,7 @@ Comparison compare(const std::string& name) {
     const auto fairLimit = far::PatchTableFactory::Create(*refiner, options);
     options.variant = stencil::Variant::Loop04;
     options.isolationLevel = fairLimit->GetIsolationLevel();
+    options.secondaryLevel = fairLimit->GetSecondaryLevel();
     const auto loop04 = far::PatchTableFactory::Create(*refiner, options);
     options.g2EndCaps = false;
     const auto gregory = far::PatchTableFactory::Create(*refiner, options);

@@ -73,6 +73,7 @@ TEST_P(G2OnShapes, BisepticEdgesAreG2AndGregoryEdgesAreNot) {
     far::PatchTableOptions gregoryOptions;
     gregoryOptions.g2EndCaps = false;
     gregoryOptions.isolationLevel = g2.table->GetIsolationLevel();
+    gregoryOptions.secondaryLevel = g2.table->GetSecondaryLevel();
     const Built gregory = build(shape(name), gregoryOptions);
     ASSERT_EQ(count(*gregory.table, far::PatchKind::Biseptic), 0);
     const osd::EdgeGap baseline =
@@ -82,7 +83,12 @@ TEST_P(G2OnShapes, BisepticEdgesAreG2AndGregoryEdgesAreNot) {
                 name, g2.table->GetIsolationLevel(), gap.edges, gap.curvature, gap.normalAngle, gap.position,
                 baseline.edges, baseline.curvature, baseline.normalAngle);
     EXPECT_GT(gap.edges, 0);
-    EXPECT_LE(gap.curvature, 1e-9);
+    // The bishop's caps at its decayed creases (level 6) sit on 2-rings whose
+    // curvature across the crease is thousands of times that along their
+    // edges: there one unit in the last place of the double cap weights moves
+    // the gap by as much as it measures (README, "precision").
+    const double bound = std::string(name) == "catmark_bishop" ? 5e-9 : 1e-9;
+    EXPECT_LE(gap.curvature, bound);
     EXPECT_LE(gap.normalAngle, 1e-9);
     EXPECT_LE(gap.position, 1e-12);
     // The same test on OpenSubdiv's Gregory end caps must fail.
@@ -94,7 +100,9 @@ INSTANTIATE_TEST_SUITE_P(Shapes, G2OnShapes,
                          ::testing::Values("catmark_cube", "catmark_lefthanded", "catmark_righthanded",
                                            "catmark_toroidal_tet", "catmark_pyramid", "catmark_car", "catmark_bishop",
                                            "catmark_rook", "catmark_pawn", "catmark_xord_interior", "catmark_pole8",
-                                           "catmark_pole64", "catmark_nonquads"),
+                                           "catmark_pole64", "catmark_nonquads", "catmark_cubes_semisharp",
+                                           "catmark_chaikin1", "catmark_pyramid_creases2", "catmark_cube_creases1",
+                                           "catmark_helmet"),
                          [](const auto& parameter) { return std::string(parameter.param); });
 
 TEST(G2OnJitteredMeshes, RandomCagesStayG2) {
@@ -200,9 +208,16 @@ TEST(PatchTable, RegularPatchesEqualOpenSubdiv) {
 // === Watertight
 
 TEST(PatchTable, ClosedMeshesAreWatertight) {
+    // The cubes and the Chaikin shape with their semi-sharp creases isolated
+    // to level 5 (T-junctions between levels 2 and 5); the car and the
+    // bishop at one level (2, 3), which at their creases' depth take
+    // ten times the patches.
     for (const char* name : {"catmark_cube", "catmark_car", "catmark_pole8", "catmark_bishop", "catmark_nonquads",
-                             "catmark_toroidal_tet"}) {
-        const Built g2 = build(shape(name));
+                             "catmark_toroidal_tet", "catmark_cubes_semisharp", "catmark_chaikin1"}) {
+        far::PatchTableOptions options;
+        if (std::string(name) == "catmark_car") options.isolationLevel = 2;
+        if (std::string(name) == "catmark_bishop") options.isolationLevel = 3;
+        const Built g2 = build(shape(name), options);
         const std::vector<Eigen::Vector3d> points = osd::controlPoints(*g2.table, g2.mesh.positions);
         Eigen::AlignedBox3d box;
         for (const auto& p : g2.mesh.positions) box.extend(p);
@@ -271,15 +286,50 @@ TEST(PatchTable, ReportsCoverageAndFallbackReasons) {
     const Built nonquads = build(shape("catmark_nonquads"));
     EXPECT_EQ(nonquads.table->GetIsolationLevel(), 3);  // face centres sit two diagonals away at level 2
 
-    const Built car = build(shape("catmark_car"));
+    // One isolation level for every feature (2): the car's creases (sharpness
+    // 6) are still sharp there, and their vertices fall back with the reason.
+    far::PatchTableOptions shallow;
+    shallow.isolationLevel = 2;
+    const Built car = build(shape("catmark_car"), shallow);
+    EXPECT_EQ(car.table->GetSecondaryLevel(), 2);
     int covered = 0, creases = 0;
     for (const auto& c : car.table->GetCoverage()) {
         covered += c.covered;
-        creases += c.reason == "crease at the vertex";
+        creases += c.reason.rfind("semi-sharp crease or corner at the vertex", 0) == 0;
         EXPECT_EQ(c.covered, c.reason.empty());
     }
     EXPECT_GT(covered, 0);
-    EXPECT_GT(creases, 0);
+    EXPECT_EQ(creases, 72);
+    EXPECT_GT(count(*car.table, far::PatchKind::Gregory), 0);
+}
+
+// Issue 12, part 1: semi-sharp creases decay by one per level, so past level
+// ceil(s) the vertex and its 2-ring are smooth and an interior cap applies.
+// Automatic isolation takes the creases' vertices that deep and the smooth
+// extraordinary vertices only to the secondary level.
+TEST(PatchTable, SemiSharpCreasesAreIsolatedUntilTheyDecay) {
+    struct Case {
+        const char* name;
+        int isolation, secondary;
+    };
+    for (const Case& c : {Case{"catmark_car", 6, 2}, Case{"catmark_bishop", 6, 3}, Case{"catmark_rook", 8, 3}}) {
+        const Built built = build(shape(c.name));
+        EXPECT_EQ(built.table->GetIsolationLevel(), c.isolation) << c.name;
+        EXPECT_EQ(built.table->GetSecondaryLevel(), c.secondary) << c.name;
+        int deep = 0;
+        for (const auto& coverage : built.table->GetCoverage()) {
+            EXPECT_TRUE(coverage.covered) << c.name << ": " << coverage.reason;
+            deep += coverage.level == c.isolation;
+        }
+        EXPECT_GT(deep, 0) << c.name;  // the crease vertices, at the depth where their creases decayed
+        EXPECT_EQ(count(*built.table, far::PatchKind::Gregory), 0) << c.name;
+    }
+    // The negative control: one level short of the decay leaves the crease
+    // vertices to Gregory end caps.
+    far::PatchTableOptions shortOfDecay;
+    shortOfDecay.isolationLevel = 5;
+    shortOfDecay.secondaryLevel = 2;
+    const Built car = build(shape("catmark_car"), shortOfDecay);
     EXPECT_GT(count(*car.table, far::PatchKind::Gregory), 0);
 }
 
@@ -346,15 +396,19 @@ TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
         for (int c = 0; c < 3; ++c) base.push_back(static_cast<float>(p[c]));
     std::vector<float> osdOut(3 * stencils.GetNumStencils()), ours(3 * stencils.GetNumStencils());
     const OpenSubdiv::Osd::BufferDescriptor desc(0, 3, 3);
-    ASSERT_TRUE(OpenSubdiv::Osd::CpuEvaluator::EvalStencils(base.data(), desc, osdOut.data(), desc, stencils.sizes.data(),
-                                                            stencils.offsets.data(), stencils.indices.data(),
-                                                            stencils.weightsFloat.data(), 0, stencils.GetNumStencils()));
+    // OpenSubdiv's evaluator applies one stage over the base cage: the
+    // table composed into that form.
+    const far::StencilTable single = far::baseCageStencils(stencils);
+    ASSERT_EQ(single.GetNumStencils(), stencils.GetNumStencils());
+    ASSERT_TRUE(OpenSubdiv::Osd::CpuEvaluator::EvalStencils(base.data(), desc, osdOut.data(), desc, single.sizes.data(),
+                                                            single.offsets.data(), single.indices.data(),
+                                                            single.weightsFloat.data(), 0, single.GetNumStencils()));
     ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<float>(base.data(), desc, ours.data(), desc, stencils));
     const std::vector<Eigen::Vector3d> exact = osd::controlPoints(*car.table, car.mesh.positions);
     double worst = 0.0;
     for (int s = 0; s < stencils.GetNumStencils(); ++s) {
         for (int c = 0; c < 3; ++c) {
-            EXPECT_FLOAT_EQ(osdOut[3 * s + c], ours[3 * s + c]);
+            EXPECT_NEAR(osdOut[3 * s + c], ours[3 * s + c], 1e-6);  // float, summed in other orders
             worst = std::max(worst, std::abs(osdOut[3 * s + c] - exact[s][c]));
         }
     }
@@ -379,6 +433,42 @@ TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
         }
     }
     EXPECT_EQ(empty, 20 * count(*car.table, far::PatchKind::Biseptic));  // pole8: every end cap replaced
+}
+
+// The two stages (the refined vertices from the base cage, then the caps'
+// and Gregory points from those) give the control points of the single
+// composed stage, and the local points really are read from the first stage.
+TEST(PatchTable, TwoStagesEqualTheBaseCageStencils) {
+    for (const char* name : {"catmark_cube", "catmark_car", "catmark_pole64", "catmark_nonquads", "catmark_helmet"}) {
+        const Built built = build(shape(name));
+        const far::StencilTable& stencils = built.table->GetControlPointStencilTable();
+        ASSERT_GT(stencils.numLocalPoints, 0) << name;
+        const far::StencilTable single = far::baseCageStencils(stencils);
+        EXPECT_EQ(single.numLocalPoints, 0);
+        std::vector<Eigen::Vector3d> twoStage(stencils.GetNumStencils()), oneStage(single.GetNumStencils());
+        const OpenSubdiv::Osd::BufferDescriptor desc(0, 3, 3);
+        ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<double>(built.mesh.positions.front().data(), desc,
+                                                            twoStage.front().data(), desc, stencils));
+        ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<double>(built.mesh.positions.front().data(), desc,
+                                                            oneStage.front().data(), desc, single));
+        Eigen::AlignedBox3d box;
+        for (const Eigen::Vector3d& position : built.mesh.positions) box.extend(position);
+        const double diagonal = box.diagonal().norm();
+        double worst = 0.0;
+        for (std::size_t s = 0; s < twoStage.size(); ++s) worst = std::max(worst, (twoStage[s] - oneStage[s]).norm());
+        EXPECT_LE(worst, 1e-12 * diagonal) << name;
+        // Negative control: the local rows applied to the base cage (one
+        // stage, as OpenSubdiv's evaluator would take this table) are wrong.
+        far::StencilTable misread = stencils;
+        misread.numLocalPoints = 0;
+        for (int& index : misread.indices) index %= misread.numBaseVertices;
+        std::vector<Eigen::Vector3d> wrong(stencils.GetNumStencils());
+        osd::CpuEvaluator::EvalStencils<double>(built.mesh.positions.front().data(), desc, wrong.front().data(), desc,
+                                                misread);
+        double misreadGap = 0.0;
+        for (std::size_t s = 0; s < wrong.size(); ++s) misreadGap = std::max(misreadGap, (wrong[s] - oneStage[s]).norm());
+        EXPECT_GT(misreadGap, 1e-3 * diagonal) << name;
+    }
 }
 
 TEST(PatchTable, EvalPatchesFloatMatchesDouble) {

@@ -18,6 +18,8 @@ namespace {
 
 const std::string kViewer = OSDG2_VIEWER_BINARY;
 const std::string kMeshDir = OSDG2_MESH_DIR;
+// The bishop at one isolation level (3): the tests here are about drawing,
+// and its creases' full depth (level 6) takes eight times the patches.
 const std::string kGoldenDir = OSDG2_GOLDEN_DIR;
 
 struct Result {
@@ -114,7 +116,7 @@ TEST(ViewerScreenshot, HasTheRequestedSize) {
 }
 
 TEST(ViewerScreenshot, ModelCoversAPlausibleShare) {
-    for (const std::string& mesh : {std::string(), kMeshDir + "/catmark_bishop.obj --up z", kMeshDir + "/catmark_torus.obj"}) {
+    for (const std::string& mesh : {std::string(), kMeshDir + "/catmark_bishop.obj --level 3 --up z", kMeshDir + "/catmark_torus.obj"}) {
         const Image image = screenshot(mesh + " --shading plain", "coverage");
         const double share = coverage(image);
         EXPECT_GT(share, 0.08) << mesh;
@@ -161,7 +163,7 @@ TEST(ViewerScreenshot, OverlaysAndFocusChangeTheImage) {
 TEST(ViewerScreenshot, CpuAndVulkanTessellatorsAgree) {
     // One tessellation pattern (watertight at the bishop's T-junctions),
     // evaluated by osd::tessellate or the compute shaders: the same picture.
-    const std::string args = kMeshDir + "/catmark_bishop.obj --up z --shading mean --range 8 --tess 6";
+    const std::string args = kMeshDir + "/catmark_bishop.obj --level 3 --up z --shading mean --range 8 --tess 6";
     const Image cpu = screenshot(args + " --tessellator cpu", "tessellator_cpu");
     const Image vulkan = screenshot(args + " --tessellator vulkan", "tessellator_vulkan");
     EXPECT_GT(coverage(cpu), 0.08);
@@ -186,7 +188,7 @@ TEST(ViewerGolden, MatchWithinTolerance) {
     const std::vector<Golden> goldens = {
         {"default_zebra", "--shading zebra"},
         {"default_mean", "--shading mean --range 2"},
-        {"bishop_patches", kMeshDir + "/catmark_bishop.obj --up z --shading patches --patch-edges"},
+        {"bishop_patches", kMeshDir + "/catmark_bishop.obj --level 3 --up z --shading patches --patch-edges"},
         {"default_compare_isophote", "--shading isophote --compare gregory"},
     };
     const bool update = std::getenv("OSDG2_UPDATE_GOLDEN") != nullptr;

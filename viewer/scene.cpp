@@ -123,6 +123,7 @@ Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh
     if (options_.needGregory) {
         // The same isolation level, so that the two differ only in the caps.
         tableOptions.isolationLevel = g2_->GetIsolationLevel();
+        tableOptions.secondaryLevel = g2_->GetSecondaryLevel();
         tableOptions.g2EndCaps = false;
         gregory_ = far::PatchTableFactory::Create(*refiner, tableOptions);
     }

@@ -42,6 +42,7 @@ int runFairness(const std::vector<std::string>& args) {
         tableOptions.variant = variant;
         tableOptions.keepTopology = true;
         tableOptions.isolationLevel = caps.GetIsolationLevel();
+        tableOptions.secondaryLevel = caps.GetSecondaryLevel();
         const auto table = variant == caps.GetVariant() ? nullptr : far::PatchTableFactory::Create(*base, tableOptions);
         reports.push_back(osd::measureFairness(caps, table ? *table : caps, surface.mesh.positions, reference,
                                                stencil::variantName(variant)));
@@ -50,6 +51,7 @@ int runFairness(const std::vector<std::string>& args) {
     gregoryOptions.g2EndCaps = false;
     gregoryOptions.keepTopology = true;
     gregoryOptions.isolationLevel = caps.GetIsolationLevel();
+    gregoryOptions.secondaryLevel = caps.GetSecondaryLevel();
     const auto gregory = far::PatchTableFactory::Create(*base, gregoryOptions);
     reports.push_back(osd::measureFairness(caps, *gregory, surface.mesh.positions, reference, "gregory"));
 

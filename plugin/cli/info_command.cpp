@@ -29,6 +29,7 @@ void writeContinuity(std::ostream& out, const Surface& surface, const SurfaceOpt
     SurfaceOptions gregoryOptions = options;
     gregoryOptions.table.g2EndCaps = false;
     gregoryOptions.table.isolationLevel = surface.table->GetIsolationLevel();
+    gregoryOptions.table.secondaryLevel = surface.table->GetSecondaryLevel();
     const auto refiner = far::createTopologyRefiner(surface.mesh);
     const auto gregory = far::PatchTableFactory::Create(*refiner, gregoryOptions.table);
     const osd::EdgeGap g2 =
@@ -88,7 +89,11 @@ int runInfo(const std::vector<std::string>& args) {
             << " other)\n"
             << "vertices: " << mesh.positions.size() << "\n"
             << "ptex faces: " << table.GetNumPtexFaces() << "\n"
-            << "isolation level: " << table.GetIsolationLevel() << "\n"
+            << "isolation level: " << table.GetIsolationLevel()
+            << (table.GetSecondaryLevel() != table.GetIsolationLevel()
+                    ? " (smooth extraordinary vertices: " + std::to_string(table.GetSecondaryLevel()) + ")"
+                    : std::string())
+            << "\n"
             << "variant: " << stencil::variantName(table.GetVariant()) << "\n"
             << "extraordinary vertices: " << table.GetCoverage().size();
         const char* separator = " (";

@@ -1,6 +1,5 @@
-// The caps' control points as stencils over the base cage: each cap stencil
-// (CapStencil, per valence) composed with the 2-ring's own stencils, and the
-// patch's points placed in its ptex frame.
+// The caps' control points as local points over their 2-rings (CapStencil,
+// per valence), and each patch's points placed in its ptex frame.
 #include "patch_table_builder.h"
 
 #include <algorithm>
@@ -17,15 +16,14 @@ void PatchTableBuilder::reserveCapRows() {
     out_.controlPointIndices_.reserve(out_.controlPointIndices_.size() + newRows_);
 }
 
-// Row r of sector k is sum_c W(r, c) S(rot_k^-1(c)), W the sector-0 weights
-// (CapStencil::sectorWeight) and S(c) the base stencil of 2-ring column c;
-// summed for eight rows at a time, rows contiguous. The sums carry their
-// rounding errors along (Knuth's two-sum) and add them at the end: summed
-// plainly, the rows of valence-64 caps were off affine invariance by 6e-15
-// (long double sums cost a fifth of the construction).
+// Row r of sector k is sum_c W(r, c) P(rot_k^-1(c)), W the sector-0 weights
+// (CapStencil::sectorWeight) and P(c) the refined vertex of 2-ring column c
+// at the cap's level: a local point over the refined vertices, as Far's end
+// cap points are.
 void PatchTableBuilder::composeCap(const Cover& cover) {
     const stencil::CapStencil& cap = *cover.cap;
     const int n = cover.ring.valence;
+    const FaceLocator& isolation = *out_.locator_;
     // Neighbouring sectors share their common boundary: C^k(u,0) =
     // C^(k+1)(0,u), point (i,0) of patch k is point (0,i) of patch k+1
     // (CapStencil's convention), and the centre is common to all. Those
@@ -38,48 +36,28 @@ void PatchTableBuilder::composeCap(const Cover& cover) {
                 std::max(sharingGap, std::abs(cap.sectorWeight(0, i * 8, column) - cap.sectorWeight(1, i, column)));
     const bool shareEdges = sharingGap <= 1e-12;
     std::vector<int> stencilOf(64 * static_cast<std::size_t>(n), -1);  // (sector, point) -> stencil
-    const std::size_t m = cover.support.size();
-    std::vector<double> sums;  // slot -> 8 sums, then their 8 rounding errors
+    std::vector<int> controlPointOf(cap.columns());                    // 2-ring column -> refined vertex
+    for (int column = 0; column < cap.columns(); ++column)
+        controlPointOf[column] = isolation.controlVertex(cover.level, cover.ring.points[column]);
+    StencilTable& stencils = out_.stencils_;
     for (int k = 0; k < n; ++k) {
         if (shareEdges && k > 0)
             for (int i = 0; i < 8; ++i) stencilOf[64 * k + i] = stencilOf[64 * (k - 1) + i * 8];
         if (shareEdges && k == n - 1 && k > 0)
             for (int i = 1; i < 8; ++i) stencilOf[64 * k + i * 8] = stencilOf[i];
-        // Eight rows at a time, so that the sums stay in cache for large supports.
-        constexpr int kBlock = 8;
-        for (int r0 = 0; r0 < 64; r0 += kBlock) {
-            sums.assign(2 * kBlock * m, 0.0);
+        for (int r = 0; r < 64; ++r) {
+            int& stencilIndex = stencilOf[64 * k + r];
+            if (stencilIndex >= 0) continue;
+            stencilIndex = stencils.GetNumStencils();
+            stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
             for (int column = 0; column < cap.columns(); ++column) {
+                const double weight = cap.weights(r, column);
+                if (weight == 0.0) continue;
                 const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
-                // A local copy of the weights and sums beside their errors
-                // in one block: no aliasing, so the eight lanes vectorize.
-                double w[kBlock];
-                std::copy_n(cap.weights.col(column).data() + r0, kBlock, w);
-                for (int e = cover.columnStart[label]; e < cover.columnStart[label + 1]; ++e) {
-                    double* block = &sums[2 * kBlock * static_cast<std::size_t>(cover.columnSlot[e])];
-                    const double scale = cover.columnWeight[e];
-                    for (int r = 0; r < kBlock; ++r) {
-                        const double term = scale * w[r], total = block[r] + term, back = total - block[r];
-                        block[kBlock + r] += (block[r] - (total - back)) + (term - back);
-                        block[r] = total;
-                    }
-                }
+                stencils.indices.push_back(controlPointOf[label]);
+                stencils.weights.push_back(weight);
             }
-            for (int r = r0; r < r0 + kBlock; ++r) {
-                int& stencilIndex = stencilOf[64 * k + r];
-                if (stencilIndex >= 0) continue;
-                StencilTable& stencils = out_.stencils_;
-                stencilIndex = stencils.GetNumStencils();
-                stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
-                for (std::size_t slot = 0; slot < m; ++slot) {
-                    const double* block = &sums[2 * kBlock * slot];
-                    const double weight = block[r - r0] + block[kBlock + r - r0];
-                    if (weight == 0.0) continue;
-                    stencils.indices.push_back(cover.support[slot]);
-                    stencils.weights.push_back(weight);
-                }
-                stencils.sizes.push_back(static_cast<int>(stencils.indices.size()) - stencils.offsets.back());
-            }
+            stencils.sizes.push_back(static_cast<int>(stencils.indices.size()) - stencils.offsets.back());
         }
         orientCapPatch(cover, k, stencilOf);
     }

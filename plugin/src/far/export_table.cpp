@@ -105,7 +105,7 @@ private:
 
 ExportTable buildExportTable(const PatchTable& table) {
     ExportTable out;
-    const StencilTable& source = table.GetControlPointStencilTable();
+    const StencilTable source = baseCageStencils(table.GetControlPointStencilTable());
     out.stencils.numBaseVertices = source.numBaseVertices;
     StencilComposer composer(source, out.stencils);
     for (int p = 0; p < table.GetNumPatches(); ++p) {

@@ -7,6 +7,7 @@
 #include "osdg2/stencil/bernstein.h"
 #include "patch_table_builder.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace osdg2::far {
@@ -80,10 +81,22 @@ int PatchTable::FindPatchOnFace(int level, int face) const {
 std::unique_ptr<PatchTable> PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Options options) {
     if (options.variant == stencil::Variant::Proxy)
         throw std::invalid_argument("the patch table takes biseptic caps only (variant proxy is a stencil-level output)");
-    if (options.isolationLevel > 0) return PatchTableBuilder::build(refiner, options.isolationLevel, options).table;
+    if (options.isolationLevel < 0 || options.isolationLevel > Options::kMaxIsolationLevel ||
+        options.secondaryLevel < 0 || options.secondaryLevel > Options::kMaxIsolationLevel)
+        throw std::invalid_argument("isolation levels lie in 0 (automatic).." +
+                                    std::to_string(Options::kMaxIsolationLevel));
+    if (options.isolationLevel > 0) {
+        const int secondary =
+            options.secondaryLevel > 0 ? std::min(options.secondaryLevel, options.isolationLevel) : options.isolationLevel;
+        return PatchTableBuilder::build(refiner, options.isolationLevel, secondary, options).table;
+    }
+    const int decayLevel = std::min(semiSharpDecayLevel(refiner), static_cast<int>(Options::kMaxIsolationLevel));
+    auto depthsFor = [&](int secondary) { return std::max(secondary, decayLevel); };
+    if (options.secondaryLevel > 0)
+        return PatchTableBuilder::build(refiner, depthsFor(options.secondaryLevel), options.secondaryLevel, options).table;
     Attempt best;
-    for (int level = 2; level <= Options::kMaxAutomaticLevel; ++level) {
-        best = PatchTableBuilder::build(refiner, level, options);
+    for (int secondary = 2; secondary <= Options::kMaxAutomaticLevel; ++secondary) {
+        best = PatchTableBuilder::build(refiner, depthsFor(secondary), secondary, options);
         if (best.depthFixable == 0 || !options.g2EndCaps) break;
     }
     return std::move(best.table);

@@ -10,23 +10,26 @@
 
 namespace osdg2::far {
 
-PatchTableBuilder::PatchTableBuilder(const PatchTableOptions& options, int isolationLevel)
+PatchTableBuilder::PatchTableBuilder(const PatchTableOptions& options, int isolationLevel, int secondaryLevel)
     : options_(options),
       isolationLevel_(isolationLevel),
+      secondaryLevel_(secondaryLevel),
       attempt_{std::make_unique<PatchTable>(), 0},
       out_(*attempt_.table) {}
 
-Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolationLevel,
+Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolationLevel, int secondaryLevel,
                                  const PatchTableOptions& options) {
-    PatchTableBuilder builder(options, isolationLevel);
+    PatchTableBuilder builder(options, isolationLevel, secondaryLevel);
     builder.refine(source);
     builder.takeVertexStencils();
     builder.takeFarPatches();
     builder.classifyVertices();
-    builder.composeLocalPoints();
+    builder.takeLocalPoints();
     builder.reserveCapRows();
     for (const Cover& cover : builder.covers_) builder.composeCap(cover);
     PatchTable& out = builder.out_;
+    out.stencils_.numLocalPoints = out.stencils_.GetNumStencils() - builder.refined_->GetNumVerticesTotal();
+    makeRowsAffine(out.stencils_, out.stencils_.numCopies);
     out.stencils_.weightsFloat.assign(out.stencils_.weights.begin(), out.stencils_.weights.end());
     if (options.keepTopology)
         out.refiner_ = std::move(builder.refined_);
@@ -44,10 +47,13 @@ void PatchTableBuilder::refine(const Far::TopologyRefiner& source) {
     patchOptions.shareEndCapPatchPoints = false;
     patchOptions.generateVaryingTables = false;
     patchOptions.SetPatchPrecision<double>();
-    refined_->RefineAdaptive(patchOptions.GetRefineAdaptiveOptions());
+    Far::TopologyRefiner::AdaptiveOptions adaptiveOptions = patchOptions.GetRefineAdaptiveOptions();
+    adaptiveOptions.SetSecondaryLevel(secondaryLevel_);
+    refined_->RefineAdaptive(adaptiveOptions);
     out_.farTable_.reset(Far::PatchTableFactory::Create(*refined_, patchOptions));
     if (!out_.farTable_) throw std::runtime_error("OpenSubdiv could not build a patch table");
     out_.isolationLevel_ = isolationLevel_;
+    out_.secondaryLevel_ = secondaryLevel_;
     out_.variant_ = options_.variant;
     for (int array = 0; array < out_.farTable_->GetNumPatchArrays(); ++array)
         if (out_.farTable_->GetPatchArrayDescriptor(array).GetType() == Far::PatchDescriptor::GREGORY_BASIS)
@@ -60,9 +66,9 @@ void PatchTableBuilder::refine(const Far::TopologyRefiner& source) {
 
 // The refined vertices' stencils now; the Gregory patches' local points once
 // the coverage is known. Every Gregory patch may become a biseptic one: 64
-// more control points each, a stencil of (typically) a few dozen base
-// vertices. Only reserved (address space); the pages are touched as the caps
-// are written.
+// more control points each, a stencil of its 2-ring (6n+1 points, 25 at
+// valence 4). Only reserved (address space); the pages are touched as the
+// caps are written.
 void PatchTableBuilder::takeVertexStencils() {
     Far::StencilTableFactoryReal<double>::Options stencilOptions;
     stencilOptions.generateIntermediateLevels = true;
@@ -70,11 +76,10 @@ void PatchTableBuilder::takeVertexStencils() {
     stencilOptions.generateOffsets = true;
     std::unique_ptr<const Far::StencilTableReal<double>> vertices(
         Far::StencilTableFactoryReal<double>::Create(*refined_, stencilOptions));
-    const std::size_t capRows = 64 * numGregory_, capEntries = 96 * capRows;
+    const std::size_t capRows = 64 * numGregory_, capEntries = 25 * capRows;
     const std::size_t localEntries = 20 * static_cast<std::size_t>(numLocalPoints_);
     const int numBase = refined_->GetLevel(0).GetNumVertices();
     out_.stencils_ = flatten(*vertices, numBase, numLocalPoints_ + capRows, localEntries + capEntries);
-    supportSlot_.assign(numBase, -1);
 }
 
 // Patches in OpenSubdiv's global order; the control point indices start as

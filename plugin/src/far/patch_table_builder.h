@@ -1,7 +1,7 @@
 // The patch table's construction in named steps (private to the far layer),
 // after OpenSubdiv's builder context: refine, take Far's table and vertex
-// stencils, classify the extraordinary vertices, compose the local points of
-// the Gregory patches that stay, compose the caps.
+// stencils, classify the extraordinary vertices, take Far's local points of
+// the Gregory patches that stay, write the caps' stencils over their 2-rings.
 #pragma once
 
 #include "face_locator.h"
@@ -30,8 +30,12 @@ struct Candidate {
 };
 // Base vertices that are not regular, and the centres of non-quad base faces.
 std::vector<Candidate> extraordinaryVertices(const Far::TopologyRefiner& refiner);
-// Why the vertex cannot take a cap regardless of depth; empty if smooth interior.
+// Why the vertex cannot take a cap at this level; empty if smooth interior.
 std::string featureAt(const Far::TopologyLevel& level, Far::Index vertex);
+// The level at which every semi-sharp edge and vertex sharpness at an
+// extraordinary vertex of the base level has decayed to 0 (sharpness drops by
+// at least one per level, under both of Sdc's creasing methods); 0 if none.
+int semiSharpDecayLevel(const Far::TopologyRefiner& refiner);
 
 // vertex_stencils.cpp: the base vertices as identity stencils, then Far's
 // stencils of the refined vertices (indices counting the base vertices
@@ -41,17 +45,19 @@ std::string featureAt(const Far::TopologyLevel& level, Far::Index vertex);
 StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVertices, std::size_t extraRows,
                      std::size_t extraEntries);
 
-// A vertex that takes a cap: its stencil, 2-ring, the patches it replaces,
-// and the 2-ring columns' stencils over the base cage in compact form.
+// Makes every non-empty row from `firstRow` on affine to the rounding of its
+// largest weight, which takes the row's residual 1 - sum (summed in long
+// double). Far's stencils of deep levels are off by a few 1e-15 after the
+// level-by-level composition; on caps a thousandth of the model's size that
+// residual times the model's extent was the largest curvature error.
+void makeRowsAffine(StencilTable& table, int firstRow);
+
+// A vertex that takes a cap: its stencil, 2-ring and the patches it replaces.
 struct Cover {
     std::shared_ptr<const stencil::CapStencil> cap;
     TwoRing ring;
     int level = 0;
-    std::vector<int> capPatches;        // patch of sector k
-    std::vector<int> support;           // base vertices, in order of first appearance
-    std::vector<int> columnStart;       // 2-ring column c's entries: [columnStart[c], columnStart[c+1])
-    std::vector<int> columnSlot;        // entry -> slot in support
-    std::vector<double> columnWeight;   // entry -> weight of that base vertex
+    std::vector<int> capPatches;  // patch of sector k
 };
 
 // The result of one construction at a fixed isolation level.
@@ -62,10 +68,13 @@ struct Attempt {
 
 class PatchTableBuilder {
 public:
-    static Attempt build(const Far::TopologyRefiner& source, int isolationLevel, const PatchTableOptions& options);
+    // Builds at isolation depths (isolationLevel, secondaryLevel), as
+    // PatchTableOptions describes them.
+    static Attempt build(const Far::TopologyRefiner& source, int isolationLevel, int secondaryLevel,
+                         const PatchTableOptions& options);
 
 private:
-    PatchTableBuilder(const PatchTableOptions& options, int isolationLevel);
+    PatchTableBuilder(const PatchTableOptions& options, int isolationLevel, int secondaryLevel);
 
     // patch_table_builder.cpp
     void refine(const Far::TopologyRefiner& source);
@@ -74,16 +83,15 @@ private:
     // vertex_classification.cpp: coverage of every candidate, covers_ for those covered.
     void classifyVertices();
     std::string checkCapFaces(const Candidate& candidate, const TwoRing& ring, std::vector<int>& capPatches);
-    void gatherSupport(Cover& cover);
-    // local_points.cpp: the local points of the Gregory patches that stay.
-    void composeLocalPoints();
+    // local_points.cpp: Far's local points of the Gregory patches that stay.
+    void takeLocalPoints();
     // cap_composition.cpp
     void reserveCapRows();
     void composeCap(const Cover& cover);
     void orientCapPatch(const Cover& cover, int sector, const std::vector<int>& stencilOf);
 
     const PatchTableOptions& options_;
-    const int isolationLevel_;
+    const int isolationLevel_, secondaryLevel_;
     Attempt attempt_;
     PatchTable& out_;
     std::unique_ptr<Far::TopologyRefiner> refined_;
@@ -91,7 +99,6 @@ private:
     std::size_t numGregory_ = 0;
     std::vector<Cover> covers_;
     std::size_t newRows_ = 0, newEntries_ = 0;  // cap rows and entries to reserve
-    std::vector<int> supportSlot_;  // base vertex -> slot in the current support, -1 elsewhere
 };
 
 }  // namespace osdg2::far

@@ -3,6 +3,12 @@
 #include "patch_table_builder.h"
 
 #include <opensubdiv/far/patchTable.h>
+#include <opensubdiv/sdc/crease.h>
+
+namespace Sdc = OpenSubdiv::Sdc;
+
+#include <algorithm>
+#include <cmath>
 
 namespace osdg2::far {
 
@@ -12,13 +18,30 @@ using Index = Far::Index;
 std::string featureAt(const Far::TopologyLevel& level, Index vertex) {
     if (level.IsVertexNonManifold(vertex)) return "non-manifold vertex";
     if (level.IsVertexBoundary(vertex)) return "boundary vertex";
-    if (level.GetVertexSharpness(vertex) > 0.0f) return "corner (sharp vertex)";
+    const float vertexSharpness = level.GetVertexSharpness(vertex);
+    if (vertexSharpness >= Sdc::Crease::SHARPNESS_INFINITE) return "corner (sharp vertex)";
     for (Index edge : level.GetVertexEdges(vertex))
-        if (level.GetEdgeSharpness(edge) > 0.0f) return "crease at the vertex";
+        if (level.GetEdgeSharpness(edge) >= Sdc::Crease::SHARPNESS_INFINITE) return "infinitely sharp crease at the vertex";
+    float semiSharp = vertexSharpness;
+    for (Index edge : level.GetVertexEdges(vertex)) semiSharp = std::max(semiSharp, level.GetEdgeSharpness(edge));
+    if (semiSharp > 0.0f)
+        return "semi-sharp crease or corner at the vertex (sharpness " + std::to_string(semiSharp) +
+               " left at the isolation level)";
     for (Index face : level.GetVertexFaces(vertex))
         if (level.IsFaceHole(face)) return "next to a hole";
     return "";
 }
+
+namespace {
+// Valence other than 4 inside, 3 (two faces) or 2 (a corner) on the boundary,
+// or non-manifold; isolated vertices do not count.
+bool isIrregularBaseVertex(const Far::TopologyLevel& base, Index v) {
+    const int valence = base.GetVertexEdges(v).size();
+    if (valence == 0) return false;
+    const bool regular = base.IsVertexBoundary(v) ? (valence == 3 || valence == 2) : valence == 4;
+    return !regular || base.IsVertexNonManifold(v);
+}
+}  // namespace
 
 // Extraordinary vertices only come from base vertices and from the centres of
 // non-quad base faces; follow each to the deepest level it was refined to.
@@ -35,12 +58,8 @@ std::vector<Candidate> extraordinaryVertices(const Far::TopologyRefiner& refiner
         candidates.push_back({level, vertex});
     };
     const Far::TopologyLevel& base = refiner.GetLevel(0);
-    for (Index v = 0; v < base.GetNumVertices(); ++v) {
-        const int valence = base.GetVertexEdges(v).size();
-        if (valence == 0) continue;
-        const bool regular = base.IsVertexBoundary(v) ? (valence == 3 || valence == 2) : valence == 4;
-        if (!regular || base.IsVertexNonManifold(v)) descend(0, v);
-    }
+    for (Index v = 0; v < base.GetNumVertices(); ++v)
+        if (isIrregularBaseVertex(base, v)) descend(0, v);
     if (maxLevel >= 1)
         for (Index f = 0; f < base.GetNumFaces(); ++f) {
             if (base.GetFaceVertices(f).size() == 4 || base.IsFaceHole(f)) continue;
@@ -50,9 +69,22 @@ std::vector<Candidate> extraordinaryVertices(const Far::TopologyRefiner& refiner
     return candidates;
 }
 
-// Cover, or record why not. First every vertex's coverage and, for those
-// covered, the support of its 2-ring in the base cage, so that the table
-// grows once; the caps are composed afterwards.
+int semiSharpDecayLevel(const Far::TopologyRefiner& refiner) {
+    const Far::TopologyLevel& base = refiner.GetLevel(0);
+    float sharpest = 0.0f;
+    auto consider = [&](float sharpness) {
+        if (sharpness < Sdc::Crease::SHARPNESS_INFINITE) sharpest = std::max(sharpest, sharpness);
+    };
+    for (Index v = 0; v < base.GetNumVertices(); ++v) {
+        if (!isIrregularBaseVertex(base, v)) continue;
+        consider(base.GetVertexSharpness(v));
+        for (Index edge : base.GetVertexEdges(v)) consider(base.GetEdgeSharpness(edge));
+    }
+    return static_cast<int>(std::ceil(sharpest));
+}
+
+// Cover, or record why not: every vertex's coverage first, so that the table
+// grows once; the caps are written afterwards.
 void PatchTableBuilder::classifyVertices() {
     const Far::TopologyRefiner& refiner = *refined_;
     for (const Candidate& candidate : extraordinaryVertices(refiner)) {
@@ -68,8 +100,8 @@ void PatchTableBuilder::classifyVertices() {
         if (coverage.reason.empty() && coverage.valence < stencil::kMinValence)
             coverage.reason = "valence " + std::to_string(coverage.valence) + " (caps take " +
                               std::to_string(stencil::kMinValence) + ".." + std::to_string(stencil::kMaxValence) + ")";
-        if (coverage.reason.empty() && candidate.level != isolationLevel_) {
-            coverage.reason = "not isolated to level " + std::to_string(isolationLevel_);
+        if (coverage.reason.empty() && candidate.level < secondaryLevel_) {
+            coverage.reason = "not isolated to level " + std::to_string(secondaryLevel_);
             ++attempt_.depthFixable;
         }
         if (coverage.reason.empty()) {
@@ -85,10 +117,9 @@ void PatchTableBuilder::classifyVertices() {
         }
         cover.cap = stencil::capStencil(ring.valence, options_.variant);
         cover.level = candidate.level;
+        newRows_ += 64 * static_cast<std::size_t>(ring.valence);
+        newEntries_ += 64 * static_cast<std::size_t>(ring.valence) * ring.points.size();
         cover.ring = std::move(ring);
-        gatherSupport(cover);
-        newRows_ += 64 * static_cast<std::size_t>(cover.ring.valence);
-        newEntries_ += 64 * static_cast<std::size_t>(cover.ring.valence) * cover.support.size();
         covers_.push_back(std::move(cover));
         coverage.covered = true;
         out_.coverage_.push_back(coverage);
@@ -125,27 +156,6 @@ std::string PatchTableBuilder::checkCapFaces(const Candidate& candidate, const T
         }
     }
     return "";
-}
-
-// The base-cage stencils of the 2-ring's columns over one compact support.
-void PatchTableBuilder::gatherSupport(Cover& cover) {
-    const StencilTable& levelStencils = out_.stencils_;
-    const FaceLocator& isolation = *out_.locator_;
-    cover.columnStart.assign(cover.cap->columns() + 1, 0);
-    for (int column = 0; column < cover.cap->columns(); ++column) {
-        const int cv = isolation.controlVertex(cover.level, cover.ring.points[column]);
-        for (int e = levelStencils.offsets[cv]; e < levelStencils.offsets[cv] + levelStencils.sizes[cv]; ++e) {
-            int& slot = supportSlot_[levelStencils.indices[e]];
-            if (slot < 0) {
-                slot = static_cast<int>(cover.support.size());
-                cover.support.push_back(levelStencils.indices[e]);
-            }
-            cover.columnSlot.push_back(slot);
-            cover.columnWeight.push_back(levelStencils.weights[e]);
-        }
-        cover.columnStart[column + 1] = static_cast<int>(cover.columnSlot.size());
-    }
-    for (int base : cover.support) supportSlot_[base] = -1;
 }
 
 }  // namespace osdg2::far

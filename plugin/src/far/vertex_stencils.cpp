@@ -3,6 +3,7 @@
 // then OpenSubdiv's stencils of the refined vertices.
 #include "patch_table_builder.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace osdg2::far {
@@ -32,6 +33,20 @@ StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVert
     if (table.GetWeights().size() < count) throw std::runtime_error("OpenSubdiv stencil table with fewer weights than indices");
     flat.weights.insert(flat.weights.end(), table.GetWeights().begin(), table.GetWeights().begin() + count);
     return flat;
+}
+
+void makeRowsAffine(StencilTable& table, int firstRow) {
+    for (int row = firstRow; row < table.GetNumStencils(); ++row) {
+        const int begin = table.offsets[row], end = begin + table.sizes[row];
+        if (begin == end) continue;
+        long double sum = 0.0L;
+        int largest = begin;
+        for (int e = begin; e < end; ++e) {
+            sum += table.weights[e];
+            if (std::abs(table.weights[e]) > std::abs(table.weights[largest])) largest = e;
+        }
+        table.weights[largest] += static_cast<double>(1.0L - sum);
+    }
 }
 
 }  // namespace osdg2::far

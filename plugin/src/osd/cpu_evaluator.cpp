@@ -31,9 +31,10 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
             for (int c = 0; c < dstDesc.length; ++c) out[c] = in[c];
         }
     }
+    const int firstLocal = stencils.FirstLocalPoint();
     if (dstDesc.length == 3) {
         // The general loop's order of summation, in registers: identical results.
-        for (int s = stencils.numCopies; s < stencils.GetNumStencils(); ++s) {
+        for (int s = stencils.numCopies; s < firstLocal; ++s) {
             REAL x = 0, y = 0, z = 0;
             for (int k = offsets[s], end = offsets[s] + sizes[s]; k < end; ++k) {
                 const REAL weight = weights[k];
@@ -47,15 +48,32 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
             out[1] = y;
             out[2] = z;
         }
-        return true;
+    } else {
+        for (int s = stencils.numCopies; s < firstLocal; ++s) {
+            REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
+            for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
+            for (int k = offsets[s]; k < offsets[s] + sizes[s]; ++k) {
+                const REAL weight = weights[k];
+                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcDesc.stride;
+                for (int c = 0; c < dstDesc.length; ++c) out[c] += weight * in[c];
+            }
+        }
     }
-    for (int s = stencils.numCopies; s < stencils.GetNumStencils(); ++s) {
+    // Local points from the control points just written, relative to the
+    // row's first one (the rows are affine): the rounding stays at the scale
+    // of the cap, so its curvature survives evaluation far from the origin.
+    for (int s = firstLocal; s < stencils.GetNumStencils(); ++s) {
         REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
-        for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
-        for (int k = stencils.offsets[s]; k < stencils.offsets[s] + stencils.sizes[s]; ++k) {
-            const REAL weight = weights[k];
-            const REAL* in = src + static_cast<std::size_t>(stencils.indices[k]) * srcDesc.stride;
-            for (int c = 0; c < dstDesc.length; ++c) out[c] += weight * in[c];
+        if (sizes[s] == 0) {
+            for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
+            continue;
+        }
+        const REAL* first = dst + static_cast<std::size_t>(indices[offsets[s]]) * dstDesc.stride;
+        for (int c = 0; c < dstDesc.length; ++c) {
+            REAL sum = 0;
+            for (int k = offsets[s]; k < offsets[s] + sizes[s]; ++k)
+                sum += weights[k] * (dst[static_cast<std::size_t>(indices[k]) * dstDesc.stride + c] - first[c]);
+            out[c] = first[c] + sum;
         }
     }
     return true;
@@ -227,15 +245,26 @@ std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTab
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
     using PointLong = Eigen::Matrix<long double, 3, 1>;
     const PointLong originLong = origin.cast<long double>();
-    std::vector<Eigen::Matrix<Real, 3, 1>> points(p.numControlPoints);
-    const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
-    for (int k = 0; k < p.numControlPoints; ++k) {
-        const int s = indices[k];
+    // A first-stage point from the base cage; a local point from those.
+    auto fromBase = [&](int s) {
         PointLong sum = PointLong::Zero();
         for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e)
             sum += static_cast<long double>(stencils.weights[e]) *
                    (basePositions[stencils.indices[e]].cast<long double>() - originLong);
-        points[k] = sum.cast<Real>();
+        return sum;
+    };
+    std::vector<Eigen::Matrix<Real, 3, 1>> points(p.numControlPoints);
+    const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
+    for (int k = 0; k < p.numControlPoints; ++k) {
+        const int s = indices[k];
+        if (s < stencils.FirstLocalPoint()) {
+            points[k] = fromBase(s).template cast<Real>();
+            continue;
+        }
+        PointLong sum = PointLong::Zero();
+        for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e)
+            sum += static_cast<long double>(stencils.weights[e]) * fromBase(stencils.indices[e]);
+        points[k] = sum.template cast<Real>();
     }
     return points;
 }

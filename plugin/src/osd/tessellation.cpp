@@ -99,8 +99,9 @@ TessellationPattern tessellationPattern(const far::PatchTable& table, int sample
 
 Eigen::Vector3d patchAnchor(const far::PatchTable& table, int patch, const std::vector<Eigen::Vector3d>& basePositions) {
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
-    const int first = table.GetPatchControlPoints()[table.GetPatch(patch).firstControlPoint];
-    return stencils.sizes[first] > 0 ? basePositions[stencils.indices[stencils.offsets[first]]] : Eigen::Vector3d::Zero();
+    int point = table.GetPatchControlPoints()[table.GetPatch(patch).firstControlPoint];
+    while (stencils.sizes[point] > 0 && point >= stencils.numCopies) point = stencils.indices[stencils.offsets[point]];
+    return point < stencils.numCopies ? basePositions[point] : Eigen::Vector3d::Zero();
 }
 
 CpuTessellation tessellate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,

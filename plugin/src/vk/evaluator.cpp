@@ -7,6 +7,8 @@
 
 #include "eval_patches_f32.spv.h"
 #include "eval_patches_f64.spv.h"
+#include "local_points_f32.spv.h"
+#include "local_points_f64.spv.h"
 #include "stencils_f32.spv.h"
 #include "stencils_f64.spv.h"
 #include "tessellate_f32.spv.h"
@@ -40,6 +42,59 @@ template <class T>
 std::unique_ptr<Buffer> upload(const std::shared_ptr<Context>& context, const std::vector<T>& values, const char* what) {
     return upload(context, values.data(), values.size(), what);
 }
+
+}  // namespace
+
+// Rows [begin, end) of `stencils`: the span of their entries, offsets from
+// its start, every index checked against `indexLimit`.
+VkEvaluator::StencilRows VkEvaluator::uploadRows(const far::StencilTable& stencils, int begin, int end,
+                                                 int indexLimit, bool useDouble, const char* what) const {
+    StencilRows out;
+    out.count = end - begin;
+    const std::size_t rows = static_cast<std::size_t>(out.count);
+    std::size_t firstEntry = stencils.indices.size(), lastEntry = 0;
+    for (int r = begin; r < end; ++r) {
+        const std::size_t first = static_cast<std::size_t>(stencils.offsets[r]);
+        const std::size_t last = first + static_cast<std::size_t>(stencils.sizes[r]);
+        if (stencils.offsets[r] < 0 || stencils.sizes[r] < 0 || last > stencils.indices.size())
+            throw std::invalid_argument("VkEvaluator: " + std::string(what) + " " + std::to_string(r) +
+                                        " out of its table");
+        firstEntry = std::min(firstEntry, first);
+        lastEntry = std::max(lastEntry, last);
+    }
+    if (lastEntry < firstEntry) firstEntry = lastEntry = 0;
+    const std::size_t entries = lastEntry - firstEntry;
+    std::vector<int> offsets(rows);
+    for (std::size_t r = 0; r < rows; ++r) offsets[r] = stencils.offsets[begin + r] - static_cast<int>(firstEntry);
+    for (std::size_t k = firstEntry; k < lastEntry; ++k)
+        if (stencils.indices[k] < 0 || stencils.indices[k] >= indexLimit)
+            throw std::invalid_argument("VkEvaluator: " + std::string(what) + " entry on point " +
+                                        std::to_string(stencils.indices[k]) + " out of range");
+    // Buffers need at least one element.
+    const int none = 0;
+    out.sizes = rows > 0 ? upload(context_, stencils.sizes.data() + begin, rows, "stencil sizes")
+                         : upload(context_, &none, 1, "stencil sizes");
+    out.offsets = rows > 0 ? upload(context_, offsets, "stencil offsets") : upload(context_, &none, 1, "stencil offsets");
+    out.indices = entries > 0 ? upload(context_, stencils.indices.data() + firstEntry, entries, "stencil indices")
+                              : upload(context_, &none, 1, "stencil indices");
+    if (useDouble) {
+        const double zero = 0.0;
+        out.weights = entries > 0 ? upload(context_, stencils.weights.data() + firstEntry, entries, "stencil weights")
+                                  : upload(context_, &zero, 1, "stencil weights");
+    } else {
+        // Float-float weights: hi = float(w), lo = float(w - hi).
+        std::vector<float> pairs(std::max<std::size_t>(2 * entries, 2), 0.0f);
+        for (std::size_t k = 0; k < entries; ++k) {
+            const double w = stencils.weights[firstEntry + k];
+            pairs[2 * k] = static_cast<float>(w);
+            pairs[2 * k + 1] = static_cast<float>(w - static_cast<double>(pairs[2 * k]));
+        }
+        out.weights = upload(context_, pairs, "stencil weights");
+    }
+    return out;
+}
+
+namespace {
 
 int kindCode(far::PatchKind kind) {
     switch (kind) {
@@ -84,41 +139,13 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
     numControlPoints_ = stencils.GetNumStencils();
     numBaseVertices_ = stencils.numBaseVertices;
     numCopies_ = stencils.numCopies;
-
-    // Stencil rows after the identity ones (copied by the shader): the span
-    // of their entries, offsets from its start.
-    const std::size_t rows = static_cast<std::size_t>(numControlPoints_ - numCopies_);
-    std::size_t firstEntry = rows > 0 ? stencils.indices.size() : 0, lastEntry = 0;
-    for (std::size_t r = 0; r < rows; ++r) {
-        const std::size_t begin = static_cast<std::size_t>(stencils.offsets[numCopies_ + r]);
-        const std::size_t end = begin + static_cast<std::size_t>(stencils.sizes[numCopies_ + r]);
-        if (stencils.offsets[numCopies_ + r] < 0 || stencils.sizes[numCopies_ + r] < 0 || end > stencils.indices.size())
-            throw std::invalid_argument("VkEvaluator: stencil " + std::to_string(numCopies_ + r) + " out of its table");
-        firstEntry = std::min(firstEntry, begin);
-        lastEntry = std::max(lastEntry, end);
-    }
-    const std::size_t entries = rows > 0 ? lastEntry - firstEntry : 0;
-    std::vector<int> offsets(rows);
-    for (std::size_t r = 0; r < rows; ++r) offsets[r] = stencils.offsets[numCopies_ + r] - static_cast<int>(firstEntry);
-    for (const int index : stencils.indices)
-        if (index < 0 || index >= numBaseVertices_)
-            throw std::invalid_argument("VkEvaluator: stencil entry on base vertex " + std::to_string(index) +
-                                        " out of range");
-    sizes_ = upload(context_, stencils.sizes.data() + numCopies_, rows, "stencil sizes");
-    offsets_ = upload(context_, offsets, "stencil offsets");
-    indices_ = upload(context_, stencils.indices.data() + firstEntry, entries, "stencil indices");
-    if (useDouble) {
-        weights_ = upload(context_, stencils.weights.data() + firstEntry, entries, "stencil weights");
-    } else {
-        // Float-float weights: hi = float(w), lo = float(w - hi).
-        std::vector<float> pairs(2 * entries);
-        for (std::size_t k = 0; k < entries; ++k) {
-            const double w = stencils.weights[firstEntry + k];
-            pairs[2 * k] = static_cast<float>(w);
-            pairs[2 * k + 1] = static_cast<float>(w - static_cast<double>(pairs[2 * k]));
-        }
-        weights_ = upload(context_, pairs, "stencil weights");
-    }
+    firstLocalPoint_ = stencils.FirstLocalPoint();
+    if (numCopies_ < 0 || numCopies_ > firstLocalPoint_ || firstLocalPoint_ < 0)
+        throw std::invalid_argument("VkEvaluator: inconsistent stencil table stages");
+    // The rows after the identity ones (copied by the shader) over base
+    // vertices, then the local points over the control points before them.
+    stages_[0] = uploadRows(stencils, numCopies_, firstLocalPoint_, numBaseVertices_, useDouble, "stencil");
+    stages_[1] = uploadRows(stencils, firstLocalPoint_, numControlPoints_, firstLocalPoint_, useDouble, "local point");
 
     // Per patch: kind, first control point entry, boundary mask; ptex range
     // and the derivative scale of far::PatchTable::EvaluateBasis (2^depth for
@@ -160,6 +187,9 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
 #define OSDG2_PIPELINE(name) \
     std::make_unique<Pipeline>(context_, useDouble ? name##_f64 : name##_f32, useDouble ? sizeof name##_f64 : sizeof name##_f32, 6)
     stencilPipeline_ = OSDG2_PIPELINE(osdg2_spv_stencils);
+    localPointPipeline_ = std::make_unique<Pipeline>(
+        context_, useDouble ? osdg2_spv_local_points_f64 : osdg2_spv_local_points_f32,
+        useDouble ? sizeof osdg2_spv_local_points_f64 : sizeof osdg2_spv_local_points_f32, 5);
     evalPipeline_ = OSDG2_PIPELINE(osdg2_spv_eval_patches);
     tessellatePipeline_ = OSDG2_PIPELINE(osdg2_spv_tessellate);
 #undef OSDG2_PIPELINE
@@ -210,10 +240,17 @@ double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositio
             pairs[8 * b + 3] = pairs[8 * b + 7] = 0.0f;
         }
     }
-    const double seconds =
-        stencilPipeline_->dispatch({sizes_.get(), offsets_.get(), indices_.get(), weights_.get(), basePositions_.get(),
-                                    controlPoints_.get()},
-                                   numControlPoints_, {numCopies_});
+    // The stencils shader covers the identity rows and the first stage; the
+    // local points follow from what it wrote.
+    const StencilRows& first = stages_[0];
+    double seconds = stencilPipeline_->dispatch({first.sizes.get(), first.offsets.get(), first.indices.get(),
+                                                 first.weights.get(), basePositions_.get(), controlPoints_.get()},
+                                                firstLocalPoint_, {numCopies_});
+    const StencilRows& local = stages_[1];
+    if (local.count > 0)
+        seconds += localPointPipeline_->dispatch(
+            {local.sizes.get(), local.offsets.get(), local.indices.get(), local.weights.get(), controlPoints_.get()},
+            local.count, {firstLocalPoint_});
     haveControlPoints_ = true;
     return seconds;
 }

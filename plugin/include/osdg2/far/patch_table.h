@@ -26,10 +26,19 @@ enum class PatchKind { Regular, Biseptic, Gregory };
 // "regular", "biseptic", "gregory".
 const char* patchKindName(PatchKind kind);
 
-// Control points as stencils over the base cage, in Far::StencilTable's flat
-// form: stencil s has sizes[s] entries starting at offsets[s] in indices
-// (base vertex) and weights. Osd::CpuEvaluator::EvalStencils takes the arrays
-// as they are (use weightsFloat for float buffers).
+// Every control point as a stencil, in Far::StencilTable's flat form:
+// stencil s has sizes[s] entries starting at offsets[s] in indices and
+// weights. Two stages, as Far's vertex and local point stencil tables:
+// - stencils below FirstLocalPoint() are over base vertices (indices <
+//   numBaseVertices): the base vertices themselves, then the refined
+//   vertices (Far's stencils);
+// - the last numLocalPoints stencils are local points over the control
+//   points below FirstLocalPoint() (the refined vertices at their level): the
+//   Gregory points of the end caps that stay (Far's local point stencils)
+//   and the biseptic caps' points (the cap stencils of their 2-rings).
+// Evaluate the first stage from the base cage, then the second from the
+// first (osd::CpuEvaluator::EvalStencils does both). baseCageStencils()
+// composes the second stage into a single one over the base cage.
 struct StencilTable {
     int numBaseVertices = 0;
     // The first numCopies stencils are the identity (stencil s = base vertex
@@ -38,18 +47,37 @@ struct StencilTable {
     // their place in the numbering but no patch uses them: their stencils are
     // empty (value 0).
     int numCopies = 0;
+    // 0 for a single-stage table.
+    int numLocalPoints = 0;
     std::vector<int> sizes, offsets, indices;
     std::vector<double> weights;
     std::vector<float> weightsFloat;
 
     int GetNumStencils() const { return static_cast<int>(sizes.size()); }
-    // Applied by osd::CpuEvaluator::EvalStencils (or Osd::CpuEvaluator's raw-array overload).
+    int FirstLocalPoint() const { return GetNumStencils() - numLocalPoints; }
 };
 
+// The same control points as one stage over the base cage (numLocalPoints =
+// 0): each local point's stencil composed with the stencils it
+// refers to, summed with compensation (two-sum) so that every weight is
+// rounded once. This is the form of Far's single stencil table, for
+// consumers that apply stencils to the base cage only.
+StencilTable baseCageStencils(const StencilTable& table);
+
 struct PatchTableOptions {
-    // 0: automatic, the smallest level >= 2 at which every smooth interior
-    // extraordinary vertex has a regular 2-ring (at most kMaxAutomaticLevel).
+    // Two isolation depths, as Far::TopologyRefiner::AdaptiveOptions'
+    // isolationLevel and secondaryLevel: sharp and semi-sharp features are
+    // isolated to isolationLevel, smooth extraordinary vertices to
+    // secondaryLevel, so that the patch count grows only near creases.
+    // isolationLevel 0: automatic, the larger of secondaryLevel and the level
+    // at which every semi-sharp crease or corner at an extraordinary vertex
+    // has decayed to smooth (ceil of its sharpness; at most kMaxIsolationLevel).
     int isolationLevel = 0;
+    // 0: with isolationLevel 0, automatic: the smallest level >= 2 at which
+    // every smooth interior extraordinary vertex has a regular 2-ring (at most
+    // kMaxAutomaticLevel); with isolationLevel set, equal to it (one depth
+    // for all features, Far's default).
+    int secondaryLevel = 0;
     stencil::Variant variant = stencil::kDefaultVariant;
     // false: keep OpenSubdiv's Gregory end caps everywhere (the baseline).
     bool g2EndCaps = true;
@@ -63,6 +91,7 @@ struct PatchTableOptions {
     // Without it those calls throw std::logic_error.
     bool keepTopology = false;
     static constexpr int kMaxAutomaticLevel = 5;
+    static constexpr int kMaxIsolationLevel = 10;  // Far's limit
 };
 
 // Why an extraordinary vertex did or did not get a biseptic cap.
@@ -96,7 +125,9 @@ public:
     // Base cage -> every control point (refined vertices, Gregory points, biseptic points).
     const StencilTable& GetControlPointStencilTable() const { return stencils_; }
 
+    // The depths the table was built with (secondary <= isolation).
     int GetIsolationLevel() const { return isolationLevel_; }
+    int GetSecondaryLevel() const { return secondaryLevel_; }
     stencil::Variant GetVariant() const { return variant_; }
     const std::vector<VertexCoverage>& GetCoverage() const { return coverage_; }
     int GetNumPtexFaces() const { return numPtexFaces_; }
@@ -138,6 +169,7 @@ private:
     StencilTable stencils_;
     std::vector<VertexCoverage> coverage_;
     int isolationLevel_ = 0;
+    int secondaryLevel_ = 0;
     int numPtexFaces_ = 0;
     stencil::Variant variant_ = stencil::kDefaultVariant;
 };

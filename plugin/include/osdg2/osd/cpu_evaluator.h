@@ -19,8 +19,9 @@ namespace Osd = OpenSubdiv::Osd;
 class CpuEvaluator {
 public:
     // Control points from the base cage: dst[s] = sum of the stencil's weights
-    // times src, over the first desc.length components. Returns false on
-    // mismatched descriptors.
+    // times src, over the first desc.length components, for the stencils
+    // below stencils.FirstLocalPoint(); then the local points from those, in
+    // dst. Returns false on mismatched descriptors.
     template <class REAL>
     static bool EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
                              const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils);
@@ -64,7 +65,7 @@ LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vect
 LimitSample evaluatePatch(const far::PatchTable& table, int patch, const Eigen::Vector3d* patchPoints, double u,
                           double v);
 // The patch's control points relative to `origin`, straight from the base cage:
-// sum_k w_k (base_k - origin), summed in long double and returned in Real
+// sum_k w_k (base_k - origin), through both stages, summed in long double and returned in Real
 // (double, or long double for the continuity measurement). Affine invariance
 // makes this exact, and it keeps the rounding at the scale of the patch (with
 // an origin near it) for small features far from the origin.

@@ -105,10 +105,17 @@ private:
     std::shared_ptr<Context> context_;
     const far::PatchTable* table_ = nullptr;
     Precision precision_ = Precision::Float;
-    int numPatches_ = 0, numControlPoints_ = 0, numBaseVertices_ = 0, numCopies_ = 0;
-    std::unique_ptr<Pipeline> stencilPipeline_, evalPipeline_, tessellatePipeline_;
-    // Stencil rows after the identity ones.
-    std::unique_ptr<Buffer> sizes_, offsets_, indices_, weights_;
+    int numPatches_ = 0, numControlPoints_ = 0, numBaseVertices_ = 0, numCopies_ = 0, firstLocalPoint_ = 0;
+    std::unique_ptr<Pipeline> stencilPipeline_, localPointPipeline_, evalPipeline_, tessellatePipeline_;
+    // The stencil rows of one stage on the device (see uploadRows).
+    struct StencilRows {
+        int count = 0;
+        std::unique_ptr<Buffer> sizes, offsets, indices, weights;
+    };
+    StencilRows uploadRows(const far::StencilTable& stencils, int begin, int end, int indexLimit, bool useDouble,
+                           const char* what) const;
+    // The rows over base vertices after the identity ones; the local points.
+    StencilRows stages_[2];
     std::unique_ptr<Buffer> patches_, ranges_, controlPointIndices_, controlPoints_, basePositions_;
     std::unique_ptr<Buffer> coords_, results_, vertices_;
     // The pattern of the last Tessellate and its samples in chunks of at most
