@@ -50,9 +50,11 @@ add_dependencies(malformed_corpus_test osdg2)
 
 # Vulkan back end; the test selects lavapipe itself (VK_ICD_FILENAMES) unless
 # VK_ICD_FILENAMES, VK_DRIVER_FILES or OSDG2_VK_DEVICE is set.
-osdg2_add_test(vulkan_test vulkan_test.cpp)
-target_link_libraries(vulkan_test PRIVATE osdg2_vk)
-add_dependencies(vulkan_test osdg2)
+if(OSDG2_VULKAN)
+  osdg2_add_test(vulkan_test vulkan_test.cpp)
+  target_link_libraries(vulkan_test PRIVATE osdg2_vk)
+  add_dependencies(vulkan_test osdg2)
+endif()
 
 osdg2_add_test(fairness_test fairness_test.cpp)
 target_link_libraries(fairness_test PRIVATE osdg2_far)
@@ -68,48 +70,50 @@ if(OSDG2_BUILD_VIEWER)
   add_dependencies(viewer_test osdg2-viewer)
 endif()
 
-# The export's reference shaders (shaders/export): the GLSL compiled with
-# glslangValidator, the HLSL with its HLSL front end (-D), both to SPIR-V
-# headers for export_shader_test, which runs them on lavapipe against the
-# stand-alone reader (tools/export_reader).
-set(OSDG2_EXPORT_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders/export)
-set(OSDG2_EXPORT_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/export_shaders)
-file(GLOB OSDG2_EXPORT_SHADER_SOURCES ${OSDG2_EXPORT_SHADER_DIR}/*)
-set(OSDG2_EXPORT_SPIRV_HEADERS)
-# name | source | glslangValidator arguments (HLSL: entry point, renamed to main)
-foreach(spec
-    "glsl_stencils|stencils.comp|"
-    "glsl_evaluate|evaluate.comp|"
-    "glsl_tessellate_vertices|tessellate_vertices.comp|"
-    "glsl_tessellate_triangles|tessellate_triangles.comp|"
-    "hlsl_stencils|stencils.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-e,main,--source-entrypoint,Stencils"
-    "hlsl_evaluate|evaluate.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-e,main,--source-entrypoint,Evaluate"
-    "hlsl_tessellate_vertices|tessellate.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-e,main,--source-entrypoint,TessellateVertices"
-    "hlsl_tessellate_triangles|tessellate.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-DOSDG2_TRIANGLES,-e,main,--source-entrypoint,TessellateTriangles")
-  string(REPLACE "|" ";" parts "${spec}")
-  list(GET parts 0 name)
-  list(GET parts 1 source)
-  list(LENGTH parts count)
-  set(arguments)
-  if(count GREATER 2)
-    list(GET parts 2 arguments)
-    string(REPLACE "," ";" arguments "${arguments}")
-  endif()
-  set(header ${OSDG2_EXPORT_SPIRV_DIR}/${name}.spv.h)
-  add_custom_command(
-    OUTPUT ${header}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${OSDG2_EXPORT_SPIRV_DIR}
-    COMMAND ${OSDG2_GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${arguments} -I${OSDG2_EXPORT_SHADER_DIR}
-            --vn osdg2_export_spv_${name} -o ${header} ${OSDG2_EXPORT_SHADER_DIR}/${source}
-    DEPENDS ${OSDG2_EXPORT_SHADER_SOURCES}
-    COMMENT "glslangValidator shaders/export/${source} (${name})"
-    VERBATIM)
-  list(APPEND OSDG2_EXPORT_SPIRV_HEADERS ${header})
-endforeach()
-osdg2_add_test(export_shader_test export_shader_test.cpp ${OSDG2_EXPORT_SPIRV_HEADERS})
-target_link_libraries(export_shader_test PRIVATE osdg2_vk)
-target_include_directories(export_shader_test PRIVATE ${OSDG2_EXPORT_SPIRV_DIR})
-add_dependencies(export_shader_test osdg2)
+if(OSDG2_VULKAN)
+  # The export's reference shaders (shaders/export): the GLSL compiled with
+  # glslangValidator, the HLSL with its HLSL front end (-D), both to SPIR-V
+  # headers for export_shader_test, which runs them on lavapipe against the
+  # stand-alone reader (tools/export_reader).
+  set(OSDG2_EXPORT_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders/export)
+  set(OSDG2_EXPORT_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/export_shaders)
+  file(GLOB OSDG2_EXPORT_SHADER_SOURCES ${OSDG2_EXPORT_SHADER_DIR}/*)
+  set(OSDG2_EXPORT_SPIRV_HEADERS)
+  # name | source | glslangValidator arguments (HLSL: entry point, renamed to main)
+  foreach(spec
+      "glsl_stencils|stencils.comp|"
+      "glsl_evaluate|evaluate.comp|"
+      "glsl_tessellate_vertices|tessellate_vertices.comp|"
+      "glsl_tessellate_triangles|tessellate_triangles.comp|"
+      "hlsl_stencils|stencils.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-e,main,--source-entrypoint,Stencils"
+      "hlsl_evaluate|evaluate.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-e,main,--source-entrypoint,Evaluate"
+      "hlsl_tessellate_vertices|tessellate.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-e,main,--source-entrypoint,TessellateVertices"
+      "hlsl_tessellate_triangles|tessellate.hlsl|-D,-S,comp,-DOSDG2_SPIRV,-DOSDG2_TRIANGLES,-e,main,--source-entrypoint,TessellateTriangles")
+    string(REPLACE "|" ";" parts "${spec}")
+    list(GET parts 0 name)
+    list(GET parts 1 source)
+    list(LENGTH parts count)
+    set(arguments)
+    if(count GREATER 2)
+      list(GET parts 2 arguments)
+      string(REPLACE "," ";" arguments "${arguments}")
+    endif()
+    set(header ${OSDG2_EXPORT_SPIRV_DIR}/${name}.spv.h)
+    add_custom_command(
+      OUTPUT ${header}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${OSDG2_EXPORT_SPIRV_DIR}
+      COMMAND ${OSDG2_GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${arguments} -I${OSDG2_EXPORT_SHADER_DIR}
+              --vn osdg2_export_spv_${name} -o ${header} ${OSDG2_EXPORT_SHADER_DIR}/${source}
+      DEPENDS ${OSDG2_EXPORT_SHADER_SOURCES}
+      COMMENT "glslangValidator shaders/export/${source} (${name})"
+      VERBATIM)
+    list(APPEND OSDG2_EXPORT_SPIRV_HEADERS ${header})
+  endforeach()
+  osdg2_add_test(export_shader_test export_shader_test.cpp ${OSDG2_EXPORT_SPIRV_HEADERS})
+  target_link_libraries(export_shader_test PRIVATE osdg2_vk)
+  target_include_directories(export_shader_test PRIVATE ${OSDG2_EXPORT_SPIRV_DIR})
+  add_dependencies(export_shader_test osdg2)
+endif()
 
 # glTF output of `osdg2 tessellate`, validated by Khronos's glTF validator
 # (npm gltf-validator, installed into the build folder by the test itself).
@@ -120,3 +124,43 @@ target_compile_definitions(gltf_test PRIVATE
   OSDG2_GLTF_VALIDATOR_DIR="${CMAKE_BINARY_DIR}/gltf-validator"
   OSDG2_GLTF_VALIDATE_JS="${CMAKE_CURRENT_SOURCE_DIR}/gltf_validate.js")
 add_dependencies(gltf_test osdg2)
+
+# Packaging (label `package`, tests/package/package_test.sh): osdg2 as other
+# projects use it. These configure and build whole projects in temporary
+# folders: `install` uses this tree's `cmake --install`, `subproject` builds
+# the CPU library and CLI once more (skipped under OSDG2_SANITIZE, as is the
+# configure-only `cpu_only`).
+set(osdg2_package_test ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh)
+set(osdg2_package_tests package.subproject package.cpu_only package.plugin)
+set(osdg2_package_common
+  cxx=${CMAKE_CXX_COMPILER} generator=${CMAKE_GENERATOR} sanitize=$<BOOL:${OSDG2_SANITIZE}>
+  example=${PROJECT_SOURCE_DIR}/examples/limit_points mesh=${OSDG2_MESH_DIR}/catmark_cube.obj)
+if(OSDG2_INSTALL)
+  add_test(NAME package.install COMMAND bash ${osdg2_package_test} install ${osdg2_package_common}
+           build=${PROJECT_BINARY_DIR} libdir=${CMAKE_INSTALL_LIBDIR} shared=$<BOOL:${BUILD_SHARED_LIBS}>
+           vulkan=$<BOOL:${OSDG2_VULKAN}> viewer=$<BOOL:${OSDG2_BUILD_VIEWER}>)
+  set_tests_properties(package.install PROPERTIES TIMEOUT 300)
+  list(APPEND osdg2_package_tests package.install)
+endif()
+add_test(NAME package.subproject COMMAND bash ${osdg2_package_test} subproject ${osdg2_package_common}
+         source=${PROJECT_SOURCE_DIR})
+add_test(NAME package.cpu_only COMMAND bash ${osdg2_package_test} cpu-only ${osdg2_package_common}
+         source=${PROJECT_SOURCE_DIR})
+# COST: started first in a fresh tree (no CTest timings yet), beside the suites rather than after them.
+set_tests_properties(package.subproject PROPERTIES TIMEOUT 900 COST 1000)
+set_tests_properties(package.cpu_only PROPERTIES TIMEOUT 120)
+
+add_library(osdg2_plugin_probe OBJECT package/plugin_probe.cpp)
+target_link_libraries(osdg2_plugin_probe PRIVATE osdg2_far)
+add_executable(plugin_loader package/plugin_loader.cpp)
+target_link_libraries(plugin_loader PRIVATE ${CMAKE_DL_LIBS})
+set(osdg2_plugin_archives $<TARGET_FILE:osdg2_far> $<TARGET_FILE:osdg2_stencil>)
+if(OSDG2_VULKAN)
+  list(PREPEND osdg2_plugin_archives $<TARGET_FILE:osdg2_vk>)
+endif()
+add_test(NAME package.plugin COMMAND bash ${osdg2_package_test} plugin ${osdg2_package_common}
+         object=$<TARGET_OBJECTS:osdg2_plugin_probe> loader=$<TARGET_FILE:plugin_loader>
+         osdg2=$<TARGET_FILE:osdg2> "archives=${osdg2_plugin_archives}"
+         "libraries=${OpenSubdiv_CPU_LIBRARY};-l${CMAKE_DL_LIBS}")
+set_tests_properties(package.plugin PROPERTIES TIMEOUT 120)
+set_tests_properties(${osdg2_package_tests} PROPERTIES LABELS package SKIP_RETURN_CODE 77)

@@ -95,9 +95,22 @@ struct Exported {
     std::vector<double> baseDouble;
     double diagonal = 1;
 
-    explicit Exported(const std::string& shape) : built(test::build(test::shape(shape))) {
+    // The car and the bishop at one isolation level (2, 3): the shaders do
+    // not care, and at their creases' depth (6) they have 8-11 times the
+    // patches for lavapipe.
+    static int isolationOf(const std::string& shape) {
+        return shape == "catmark_car" ? 2 : shape == "catmark_bishop" ? 3 : 0;
+    }
+    static far::PatchTableOptions optionsOf(const std::string& shape) {
+        far::PatchTableOptions options;
+        options.isolationLevel = isolationOf(shape);
+        return options;
+    }
+    explicit Exported(const std::string& shape) : built(test::build(test::shape(shape), optionsOf(shape))) {
         const std::string path = ::testing::TempDir() + "shader_" + shape + ".bin";
-        const test::ToolRun run = test::runTool("export " + std::string(OSDG2_MESH_DIR) + "/" + shape + ".obj --stencils " + path);
+        const std::string level = isolationOf(shape) > 0 ? " --level " + std::to_string(isolationOf(shape)) : "";
+        const test::ToolRun run =
+            test::runTool("export " + std::string(OSDG2_MESH_DIR) + "/" + shape + ".obj" + level + " --stencils " + path);
         EXPECT_EQ(run.exitCode, 0) << run.output;
         table = osdg2_export::readFile(path);
         for (const Eigen::Vector3d& p : built.mesh.positions)

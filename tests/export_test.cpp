@@ -50,13 +50,26 @@ std::string readFile(const std::string& path) {
 
 Eigen::Vector3d vec(const osdg2_export::Vec3<double>& v) { return Eigen::Vector3d(v.x, v.y, v.z); }
 
+// The car at isolation level 2, where its semi-sharp creases leave Gregory
+// end caps (all three patch kinds in the exports) and where issue 17 measured
+// car.bin; at its creases' depth (6) it has eleven times the patches.
+far::PatchTableOptions optionsFor(const std::string& shape) {
+    far::PatchTableOptions options;
+    if (shape == "catmark_car") options.isolationLevel = 2;
+    return options;
+}
+std::string levelArgument(const std::string& shape) {
+    const int level = optionsFor(shape).isolationLevel;
+    return level > 0 ? " --level " + std::to_string(level) : "";
+}
+
 struct Reference {
     test::Built built;
     std::vector<Eigen::Vector3d> points;
     std::vector<double> base;  // xyz interleaved
     double scale = 1;          // bounding box diagonal of the cage
 
-    explicit Reference(const std::string& shape) : built(test::build(test::shape(shape))) {
+    explicit Reference(const std::string& shape) : built(test::build(test::shape(shape), optionsFor(shape))) {
         points = osd::controlPoints(*built.table, built.mesh.positions);
         for (const auto& p : built.mesh.positions) base.insert(base.end(), {p.x(), p.y(), p.z()});
         scale = test::diagonalOf(built.mesh.positions);
@@ -74,7 +87,7 @@ struct Reference {
 
 osdg2_export::Table exportAndRead(const std::string& shape, const std::string& options, const std::string& extension) {
     const std::string path = ::testing::TempDir() + "export_" + shape + extension;
-    const test::ToolRun run = runTool("export " + meshPath(shape) + " --stencils " + path + " " + options);
+    const test::ToolRun run = runTool("export " + meshPath(shape) + levelArgument(shape) + " --stencils " + path + " " + options);
     EXPECT_EQ(run.exitCode, 0) << run.output;
     return osdg2_export::readFile(path);
 }
@@ -165,7 +178,7 @@ TEST(ExportCommand, FloatBinaryIsCompactAndKeepsTheSurface) {
         SCOPED_TRACE(shape);
         const Reference reference(shape);
         const std::string path = ::testing::TempDir() + "export_" + shape + "_float.bin";
-        ASSERT_EQ(runTool("export " + meshPath(shape) + " --stencils " + path).exitCode, 0);
+        ASSERT_EQ(runTool("export " + meshPath(shape) + levelArgument(shape) + " --stencils " + path).exitCode, 0);
         const osdg2_export::Table table = osdg2_export::readFile(path);
         EXPECT_FALSE(table.doublePrecision);
         // Shared: the table's own points (fewer than 16, 64 or 20 per patch).
@@ -280,7 +293,7 @@ TEST(ExportCommand, PtexFacesMapToBaseFacesAndCorners) {
 TEST(ExportCommand, UvsReproduceOpenSubdivsFaceVaryingEvaluation) {
     for (const std::string shape : {"catmark_lefthanded", "catmark_car", "catmark_nonquads", "catmark_fvar_bound0"}) {
         SCOPED_TRACE(shape);
-        const test::Built built = test::build(test::shape(shape));
+        const test::Built built = test::build(test::shape(shape), optionsFor(shape));
         ASSERT_FALSE(built.mesh.faceUvIndices.empty());
         const osdg2_export::Table table = exportAndRead(shape, "--precision double", ".bin");
         ASSERT_EQ(table.uvChannels.size(), 1u);
@@ -336,7 +349,7 @@ TEST(ExportCommand, BezierJsonEvaluatesToTheSameSurface) {
         SCOPED_TRACE(shape);
         const Reference reference(shape);
         const std::string path = ::testing::TempDir() + "bezier_" + shape + ".json";
-        ASSERT_EQ(runTool("export " + meshPath(shape) + " --bezier " + path).exitCode, 0);
+        ASSERT_EQ(runTool("export " + meshPath(shape) + levelArgument(shape) + " --bezier " + path).exitCode, 0);
         const test::Json json = test::parseJson(readFile(path));
         const test::Json& patches = json["patches"];
         ASSERT_EQ(static_cast<int>(patches.size()), reference.table().GetNumPatches());
@@ -452,7 +465,7 @@ TEST(EngineHost, WritesOsdg2sTessellation) {
         SCOPED_TRACE(shape);
         const Reference reference(shape);
         const std::string table = ::testing::TempDir() + "host_" + shape + ".bin", out = ::testing::TempDir() + "host_" + shape + ".obj";
-        ASSERT_EQ(runTool("export " + meshPath(shape) + " --stencils " + table).exitCode, 0);
+        ASSERT_EQ(runTool("export " + meshPath(shape) + levelArgument(shape) + " --stencils " + table).exitCode, 0);
         constexpr int kSamples = 4;
         const test::ToolRun run = test::runCommand(std::string(OSDG2_ENGINE_HOST) + " " + table + " " + meshPath(shape) + " " +
                                                             std::to_string(kSamples) + " " + out);

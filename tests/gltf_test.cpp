@@ -107,11 +107,15 @@ TEST(GltfOutput, ValidatesAndCarriesTheTessellation) {
     // toroidal_tet: closed, with T-junctions and UVs; car: open, with UVs.
     for (const std::string shape : {"catmark_toroidal_tet", "catmark_car"}) {
         SCOPED_TRACE(shape);
-        const test::Built built = test::build(test::shape(shape));
+        // The car at isolation level 2 (its creases' depth, 6, is eleven times the patches).
+        far::PatchTableOptions options;
+        if (shape == "catmark_car") options.isolationLevel = 2;
+        const std::string isolation = options.isolationLevel > 0 ? " --isolation 2" : "";
+        const test::Built built = test::build(test::shape(shape), options);
         constexpr int kSamples = 3;
         for (const std::string extension : {".glb", ".gltf"}) {
             const std::string path = ::testing::TempDir() + "tessellate_" + shape + extension;
-            const test::ToolRun run = test::runTool("tessellate " + meshPath(shape) + " --level " +
+            const test::ToolRun run = test::runTool("tessellate " + meshPath(shape) + isolation + " --level " +
                                                     std::to_string(kSamples) + " --out " + path);
             ASSERT_EQ(run.exitCode, 0) << run.output;
             expectValid(path);

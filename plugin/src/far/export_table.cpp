@@ -70,7 +70,8 @@ int levelOf(double size) {
 
 ExportTable buildExportTable(const PatchTable& table) {
     ExportTable out;
-    const StencilTable& source = table.GetControlPointStencilTable();
+    // One stage over the base cage, the export format's form.
+    const StencilTable source = baseCageStencils(table.GetControlPointStencilTable());
     // The points some patch uses, renumbered in the table's order.
     std::vector<int> renumbered(static_cast<std::size_t>(source.GetNumStencils()), -1);
     for (int p = 0; p < table.GetNumPatches(); ++p) {

@@ -57,7 +57,8 @@ FaceVaryingTable::FaceVaryingTable(const Far::TopologyRefiner& base, const Patch
     if (!refiner) throw std::runtime_error("face-varying: OpenSubdiv could not copy the base level");
     // The patch table's options, plus the face-varying tables.
     Far::PatchTableFactory::Options options = farPatchOptions(table.GetIsolationLevel());
-    const Far::TopologyRefiner::AdaptiveOptions adaptive = options.GetRefineAdaptiveOptions();
+    Far::TopologyRefiner::AdaptiveOptions adaptive = options.GetRefineAdaptiveOptions();
+    adaptive.SetSecondaryLevel(table.GetSecondaryLevel());
     options.generateFVarTables = true;
     options.generateFVarLegacyLinearPatches = true;  // linear channels only (above)
     options.SetFVarPatchPrecision<double>();
