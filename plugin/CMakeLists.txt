@@ -14,6 +14,7 @@ endfunction()
 # <Eigen/Dense>, so Eigen is a usage requirement.
 osdg2_library(stencil
   src/stencil/bernstein.cpp
+  src/stencil/cap_construction.cpp
   src/stencil/cap_stencil.cpp
   src/stencil/continuity.cpp
 )

@@ -13,6 +13,7 @@
 // are combined by the inverse DFT into the spatial stencil of sector 0.
 #include "osdg2/stencil/cap_stencil.h"
 
+#include "cap_construction.h"
 #include "osdg2/stencil/bernstein.h"
 
 #include <cmath>
@@ -25,6 +26,7 @@ namespace osdg2::stencil {
 
 namespace {
 
+using namespace construction;
 using Complex = std::complex<double>;
 // The mode solutions and their inverse DFT are carried in long double and the
 // spatial weights rounded once (see refineSolution).
@@ -33,8 +35,6 @@ using MatrixLong = Eigen::Matrix<ComplexLong, Eigen::Dynamic, Eigen::Dynamic>;
 
 // === Linear forms over [unknowns | mode data]
 
-// Mode data: the mode-l components of the 2-ring labels.
-enum DataIndex { kA00 = 0, kA10, kA20, kA11, kA12, kA21, kA22, kDataCount };
 // Unknown control points of a mode patch (Section 9): 17 solved by the
 // constraint system, then the four centre points.
 constexpr std::array<std::array<int, 2>, 21> kUnknownPoints = {{
@@ -49,8 +49,7 @@ constexpr int kUnknowns = 21;
 constexpr int kFormSize = kUnknowns + kDataCount;
 
 using Form = Eigen::Matrix<Complex, 1, kFormSize>;
-using FormPolynomial = std::vector<Form>;  // power-basis coefficients, index = exponent
-using ScalarPolynomial = std::vector<double>;
+using BoundaryNet = construction::BoundaryNet<Form>;
 
 Form zeroForm() { return Form::Zero(); }
 Form unknownForm(int index) {
@@ -64,117 +63,11 @@ Form dataForm(int index, Complex scale = 1.0) {
     return form;
 }
 
-FormPolynomial toPower(const std::vector<Form>& bernstein) {
-    const int degree = static_cast<int>(bernstein.size()) - 1;
-    const Eigen::MatrixXd matrix = bernsteinToPower(degree);
-    FormPolynomial power(bernstein.size(), zeroForm());
-    for (int k = 0; k <= degree; ++k)
-        for (int i = 0; i <= degree; ++i) power[k] += matrix(k, i) * bernstein[i];
-    return power;
-}
-
-ScalarPolynomial toPower(const std::vector<double>& bernstein) {
-    const int degree = static_cast<int>(bernstein.size()) - 1;
-    const Eigen::VectorXd power =
-        bernsteinToPower(degree) * Eigen::Map<const Eigen::VectorXd>(bernstein.data(), degree + 1);
-    return ScalarPolynomial(power.data(), power.data() + power.size());
-}
-
-// Bernstein coefficients of degree `degree`; the caller guarantees that the
-// power coefficients above `degree` vanish (see truncationError()).
-std::vector<Form> toBernstein(const FormPolynomial& power, int degree) {
-    const Eigen::MatrixXd matrix = powerToBernstein(degree);
-    std::vector<Form> bernstein(degree + 1, zeroForm());
-    for (int i = 0; i <= degree; ++i)
-        for (int k = 0; k <= degree && k < static_cast<int>(power.size()); ++k)
-            bernstein[i] += matrix(i, k) * power[k];
-    return bernstein;
-}
-
-double truncationError(const FormPolynomial& power, int degree) {
-    double error = 0.0;
-    for (int k = degree + 1; k < static_cast<int>(power.size()); ++k)
-        error = std::max(error, power[k].cwiseAbs().maxCoeff());
-    return error;
-}
-
-FormPolynomial operator*(const ScalarPolynomial& scalar, const FormPolynomial& form) {
-    FormPolynomial product(scalar.size() + form.size() - 1, zeroForm());
-    for (std::size_t i = 0; i < scalar.size(); ++i)
-        for (std::size_t j = 0; j < form.size(); ++j) product[i + j] += scalar[i] * form[j];
-    return product;
-}
-
-ScalarPolynomial operator*(const ScalarPolynomial& a, const ScalarPolynomial& b) {
-    ScalarPolynomial product(a.size() + b.size() - 1, 0.0);
-    for (std::size_t i = 0; i < a.size(); ++i)
-        for (std::size_t j = 0; j < b.size(); ++j) product[i + j] += a[i] * b[j];
-    return product;
-}
-
-FormPolynomial operator+(FormPolynomial a, const FormPolynomial& b) {
-    if (a.size() < b.size()) a.resize(b.size(), zeroForm());
-    for (std::size_t i = 0; i < b.size(); ++i) a[i] += b[i];
-    return a;
-}
-
-FormPolynomial operator*(Complex scale, FormPolynomial a) {
-    for (Form& form : a) form *= scale;
-    return a;
-}
-
-FormPolynomial operator-(const FormPolynomial& a, const FormPolynomial& b) {
-    return a + Complex(-1.0) * b;
-}
-
 // === Geometry of the construction
-
-struct Valence {
-    int n;
-    double c, s, t;  // C_n = cos(2 pi/n), S_n = sin(2 pi/n), T_n = tan(pi/n)  (Section 6)
-    explicit Valence(int valence)
-        : n(valence),
-          c(std::cos(2.0 * M_PI / valence)),
-          s(std::sin(2.0 * M_PI / valence)),
-          t(std::tan(M_PI / valence)) {}
-};
-
-// Psi of Section 8: 5 x 4 (degree 4 in u, 3 in v), last row all ones.
-Eigen::Matrix<double, 5, 4> psiNet(const Valence& valence) {
-    const double c = valence.c;
-    Eigen::Matrix<double, 5, 4> psi;
-    psi << 0, 0, 0, 0,                                                      //
-        0.25, (5 * c * c * c - 3 * c * c - 15 * c + 18) / (12 * (c - 2) * (2 * c - 3)),
-        (c * c + 2 * c - 6) / (12 * (c - 2)), 0.25,                        //
-        0.5, (c + 3) / 6, (c * c + 3 * c - 9) / (9 * (c - 2)), 0.5,        //
-        0.75, (c + 9) / 12, (c + 9) / 12, 0.75,                             //
-        1, 1, 1, 1;
-    return psi;
-}
-
-// One entry of the B-spline grid P^k of the missing bicubic patch (docs/loop2004-notes.md,
-// equation (2) restored): rows u = -1..2, columns v = -1..2. `sectorOffset` is
-// relative to k; `label` a DataIndex; the corner (-1,-1) does not matter.
-struct GridEntry {
-    bool present;
-    int sectorOffset;
-    int label;
-};
-GridEntry bsplineGridEntry(int row, int column) {
-    static const GridEntry grid[4][4] = {
-        {{false, 0, 0}, {true, -2, kA10}, {true, -1, kA11}, {true, -1, kA21}},
-        {{true, 1, kA10}, {true, 0, kA00}, {true, -1, kA10}, {true, -1, kA20}},
-        {{true, 1, kA11}, {true, 0, kA10}, {true, 0, kA11}, {true, 0, kA12}},
-        {{true, 1, kA12}, {true, 0, kA20}, {true, 0, kA21}, {true, 0, kA22}},
-    };
-    return grid[row + 1][column + 1];
-}
-
-using BoundaryNet = std::array<std::array<Form, 4>, 4>;
 
 // b-hat^l = Q P-hat^l Q^T: a^(k+s) becomes E^(s l) times the mode component.
 BoundaryNet modeBoundaryNet(Complex rotation, bool modeZero) {
-    std::array<std::array<Form, 4>, 4> grid;
+    BoundaryNet grid;
     for (int r = 0; r < 4; ++r)
         for (int c = 0; c < 4; ++c) {
             const GridEntry entry = bsplineGridEntry(r - 1, c - 1);
@@ -182,72 +75,13 @@ BoundaryNet modeBoundaryNet(Complex rotation, bool modeZero) {
             const bool vanishes = !entry.present || (entry.label == kA00 && !modeZero);
             grid[r][c] = vanishes ? zeroForm() : dataForm(entry.label, std::pow(rotation, entry.sectorOffset));
         }
-    const Eigen::Matrix4d& q = bsplineToBezier();
-    BoundaryNet net;
-    for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j) {
-            Form sum = zeroForm();
-            for (int r = 0; r < 4; ++r)
-                for (int c = 0; c < 4; ++c) sum += q(i, r) * q(j, c) * grid[r][c];
-            net[i][j] = sum;
-        }
-    return net;
-}
-
-// The three rows c_i7, c_i6, c_i5 (i = 0..7) along the external edge v = 1,
-// from C = B o psi (Section 8, equations (5)-(8), with (6) as corrected in
-// docs/loop2004-notes.md). `net[i][j]` is the bicubic boundary net, i the x index.
-struct EdgeRows {
-    std::array<std::array<Form, 8>, 3> rows;  // rows[d][i] = c_{i, 7-d}
-    double truncation = 0.0;                  // power coefficients above degree 7
-};
-EdgeRows externalEdgeRows(const BoundaryNet& net, const Eigen::Matrix<double, 5, 4>& psi) {
-    auto edge = [&](auto&& coefficient, int count) {
-        std::vector<Form> bernstein;
-        for (int i = 0; i < count; ++i) bernstein.push_back(coefficient(i));
-        return toPower(bernstein);
-    };
-    const FormPolynomial b = edge([&](int i) { return net[i][3]; }, 4);
-    const FormPolynomial bx = edge([&](int i) { return 3.0 * (net[i + 1][3] - net[i][3]); }, 3);
-    const FormPolynomial by = edge([&](int i) { return 3.0 * (net[i][3] - net[i][2]); }, 4);
-    const FormPolynomial bxx =
-        edge([&](int i) { return 6.0 * (net[i + 2][3] - 2.0 * net[i + 1][3] + net[i][3]); }, 2);
-    const FormPolynomial bxy = edge(
-        [&](int i) { return 9.0 * (net[i + 1][3] - net[i][3] - net[i + 1][2] + net[i][2]); }, 3);
-    const FormPolynomial byy =
-        edge([&](int i) { return 6.0 * (net[i][3] - 2.0 * net[i][2] + net[i][1]); }, 4);
-
-    std::vector<double> psixv(5), psixvv(5), psiyv(4), psiyvv(4);
-    for (int i = 0; i < 5; ++i) {
-        psixv[i] = 3.0 * (psi(i, 3) - psi(i, 2));
-        psixvv[i] = 6.0 * (psi(i, 3) - 2.0 * psi(i, 2) + psi(i, 1));
-    }
-    for (int j = 0; j < 4; ++j) {
-        // psi_y(u, v) = psi_x(v, u): its v derivatives at v = 1 run over psi's rows.
-        psiyv[j] = 4.0 * (psi(4, j) - psi(3, j));
-        psiyvv[j] = 12.0 * (psi(4, j) - 2.0 * psi(3, j) + psi(2, j));
-    }
-    const ScalarPolynomial xv = toPower(psixv), xvv = toPower(psixvv);
-    const ScalarPolynomial yv = toPower(psiyv), yvv = toPower(psiyvv);
-
-    const FormPolynomial cv = xv * bx + yv * by;
-    const FormPolynomial cvv = xvv * bx + yvv * by + (xv * xv) * bxx +
-                               Complex(2.0) * ((xv * yv) * bxy) + (yv * yv) * byy;
-    EdgeRows result;
-    result.truncation = std::max(truncationError(cv, 7), truncationError(cvv, 7));
-    const std::vector<Form> c0 = toBernstein(b, 7), c1 = toBernstein(cv, 7), c2 = toBernstein(cvv, 7);
-    for (int i = 0; i < 8; ++i) {
-        result.rows[0][i] = c0[i];
-        result.rows[1][i] = c0[i] - c1[i] / 7.0;                           // (7)
-        result.rows[2][i] = c0[i] - (12.0 / 42.0) * c1[i] + c2[i] / 42.0;  // (8)
-    }
-    return result;
+    return bezierOfGrid(grid);
 }
 
 // === The mode patch and its constraints
 
 struct ModePatch {
-    std::array<std::array<Form, 8>, 8> c;  // c[i][j], i the u index
+    BezierNet<Form> c;                     // c[i][j], i the u index
     double boundaryMismatch = 0.0;         // the two external edges' shared corner block
     double boundaryTruncation = 0.0;
 };
@@ -263,12 +97,9 @@ ModePatch buildModePatch(const Valence& valence, int l) {
     for (int i = 1; i <= 4; ++i) patch.c[0][i] = std::conj(rotation) * patch.c[i][0];
 
     const BoundaryNet net = modeBoundaryNet(rotation, l == 0);
-    BoundaryNet transposed;
-    for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j) transposed[i][j] = net[j][i];
     const auto psi = psiNet(valence);
-    const EdgeRows edgeV = externalEdgeRows(net, psi);         // c_{i,7-d}
-    const EdgeRows edgeU = externalEdgeRows(transposed, psi);  // c_{7-d,i} by symmetry of psi
+    const EdgeRows<Form> edgeV = externalEdgeRows(net, psi);              // c_{i,7-d}
+    const EdgeRows<Form> edgeU = externalEdgeRows(transposed(net), psi);  // c_{7-d,i} by symmetry of psi
     patch.boundaryTruncation = std::max(edgeV.truncation, edgeU.truncation);
     for (int d = 0; d < 3; ++d)
         for (int i = 0; i < 8; ++i) {
@@ -291,43 +122,16 @@ struct Constraints {
 
 Constraints buildConstraints(const ModePatch& patch, const Valence& valence, Complex rotation) {
     const auto& c = patch.c;
-    auto curve = [](auto&& coefficient, int count) {
-        std::vector<Form> bernstein;
-        for (int i = 0; i < count; ++i) bernstein.push_back(coefficient(i));
-        return toPower(bernstein);
-    };
     const Complex e = rotation;
     // G(u,v) = C(u,v), H(u,v) = E^l C(v,u) along v = 0 (docs/loop2004-notes.md conventions).
-    const FormPolynomial gu = curve([&](int i) { return 7.0 * (c[i + 1][0] - c[i][0]); }, 7);
-    const FormPolynomial gv = curve([&](int i) { return 7.0 * (c[i][1] - c[i][0]); }, 8);
-    const FormPolynomial hv = curve([&](int j) { return (7.0 * e) * (c[1][j] - c[0][j]); }, 8);
-    const FormPolynomial guv = curve(
-        [&](int i) { return 49.0 * (c[i + 1][1] - c[i][1] - c[i + 1][0] + c[i][0]); }, 7);
-    const FormPolynomial huv = curve(
-        [&](int j) { return (49.0 * e) * (c[1][j + 1] - c[0][j + 1] - c[1][j] + c[0][j]); }, 7);
-    const FormPolynomial gvv =
-        curve([&](int i) { return 42.0 * (c[i][2] - 2.0 * c[i][1] + c[i][0]); }, 8);
-    const FormPolynomial hvv =
-        curve([&](int j) { return (42.0 * e) * (c[2][j] - 2.0 * c[1][j] + c[0][j]); }, 8);
-
-    // Bilinear phi of Section 6 along v = 0: phi_x^u = 1, phi_x^v = C (1-u),
-    // phi_y^v = S (1-u) + T u, phi_y^uv = T - S, phi_y^vv = 0.
-    const ScalarPolynomial phixv = {valence.c, -valence.c};
-    const ScalarPolynomial phiyv = {valence.s, valence.t - valence.s};
-    const double phiyuv = valence.t - valence.s;
-
-    // (G1): 2 phi_x^v G^u = phi_x^u (G^v + H^v).
-    const FormPolynomial g1 = Complex(2.0) * (phixv * gu) - (gv + hv);
-    // (G2): 2 phi_x^v phi_y^v (G^uv - H^uv)
-    //       = (2 phi_x^v phi_y^uv - phi_x^u phi_y^vv)(G^v - H^v) + phi_x^u phi_y^v (G^vv - H^vv).
-    const FormPolynomial g2 = Complex(2.0) * ((phixv * phiyv) * (guv - huv)) -
-                              Complex(2.0 * phiyuv) * (phixv * (gv - hv)) - phiyv * (gvv - hvv);
-    const FormPolynomial h0 = curve([&](int i) { return c[i][0]; }, 8);
-    const FormPolynomial h1 = gv - hv;
-    const FormPolynomial h2 = gvv + hvv;
+    const EdgeConditions<Form> edge = edgeConditions(c, c, e, valence);
+    const std::vector<Form>& g1Bezier = edge.g1;
+    const std::vector<Form>& g2Bezier = edge.g2;
+    const FormPolynomial<Form>& h0 = edge.h0;
+    const FormPolynomial<Form>& h1 = edge.h1;
+    const FormPolynomial<Form>& h2 = edge.h2;
 
     Constraints constraints;
-    const std::vector<Form> g1Bezier = toBernstein(g1, 7), g2Bezier = toBernstein(g2, 8);
     for (int i = 0; i <= 7; ++i) constraints.rows["g1_" + std::to_string(i)] = g1Bezier[i];
     for (int i = 0; i <= 8; ++i) constraints.rows["g2_" + std::to_string(i)] = g2Bezier[i];
     for (int i = 0; i <= 7; ++i) {
@@ -408,87 +212,6 @@ RowMatrix stackRows(const Constraints& constraints, const std::vector<std::strin
     return rows;
 }
 
-// Rows that vanish up to rounding are dropped before the rest are scaled to
-// unit length (docs/loop2004-notes.md: otherwise the tangent plane at the centre collapses).
-struct CleanRows {
-    Eigen::MatrixXcd unknownPart, dataPart;
-    double inconsistency = 0.0;  // largest data part of a row with no unknowns
-};
-CleanRows cleanRows(const RowMatrix& rows, int unknownCount) {
-    const double scale = rows.cwiseAbs().maxCoeff();
-    std::vector<int> kept;
-    CleanRows clean;
-    for (int r = 0; r < rows.rows(); ++r) {
-        const double unknownNorm = rows.row(r).head(unknownCount).norm();
-        const double dataNorm = rows.row(r).tail(kDataCount).norm();
-        if (unknownNorm <= 1e-11 * scale) {
-            clean.inconsistency = std::max(clean.inconsistency, dataNorm / scale);
-            continue;
-        }
-        kept.push_back(r);
-    }
-    clean.unknownPart.resize(kept.size(), unknownCount);
-    clean.dataPart.resize(kept.size(), kDataCount);
-    for (std::size_t k = 0; k < kept.size(); ++k) {
-        const double norm = rows.row(kept[k]).head(unknownCount).norm();
-        clean.unknownPart.row(k) = rows.row(kept[k]).head(unknownCount) / norm;
-        clean.dataPart.row(k) = rows.row(kept[k]).tail(kDataCount) / norm;
-    }
-    return clean;
-}
-
-// Iterative refinement of a solution x of the consistent system a x = -data,
-// with the solution and the residual kept in long double (mixed-precision
-// refinement: the corrections come from the double SVD). After the SVD solve
-// (and the energy step in the null space) the residual is up to 1e-14..1e-11
-// of the data; caps small against the model turn that into curvature gaps of
-// 1e-7 of 1/D (catmark_bishop). Three steps take it below double rounding,
-// so that the rounded spatial weights are G2 to their last bit.
-MatrixLong refineSolution(const Eigen::JacobiSVD<Eigen::MatrixXcd>& svd, const Eigen::MatrixXcd& a,
-                          const Eigen::MatrixXcd& data, const Eigen::MatrixXcd& start) {
-    const MatrixLong aLong = a.cast<ComplexLong>(), dataLong = data.cast<ComplexLong>();
-    MatrixLong x = start.cast<ComplexLong>();
-    for (int step = 0; step < 3; ++step) {
-        const MatrixLong residual = aLong * x + dataLong;
-        x -= svd.solve(Eigen::MatrixXcd(residual.cast<Complex>())).cast<ComplexLong>();
-    }
-    return x;
-}
-
-double relativeResidual(const Eigen::MatrixXcd& a, const MatrixLong& solution, const Eigen::MatrixXcd& data) {
-    const double scale = std::max(1.0, data.norm());
-    return static_cast<double>((a.cast<ComplexLong>() * solution + data.cast<ComplexLong>()).norm()) / scale;
-}
-
-// 64 x 64 Gram matrix of E = int |d^4P/du^4|^2 + |d^4P/dv^4|^2 over the unit
-// square for a biseptic net indexed i*8+j (issue 6).
-const Eigen::MatrixXd& fourthDerivativeEnergy() {
-    static const Eigen::MatrixXd energy = [] {
-        auto gram = [](int d) {
-            Eigen::MatrixXd g(d + 1, d + 1);
-            for (int i = 0; i <= d; ++i)
-                for (int k = 0; k <= d; ++k)
-                    g(i, k) = binomial(d, i) * binomial(d, k) / ((2 * d + 1) * binomial(2 * d, i + k));
-            return g;
-        };
-        // d^4/dt^4 of a degree-7 Bezier curve: 840 * fourth differences, degree 3.
-        Eigen::MatrixXd difference = Eigen::MatrixXd::Zero(4, 8);
-        for (int i = 0; i < 4; ++i)
-            for (int r = 0; r <= 4; ++r)
-                difference(i, i + r) = 840.0 * binomial(4, r) * (((4 - r) % 2 == 0) ? 1.0 : -1.0);
-        const Eigen::MatrixXd along = difference.transpose() * gram(3) * difference;
-        const Eigen::MatrixXd across = gram(7);
-        Eigen::MatrixXd k = Eigen::MatrixXd::Zero(64, 64);
-        for (int p = 0; p < 8; ++p)
-            for (int q = 0; q < 8; ++q)
-                for (int j = 0; j < 8; ++j)
-                    for (int l = 0; l < 8; ++l)
-                        k(p * 8 + j, q * 8 + l) += along(p, q) * across(j, l) + across(p, q) * along(j, l);
-        return k;
-    }();
-    return energy;
-}
-
 // The mode patch as two matrices: c = pointsFromUnknowns * y + pointsFromData * x.
 void patchMatrices(const ModePatch& patch, Eigen::MatrixXcd& fromUnknowns, Eigen::MatrixXcd& fromData) {
     fromUnknowns.resize(64, kUnknowns);
@@ -498,14 +221,6 @@ void patchMatrices(const ModePatch& patch, Eigen::MatrixXcd& fromUnknowns, Eigen
             fromUnknowns.row(i * 8 + j) = patch.c[i][j].head(kUnknowns);
             fromData.row(i * 8 + j) = patch.c[i][j].tail(kDataCount);
         }
-}
-
-double conditionOf(const Eigen::MatrixXcd& matrix) {
-    if (matrix.size() == 0) return 1.0;
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(matrix);
-    const auto& sigma = svd.singularValues();
-    return sigma(sigma.size() - 1) > 0 ? sigma(0) / sigma(sigma.size() - 1)
-                                       : std::numeric_limits<double>::infinity();
 }
 
 // Solution of one mode: the 64 x 7 matrix from mode data to the mode patch.
@@ -518,11 +233,11 @@ struct ModeSolution {
 // the centre points by degree minimization and averaging.
 ModeSolution solveLoop04(const ModePatch& patch, const Constraints& constraints, int n, int l) {
     const std::vector<std::string> names = loopConstraintSet(n, l);
-    const CleanRows clean = cleanRows(stackRows(constraints, names), kCoreUnknowns);
+    const CleanRows clean = cleanRows(stackRows(constraints, names), kCoreUnknowns, kDataCount);
     const Eigen::MatrixXcd a = clean.unknownPart.leftCols(kCoreUnknowns);
     Eigen::JacobiSVD<Eigen::MatrixXcd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
     svd.setThreshold(1e-10);
-    const MatrixLong core = refineSolution(svd, a, clean.dataPart, svd.solve(-clean.dataPart));  // 17 x 7
+    const MatrixLong core = refineSolution(svd, a, clean.dataPart, Eigen::MatrixXcd(svd.solve(-clean.dataPart)));  // 17 x 7
 
     Eigen::MatrixXcd fromUnknowns, fromData;
     patchMatrices(patch, fromUnknowns, fromData);
@@ -577,7 +292,7 @@ ModeSolution solveLoop04(const ModePatch& patch, const Constraints& constraints,
 ModeSolution solveFair(const ModePatch& patch, const Constraints& constraints, int l,
                        const std::vector<Form>& extraRows, const std::string& extraNames) {
     const CleanRows clean =
-        cleanRows(stackRows(constraints, continuityRowNames(), extraRows), kUnknowns);
+        cleanRows(stackRows(constraints, continuityRowNames(), extraRows), kUnknowns, kDataCount);
     Eigen::JacobiSVD<Eigen::MatrixXcd> svd(clean.unknownPart, Eigen::ComputeFullV | Eigen::ComputeThinU);
     svd.setThreshold(1e-10);
     const int rank = static_cast<int>(svd.rank());
