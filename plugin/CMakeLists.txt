@@ -15,7 +15,9 @@ endfunction()
 osdg2_library(stencil
   src/stencil/bernstein.cpp
   src/stencil/cap_construction.cpp
+  src/stencil/boundary_cap_stencil.cpp
   src/stencil/cap_stencil.cpp
+  src/stencil/boundary_continuity.cpp
   src/stencil/continuity.cpp
 )
 target_compile_features(osdg2_stencil PUBLIC cxx_std_17)

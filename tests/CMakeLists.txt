@@ -17,6 +17,10 @@ endfunction()
 osdg2_add_test(stencil_test stencil_test.cpp)
 target_link_libraries(stencil_test PRIVATE osdg2_stencil)
 
+# Boundary and crease caps; links OpenSubdiv (osdg2_far) for the limit surface it is measured against.
+osdg2_add_test(boundary_stencil_test boundary_stencil_test.cpp)
+target_link_libraries(boundary_stencil_test PRIVATE osdg2_far)
+
 osdg2_add_test(cli_stencil_test cli_stencil_test.cpp)
 target_link_libraries(cli_stencil_test PRIVATE osdg2_stencil)
 add_dependencies(cli_stencil_test osdg2)

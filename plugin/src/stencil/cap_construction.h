@@ -317,12 +317,14 @@ CleanRows<typename Rows::Scalar> cleanRows(const Rows& rows, int unknownCount, i
 // of the data; caps small against the model turn that into curvature gaps of
 // 1e-7 of 1/D (catmark_bishop). Three steps take it below double rounding,
 // so that the rounded spatial weights are G2 to their last bit.
-template <class Svd, class Matrix>
-MatrixLongOf<typename Matrix::Scalar> refineSolution(const Svd& svd, const Matrix& a, const Matrix& data,
+// `a` may be sparse (the boundary fan's rows each touch two patches).
+template <class Svd, class AMatrix, class Matrix>
+MatrixLongOf<typename Matrix::Scalar> refineSolution(const Svd& svd, const AMatrix& a, const Matrix& data,
                                                      const Matrix& start) {
     using Scalar = typename Matrix::Scalar;
     using Long = typename LongOf<Scalar>::type;
-    const MatrixLongOf<Scalar> aLong = a.template cast<Long>(), dataLong = data.template cast<Long>();
+    const auto aLong = a.template cast<Long>().eval();
+    const MatrixLongOf<Scalar> dataLong = data.template cast<Long>();
     MatrixLongOf<Scalar> x = start.template cast<Long>();
     for (int step = 0; step < 3; ++step) {
         const MatrixLongOf<Scalar> residual = aLong * x + dataLong;
@@ -331,12 +333,14 @@ MatrixLongOf<typename Matrix::Scalar> refineSolution(const Svd& svd, const Matri
     return x;
 }
 
-template <class Matrix>
-double relativeResidual(const Matrix& a, const MatrixLongOf<typename Matrix::Scalar>& solution,
+template <class AMatrix, class Matrix>
+double relativeResidual(const AMatrix& a, const MatrixLongOf<typename Matrix::Scalar>& solution,
                         const Matrix& data) {
     using Long = typename LongOf<typename Matrix::Scalar>::type;
     const double scale = std::max(1.0, static_cast<double>(data.norm()));
-    return static_cast<double>((a.template cast<Long>() * solution + data.template cast<Long>()).norm()) / scale;
+    const MatrixLongOf<typename Matrix::Scalar> residual =
+        a.template cast<Long>() * solution + data.template cast<Long>();
+    return static_cast<double>(residual.norm()) / scale;
 }
 
 template <class Matrix>

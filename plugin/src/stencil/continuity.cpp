@@ -1,5 +1,6 @@
 #include "osdg2/stencil/continuity.h"
 
+#include "curvature_gap.h"
 #include "osdg2/stencil/cap_stencil.h"
 
 #include <algorithm>
@@ -87,11 +88,7 @@ double ContinuityReport::maxCurvatureGap() const {
     return std::max({internalCurvatureGap, externalCurvatureGap, vertexCurvatureGap});
 }
 
-namespace {
-
-struct Gap {
-    double position, angle, curvature;
-};
+namespace measurement {
 
 Gap compare(const SurfaceDerivatives& a, const SurfaceDerivatives& b, double size) {
     const CurvatureTensor ka = curvatureTensor(a), kb = curvatureTensor(b);
@@ -107,10 +104,12 @@ void record(const Gap& gap, double& position, double& angle, double& curvature) 
     curvature = std::max(curvature, gap.curvature);
 }
 
-}  // namespace
+}  // namespace measurement
 
 ContinuityReport measureCapContinuity(const std::vector<std::vector<Eigen::Vector3d>>& patches,
                                       int degree, const ThreeRing& ring, int samples) {
+    using measurement::compare;
+    using measurement::record;
     const int n = ring.valence();
     double size = 0.0;
     for (const Eigen::Vector3d& p : ring.twoRing()) size = std::max(size, (p - ring.point(0, 0, 0)).norm());
