@@ -69,6 +69,8 @@ const char* kUsage =
     "commands:\n"
     "  stencil --valence N [--variant loop04|fair|fair-limit|proxy] [--format json|text]\n"
     "          [--diagnostics] [--out FILE]     per-valence cap stencil table\n"
+    "  stencil --boundary-faces K [--variant fair|fair-limit|proxy] [--format json|text]\n"
+    "          [--diagnostics] [--out FILE]     boundary / crease fan of K faces (2..64)\n"
     "  bench stencil [--max-valence N]          time to build the stencil tables\n"
     "  bench patches [--mesh FILE | --default] [--levels N] [--points N] [--isolation L] [--repeats R]\n"
     "                                           G2 patch table vs OpenSubdiv's Gregory end caps on a ~1M-face cage\n"
