@@ -192,6 +192,18 @@ TEST(BoundaryCurve, BothSidesOfACreaseShareItBitwise) {
                 EXPECT_TRUE(sameBits(capsA[k1 - 1][i * 8], capsB[0][i])) << "index " << i;
                 EXPECT_TRUE(sameBits(capsA[0][i], capsB[k2 - 1][i * 8])) << "index " << i;
             }
+            // Negative control: rows one ulp apart (the solve's rows reproduce
+            // the cubic only to rounding) no longer meet bitwise.
+            BoundaryCapStencil nudged = a;
+            const int column = boundaryCurveColumns(k1, BoundarySide::Plus)[2];
+            for (int i = 1; i < 8; ++i) {
+                double& w = nudged.weights(nudged.row(k1 - 1, i, 0), column);
+                w = std::nextafter(w, 1.0);
+            }
+            const auto nudgedA = applyBoundaryCapStencil(nudged, first.twoRing());
+            int differing = 0;
+            for (int i = 1; i < 8; ++i) differing += !sameBits(nudgedA[k1 - 1][i * 8], capsB[0][i]);
+            EXPECT_GT(differing, 0);
             // Hence no crack: the evaluated edges coincide to evaluation rounding.
             double gap = 0.0, size = 0.0;
             for (const Eigen::Vector3d& p : first.twoRing()) size = std::max(size, (p - first.twoRing()[0]).norm());
