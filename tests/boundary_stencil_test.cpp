@@ -172,7 +172,9 @@ TEST(BoundaryCurve, WeightsAreTheElevatedCubicsRationals) {
         }
 }
 
-bool sameBits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0; }
+bool sameBits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
+}
 
 const std::vector<std::pair<int, int>>& creasePairs() {
     static const std::vector<std::pair<int, int>> pairs = {{2, 2}, {2, 3}, {3, 3}, {4, 5}, {3, 6}, {2, 8}};

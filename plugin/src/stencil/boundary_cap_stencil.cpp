@@ -37,7 +37,9 @@ using Form = Eigen::RowVectorXd;
 using Net = BezierNet<Form>;
 using MatrixLong = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
 
+// A sector's six 2-ring labels in column order (kA10..kA22), and a00.
 constexpr int kLabels[6][2] = {{1, 0}, {2, 0}, {1, 1}, {1, 2}, {2, 1}, {2, 2}};
+constexpr int kCenter[2] = {0, 0};
 
 // === The fan's linear forms
 
@@ -93,7 +95,6 @@ private:
 // column (sector k-1: v = -1) would cross the boundary.
 BoundaryNet<Form> proxyNet(const FanForms& forms, int sector) {
     const int k = forms.faces();
-    static const int labels[kDataCount][2] = {{0, 0}, {1, 0}, {2, 0}, {1, 1}, {1, 2}, {2, 1}, {2, 2}};
     BoundaryNet<Form> grid;
     std::array<std::array<bool, 4>, 4> present{};
     for (int r = 0; r < 4; ++r)
@@ -101,8 +102,8 @@ BoundaryNet<Form> proxyNet(const FanForms& forms, int sector) {
             grid[r][c] = forms.zero();
             const GridEntry entry = bsplineGridEntry(r - 1, c - 1);
             if (!entry.present) continue;
-            const int column = boundaryRingColumn(k, sector + entry.sectorOffset, labels[entry.label][0],
-                                                  labels[entry.label][1]);
+            const int* label = entry.label == kA00 ? kCenter : kLabels[entry.label - 1];
+            const int column = boundaryRingColumn(k, sector + entry.sectorOffset, label[0], label[1]);
             if (column < 0) continue;
             grid[r][c] = forms.column(column);
             present[r][c] = true;
@@ -236,7 +237,8 @@ FanEnergy fanEnergy(const PatchMatrices& m, int unknowns, int data) {
 // The reduced energy Hessian is symmetric positive definite.
 double symmetricConditionOf(const Eigen::MatrixXd& matrix) {
     if (matrix.size() == 0) return 1.0;
-    const Eigen::VectorXd values = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(matrix, Eigen::EigenvaluesOnly).eigenvalues();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(matrix, Eigen::EigenvaluesOnly);
+    const Eigen::VectorXd& values = solver.eigenvalues();
     return values(0) > 0 ? values(values.size() - 1) / values(0) : std::numeric_limits<double>::infinity();
 }
 
@@ -508,7 +510,8 @@ std::vector<std::vector<Eigen::Vector3d>> applyBoundaryCapStencil(const Boundary
                     // other columns (zero in the table) add nothing to it.
                     const BoundarySide side = (j == 0 && i == 0) ? BoundarySide::Minus : BoundarySide::Plus;
                     curve = boundaryCurveColumns(k, side);
-                    point = stencil.weights(r, curve[0]) * ring[curve[0]] + stencil.weights(r, curve[2]) * ring[curve[2]];
+                    point = stencil.weights(r, curve[0]) * ring[curve[0]] +
+                            stencil.weights(r, curve[2]) * ring[curve[2]];
                     point += stencil.weights(r, curve[1]) * ring[curve[1]];
                     point += stencil.weights(r, curve[3]) * ring[curve[3]];
                 }
