@@ -32,6 +32,13 @@
 //   B-spline of the boundary polygon (the Catmull-Clark limit curve),
 //   degree-elevated to 7, with exact weights: both fans of a crease compute
 //   it from the same points with the same weights (boundaryCurveColumns).
+// - What the G2 joins assume: every face across an outer edge is a regular
+//   bicubic B-spline patch of the same level (interior, or a boundary patch
+//   along the boundary), i.e. every 2-ring point but a00 is a regular vertex
+//   (e_0, e_k and a^(-1)_20, a^(k-1)_20 regular boundary or crease vertices).
+// - A crease vertex: the two infinitely sharp edges split its faces into two
+//   fans; gather each as above (each starts after one sharp edge and ends at
+//   the other), with the crease polygon as its boundary.
 #pragma once
 
 #include "osdg2/stencil/cap_stencil.h"
@@ -73,7 +80,7 @@ struct BoundaryCapStencil {
     int freeDofs = 0;       // unknowns - rank, fixed by minimum fourth-derivative energy
     double residual = 0;    // relative constraint residual, dropped rows' data, outer-row mismatches
     double conditionNumber = 0;  // of the reduced energy Hessian
-    double tangentScale = 0;     // FairLimit: the cross-boundary tangent's scale s
+    double tangentScale = 0;     // FairLimit: c^0_10 - c00 = cos(pi/k) (c^0_01 - c00) + s X, X = across (below)
     std::string constraintSet;
 
     int pointsPerPatch() const { return (degree + 1) * (degree + 1); }
