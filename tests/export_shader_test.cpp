@@ -95,11 +95,12 @@ struct Exported {
     std::vector<double> baseDouble;
     double diagonal = 1;
 
-    // The car and the bishop at one isolation level (2, 3): the shaders do
-    // not care, and at their creases' depth (6) they have 8-11 times the
-    // patches for lavapipe.
+    // The car, the bishop and the helmet at one isolation level (2, 3, 2):
+    // the shaders do not care, at their creases' depth (6, 7) they have 8-46
+    // times the patches for lavapipe, and there the helmet's semi-sharp
+    // creases keep Gregory end caps for the Gregory path.
     static int isolationOf(const std::string& shape) {
-        return shape == "catmark_car" ? 2 : shape == "catmark_bishop" ? 3 : 0;
+        return shape == "catmark_car" ? 2 : shape == "catmark_bishop" ? 3 : shape == "catmark_helmet" ? 2 : 0;
     }
     static far::PatchTableOptions optionsOf(const std::string& shape) {
         far::PatchTableOptions options;

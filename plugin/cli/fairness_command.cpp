@@ -64,7 +64,10 @@ int runFairness(const std::vector<std::string>& args) {
     }
     for (std::size_t r = 0; r < reports.front().rows.size(); ++r) {
         const osd::FairnessRow& first = reports.front().rows[r];
-        std::printf("\nvalence %d (%d vertices)%*s", first.valence, first.vertices, 6, "");
+        if (first.fan)
+            std::printf("\nboundary or crease fan of %d faces (%d fans)%*s", first.valence, first.vertices, 6, "");
+        else
+            std::printf("\nvalence %d (%d vertices)%*s", first.valence, first.vertices, 6, "");
         for (const auto& report : reports) std::printf("%14s", report.label.c_str());
         std::printf("\n");
         auto line = [&](const char* name, double osd::FairnessRow::*field) {

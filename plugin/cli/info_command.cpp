@@ -49,6 +49,15 @@ void writeContinuity(std::ostream& out, const Surface& surface, const SurfaceOpt
     row("position gap (of bbox diagonal)", formatGap(g2.position), formatGap(gregoryGap.position));
     row("normal angle gap (radians)", formatGap(g2.normalAngle), formatGap(gregoryGap.normalAngle));
     row("curvature gap (relative, G2 test)", formatGap(g2.curvature), formatGap(gregoryGap.curvature));
+    if (g2.creaseEdges + gregoryGap.creaseEdges > 0) {
+        row("crease edges (C0 only, not above)", std::to_string(g2.creaseEdges), std::to_string(gregoryGap.creaseEdges));
+        row("position gap across creases", formatGap(g2.creasePosition), formatGap(gregoryGap.creasePosition));
+    }
+    const osd::BoundaryCurveGap curves = osd::measureBoundaryCurves(*surface.table, surface.mesh.positions);
+    if (curves.edges > 0) {
+        row("cap edges on boundaries and creases", std::to_string(curves.edges), "");
+        row("distance to the limit curve", formatGap(curves.distance), "");
+    }
 }
 
 }  // namespace
@@ -70,7 +79,7 @@ int runInfo(const std::vector<std::string>& args) {
     int quads = 0;
     for (int count : mesh.faceVertexCounts) quads += count == 4;
     std::map<int, int> byValence;
-    std::map<std::string, int> fallbacks;
+    std::map<std::string, int> fallbacks, notes;
     int covered = 0;
     for (const far::VertexCoverage& vertex : table.GetCoverage()) {
         ++byValence[vertex.valence];
@@ -78,6 +87,7 @@ int runInfo(const std::vector<std::string>& args) {
             ++covered;
         else
             ++fallbacks[vertex.reason];
+        if (!vertex.note.empty()) ++notes[vertex.note];
     }
     std::map<far::PatchKind, int> byKind;
     for (int p = 0; p < table.GetNumPatches(); ++p) ++byKind[table.GetPatch(p).kind];
@@ -102,7 +112,9 @@ int runInfo(const std::vector<std::string>& args) {
             separator = ", ";
         }
         out << (byValence.empty() ? "" : ")") << "\n"
-            << "covered (biseptic G2 caps): " << covered << "\n"
+            << "covered (biseptic G2 caps): " << covered << "\n";
+        for (const auto& [note, count] : notes) out << "  in part, " << note << ": " << count << "\n";
+        out
             << "fallback (Gregory end caps): " << table.GetCoverage().size() - covered << "\n";
         for (const auto& [reason, count] : fallbacks) out << "  " << reason << ": " << count << "\n";
         out << "patches: " << table.GetNumPatches();

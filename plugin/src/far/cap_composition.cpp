@@ -3,7 +3,9 @@
 #include "patch_table_builder.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <tuple>
 
 namespace osdg2::far {
 
@@ -18,48 +20,74 @@ void PatchTableBuilder::reserveCapRows() {
 
 // Row r of sector k is sum_c W(r, c) P(rot_k^-1(c)), W the sector-0 weights
 // (CapStencil::sectorWeight) and P(c) the refined vertex of 2-ring column c
-// at the cap's level: a local point over the refined vertices, as Far's end
-// cap points are.
+// at the cap's level; a fan's rows are its table's, patch by patch. Each is a
+// local point over the refined vertices, as Far's end cap points are.
 void PatchTableBuilder::composeCap(const Cover& cover) {
-    const stencil::CapStencil& cap = *cover.cap;
-    const int n = cover.ring.valence;
+    const TwoRing& ring = cover.ring;
+    const int n = ring.valence, columns = static_cast<int>(ring.points.size());
     const FaceLocator& isolation = *out_.locator_;
+    // Weight of 2-ring column `column` (its label, for sector k of an
+    // interior cap the rotated one) in point r of patch k.
+    auto weight = [&](int k, int r, int column) {
+        return cover.fanCap ? cover.fanCap->weights(64 * k + r, column) : cover.cap->sectorWeight(k, r, column);
+    };
     // Neighbouring sectors share their common boundary: C^k(u,0) =
-    // C^(k+1)(0,u), point (i,0) of patch k is point (0,i) of patch k+1
-    // (CapStencil's convention), and the centre is common to all. Those
-    // points get one stencil, so the caps meet exactly (bitwise) and the
-    // update does not compute them twice. Checked on the weights first.
+    // C^(k+1)(0,u), point (i,0) of patch k is point (0,i) of patch k+1, and
+    // the centre is common to all. Those points get one stencil, so the caps
+    // meet exactly (bitwise) and the update does not compute them twice.
+    // Checked on the weights first.
     double sharingGap = 0.0;
-    for (int i = 0; i < 8; ++i)
-        for (int column = 0; column < cap.columns(); ++column)
-            sharingGap =
-                std::max(sharingGap, std::abs(cap.sectorWeight(0, i * 8, column) - cap.sectorWeight(1, i, column)));
+    for (int k = 0; k + 1 < (cover.fanCap ? n : 2); ++k)
+        for (int i = 0; i < 8; ++i)
+            for (int column = 0; column < columns; ++column)
+                sharingGap = std::max(sharingGap, std::abs(weight(k, i * 8, column) - weight(k + 1, i, column)));
     const bool shareEdges = sharingGap <= 1e-12;
     std::vector<int> stencilOf(64 * static_cast<std::size_t>(n), -1);  // (sector, point) -> stencil
-    std::vector<int> controlPointOf(cap.columns());                    // 2-ring column -> refined vertex
-    for (int column = 0; column < cap.columns(); ++column)
-        controlPointOf[column] = isolation.controlVertex(cover.level, cover.ring.points[column]);
+    std::vector<int> controlPointOf(columns);                           // 2-ring column -> refined vertex
+    for (int column = 0; column < columns; ++column)
+        controlPointOf[column] = isolation.controlVertex(cover.level, ring.points[column]);
+    // A fan's boundary edges, from a00 outward: patch 0's points (0, l)
+    // toward e_0, patch k-1's points (i, 0) toward e_k. Both fans of a crease
+    // take one set of stencils for their common edge, so that they meet
+    // bitwise (the rows are equal, their order of summation need not be).
+    struct Side {
+        Index end;
+        int sector, step;
+    };
+    std::vector<Side> sides;
+    if (cover.fanCap) sides = {{ring.points[1], 0, 1}, {ring.points[3 + 6 * (n - 1)], n - 1, 8}};
+    for (const Side& side : sides) {
+        const auto shared = creaseEdgePoints_.find({cover.level, ring.points[0], side.end});
+        if (shared == creaseEdgePoints_.end()) continue;
+        for (int p = 0; p < 8; ++p) stencilOf[64 * side.sector + p * side.step] = shared->second[p];
+    }
     StencilTable& stencils = out_.stencils_;
     for (int k = 0; k < n; ++k) {
         if (shareEdges && k > 0)
             for (int i = 0; i < 8; ++i) stencilOf[64 * k + i] = stencilOf[64 * (k - 1) + i * 8];
-        if (shareEdges && k == n - 1 && k > 0)
+        if (shareEdges && !cover.fanCap && k == n - 1 && k > 0)
             for (int i = 1; i < 8; ++i) stencilOf[64 * k + i * 8] = stencilOf[i];
         for (int r = 0; r < 64; ++r) {
             int& stencilIndex = stencilOf[64 * k + r];
             if (stencilIndex >= 0) continue;
             stencilIndex = stencils.GetNumStencils();
             stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
-            for (int column = 0; column < cap.columns(); ++column) {
-                const double weight = cap.weights(r, column);
-                if (weight == 0.0) continue;
-                const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
+            for (int column = 0; column < columns; ++column) {
+                const double w = cover.fanCap ? cover.fanCap->weights(64 * k + r, column) : cover.cap->weights(r, column);
+                if (w == 0.0) continue;
+                const int label =
+                    cover.fanCap || column == 0 ? column : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
                 stencils.indices.push_back(controlPointOf[label]);
-                stencils.weights.push_back(weight);
+                stencils.weights.push_back(w);
             }
             stencils.sizes.push_back(static_cast<int>(stencils.indices.size()) - stencils.offsets.back());
         }
-        orientCapPatch(cover, k, stencilOf);
+        if (cover.capPatches[k] >= 0) orientCapPatch(cover, k, stencilOf);
+    }
+    for (const Side& side : sides) {
+        std::array<int, 8> points;
+        for (int p = 0; p < 8; ++p) points[p] = stencilOf[64 * side.sector + p * side.step];
+        creaseEdgePoints_.emplace(std::make_tuple(cover.level, ring.points[0], side.end), points);
     }
 }
 

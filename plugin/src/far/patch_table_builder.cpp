@@ -44,6 +44,10 @@ Far::PatchTableFactory::Options farPatchOptions(int isolationLevel) {
     patchOptions.shareEndCapPatchPoints = false;
     patchOptions.generateVaryingTables = false;
     patchOptions.SetPatchPrecision<double>();
+    // Regular patches along infinitely sharp creases take OpenSubdiv's
+    // boundary rule, as along boundaries, instead of isolation to the
+    // deepest level: each side of a crease is a boundary fan for the caps.
+    patchOptions.useInfSharpPatch = true;
     return patchOptions;
 }
 

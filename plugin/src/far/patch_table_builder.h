@@ -6,11 +6,15 @@
 
 #include "face_locator.h"
 #include "osdg2/far/patch_table.h"
+#include "osdg2/stencil/boundary_cap_stencil.h"
 
 #include <opensubdiv/far/patchTableFactory.h>
 #include <opensubdiv/far/stencilTable.h>
 
+#include <array>
+#include <map>
 #include <memory>
+#include <tuple>
 #include <string>
 #include <vector>
 
@@ -58,12 +62,14 @@ StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVert
 // residual times the model's extent was the largest curvature error.
 void makeRowsAffine(StencilTable& table, int firstRow);
 
-// A vertex that takes a cap: its stencil, 2-ring and the patches it replaces.
+// A vertex's cap, or one fan's at a boundary or crease vertex: its stencil,
+// 2-ring and the patches it replaces.
 struct Cover {
-    std::shared_ptr<const stencil::CapStencil> cap;
+    std::shared_ptr<const stencil::CapStencil> cap;              // interior vertex
+    std::shared_ptr<const stencil::BoundaryCapStencil> fanCap;  // boundary or crease fan
     TwoRing ring;
     int level = 0;
-    std::vector<int> capPatches;  // patch of sector k
+    std::vector<int> capPatches;  // patch of sector k; -1 on a face tagged as a hole
 };
 
 // The result of one construction at a fixed isolation level.
@@ -88,7 +94,11 @@ private:
     void takeFarPatches();
     // vertex_classification.cpp: coverage of every candidate, covers_ for those covered.
     void classifyVertices();
-    std::string checkCapFaces(const Candidate& candidate, const TwoRing& ring, std::vector<int>& capPatches);
+    std::string interiorCover(const Candidate& candidate, std::vector<Cover>& covers);
+    std::string fanCovers(const Candidate& candidate, int dividing, std::vector<Cover>& covers, std::string& note);
+    std::string checkCapFaces(Cover& cover, const std::vector<std::pair<int, int>>& boundaryFaces,
+                              bool replaceRegular = false);
+    bool hasEndCap(const Candidate& candidate) const;
     // local_points.cpp: Far's local points of the Gregory patches that stay.
     void takeLocalPoints();
     // cap_composition.cpp
@@ -105,6 +115,9 @@ private:
     std::size_t numGregory_ = 0;
     std::vector<Cover> covers_;
     std::size_t newRows_ = 0, newEntries_ = 0;  // cap rows and entries to reserve
+    // (level, vertex, boundary neighbour) -> the 8 stencils of a fan's
+    // boundary edge from the vertex outward, for the other fan of a crease.
+    std::map<std::tuple<int, Far::Index, Far::Index>, std::array<int, 8>> creaseEdgePoints_;
 };
 
 }  // namespace osdg2::far

@@ -4,6 +4,8 @@
 #include "osdg2/stencil/bernstein.h"
 #include "osdg2/stencil/continuity.h"
 
+#include <opensubdiv/sdc/crease.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -100,7 +102,8 @@ std::vector<SharedEdge> sharedEdges(const far::PatchTable& table, far::PatchKind
         const far::PatchTable::FaceDomain da = table.GetFaceDomain(a.level, a.levelFace);
         for (int e = 0; e < 4; ++e) {
             const Far::Index v0 = faceVertices[e], v1 = faceVertices[(e + 1) % 4];
-            const Far::ConstIndexArray edgeFaces = level.GetEdgeFaces(level.FindEdge(v0, v1));
+            const Far::Index levelEdge = level.FindEdge(v0, v1);
+            const Far::ConstIndexArray edgeFaces = level.GetEdgeFaces(levelEdge);
             if (edgeFaces.size() != 2) continue;
             const Far::Index other = edgeFaces[0] == a.levelFace ? edgeFaces[1] : edgeFaces[0];
             const int neighbour = table.FindPatchOnFace(a.level, other);
@@ -118,6 +121,7 @@ std::vector<SharedEdge> sharedEdges(const far::PatchTable& table, far::PatchKind
             SharedEdge shared;
             shared.patchA = patch;
             shared.patchB = neighbour;
+            shared.infinitelySharp = level.GetEdgeSharpness(levelEdge) >= OpenSubdiv::Sdc::Crease::SHARPNESS_INFINITE;
             const int e1 = (e + 1) % 4;
             for (int s = 0; s < samplesPerEdge; ++s) {
                 const double t = static_cast<double>(s) / (samplesPerEdge - 1);
@@ -162,6 +166,15 @@ EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Ei
             if (evaluateInLongDouble(table, patch, points, uv.x(), uv.y(), sample)) return sample;
             return evaluateForCurvature(table, patch, doubles.data(), uv.x(), uv.y());
         };
+        if (edge.infinitelySharp) {
+            ++gap.creaseEdges;
+            for (std::size_t s = 0; s < edge.a.size(); ++s) {
+                const LimitSample sa = sampleOf(edge.patchA, pointsA, roundedA, edge.a[s]);
+                const LimitSample sb = sampleOf(edge.patchB, pointsB, roundedB, edge.b[s]);
+                gap.creasePosition = std::max(gap.creasePosition, (sa.position - sb.position).norm() / diagonal);
+            }
+            continue;
+        }
         ++gap.edges;
         // The gap is relative to the curvature along this edge (both sides,
         // every sample), floored by 1/D on flat regions.
@@ -179,6 +192,62 @@ EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Ei
             ++gap.samples;
         }
         gap.curvature = std::max(gap.curvature, edgeGap / edgeScale);
+    }
+    return gap;
+}
+
+BoundaryCurveGap measureBoundaryCurves(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
+                                       int samplesPerEdge) {
+    BoundaryCurveGap gap;
+    const Far::TopologyRefiner& refiner = table.GetRefiner();
+    std::vector<int> levelOffsets{0};  // control point of level vertex v: levelOffsets[level] + v
+    for (int level = 0; level <= refiner.GetMaxLevel(); ++level)
+        levelOffsets.push_back(levelOffsets.back() + refiner.GetLevel(level).GetNumVertices());
+    const std::vector<Eigen::Vector3d> points = controlPoints(table, basePositions);
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& p : basePositions) box.extend(p);
+    const double diagonal = std::max(box.diagonal().norm(), 1e-300);
+    static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
+    for (int patch = 0; patch < table.GetNumPatches(); ++patch) {
+        const far::PatchTable::Patch& p = table.GetPatch(patch);
+        if (p.levelFace < 0 || p.kind != far::PatchKind::Biseptic) continue;
+        const Far::TopologyLevel& level = refiner.GetLevel(p.level);
+        auto dividing = [&](Far::Index edge) {
+            return level.IsEdgeBoundary(edge) ||
+                   level.GetEdgeSharpness(edge) >= OpenSubdiv::Sdc::Crease::SHARPNESS_INFINITE;
+        };
+        // The neighbour of `vertex` along its other dividing edge than the one to `from`.
+        auto along = [&](Far::Index vertex, Far::Index from) {
+            for (Far::Index edge : level.GetVertexEdges(vertex)) {
+                if (!dividing(edge)) continue;
+                const Far::ConstIndexArray ends = level.GetEdgeVertices(edge);
+                const Far::Index other = ends[0] == vertex ? ends[1] : ends[0];
+                if (other != from) return other;
+            }
+            return Far::INDEX_INVALID;
+        };
+        const Far::ConstIndexArray faceVertices = level.GetFaceVertices(p.levelFace);
+        const far::PatchTable::FaceDomain domain = table.GetFaceDomain(p.level, p.levelFace);
+        for (int e = 0; e < 4; ++e) {
+            const Far::Index v0 = faceVertices[e], v1 = faceVertices[(e + 1) % 4];
+            if (!dividing(level.FindEdge(v0, v1))) continue;
+            const Far::Index before = along(v0, v1), after = along(v1, v0);
+            if (before == Far::INDEX_INVALID || after == Far::INDEX_INVALID) continue;
+            const Eigen::Vector3d polygon[4] = {points[levelOffsets[p.level] + before], points[levelOffsets[p.level] + v0],
+                                                points[levelOffsets[p.level] + v1], points[levelOffsets[p.level] + after]};
+            ++gap.edges;
+            const int e1 = (e + 1) % 4;
+            for (int s = 0; s < samplesPerEdge; ++s) {
+                const double t = static_cast<double>(s) / (samplesPerEdge - 1), t2 = t * t, t3 = t2 * t;
+                const Eigen::Vector3d curve = ((1 - t) * (1 - t) * (1 - t) * polygon[0] +
+                                               (3 * t3 - 6 * t2 + 4) * polygon[1] +
+                                               (-3 * t3 + 3 * t2 + 3 * t + 1) * polygon[2] + t3 * polygon[3]) /
+                                              6.0;
+                const double u = domain.u0 + domain.size * (cornerU[e] + t * (cornerU[e1] - cornerU[e]));
+                const double v = domain.v0 + domain.size * (cornerV[e] + t * (cornerV[e1] - cornerV[e]));
+                gap.distance = std::max(gap.distance, (evaluate(table, points, patch, u, v).position - curve).norm() / diagonal);
+            }
+        }
     }
     return gap;
 }

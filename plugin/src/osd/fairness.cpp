@@ -104,50 +104,60 @@ FairnessReport measureFairness(const far::PatchTable& capTable, const far::Patch
     for (const Eigen::Vector3d& p : basePositions) box.extend(p);
     const double diagonal = box.diagonal().norm();
     const std::vector<Eigen::Vector3d> points = controlPoints(table, basePositions);
-    std::map<int, Pool> pools;
+    std::map<std::pair<bool, int>, Pool> pools;  // (fan, sectors)
     static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
+    std::vector<far::TwoRing> rings;
     for (const far::VertexCoverage& coverage : capTable.GetCoverage()) {
         if (!coverage.covered) continue;
-        far::TwoRing ring;
-        if (!far::gatherTwoRing(capTable.GetRefiner().GetLevel(coverage.level), coverage.levelVertex, ring).empty())
+        // The cyclic 2-ring of an interior vertex, else the fans of a
+        // boundary or crease vertex that took caps.
+        const far::Far::TopologyLevel& level = capTable.GetRefiner().GetLevel(coverage.level);
+        rings.assign(1, far::TwoRing());
+        if (!far::gatherTwoRing(level, coverage.levelVertex, rings[0]).empty() &&
+            !far::gatherBoundaryFans(level, coverage.levelVertex, rings).empty())
             continue;
-        Pool& pool = pools[ring.valence];
-        ++pool.vertices;
-        Integrals caps, neighbours;
-        for (int k = 0; k < ring.valence; ++k) {
-            const int patch = table.FindPatchOnFace(coverage.level, ring.faces[k]);
-            const far::PatchTable::FaceDomain d = table.GetFaceDomain(coverage.level, ring.faces[k]);
-            for (int i = 0; i <= 8; ++i)
-                for (int j = 0; j <= 8; ++j) {
-                    const double u = d.u0 + d.size * i / 8.0, v = d.v0 + d.size * j / 8.0;
-                    const Eigen::Vector3d p = evaluate(table, points, patch, u, v).position;
-                    const double distance = (p - reference.closestPoint(p, d.ptexFace, u, v)).norm() / diagonal;
-                    pool.maxDistance = std::max(pool.maxDistance, distance);
-                    pool.sumSquares += distance * distance;
-                    ++pool.samples;
-                }
-            const int c = ring.corners[k];
-            const double u = d.u0 + d.size * cornerU[c], v = d.v0 + d.size * cornerV[c];
-            pool.pointOffset = std::max(
-                pool.pointOffset,
-                (evaluate(table, points, patch, u, v).position - reference.position(d.ptexFace, u, v)).norm() / diagonal);
-            integrate(table, patch, points, caps);
-            for (far::Far::Index face : ring.around[k]) integrate(table, table.FindPatchOnFace(coverage.level, face), points, neighbours);
+        for (const far::TwoRing& ring : rings) {
+            const int firstPatch = capTable.FindPatchOnFace(coverage.level, ring.faces[0]);
+            if (firstPatch < 0 || capTable.GetPatch(firstPatch).kind != far::PatchKind::Biseptic) continue;
+            Pool& pool = pools[{ring.fan, ring.valence}];
+            ++pool.vertices;
+            Integrals caps, neighbours;
+            for (int k = 0; k < ring.valence; ++k) {
+                const int patch = table.FindPatchOnFace(coverage.level, ring.faces[k]);
+                const far::PatchTable::FaceDomain d = table.GetFaceDomain(coverage.level, ring.faces[k]);
+                for (int i = 0; i <= 8; ++i)
+                    for (int j = 0; j <= 8; ++j) {
+                        const double u = d.u0 + d.size * i / 8.0, v = d.v0 + d.size * j / 8.0;
+                        const Eigen::Vector3d p = evaluate(table, points, patch, u, v).position;
+                        const double distance = (p - reference.closestPoint(p, d.ptexFace, u, v)).norm() / diagonal;
+                        pool.maxDistance = std::max(pool.maxDistance, distance);
+                        pool.sumSquares += distance * distance;
+                        ++pool.samples;
+                    }
+                const int c = ring.corners[k];
+                const double u = d.u0 + d.size * cornerU[c], v = d.v0 + d.size * cornerV[c];
+                pool.pointOffset = std::max(
+                    pool.pointOffset,
+                    (evaluate(table, points, patch, u, v).position - reference.position(d.ptexFace, u, v)).norm() / diagonal);
+                integrate(table, patch, points, caps);
+                for (far::Far::Index face : ring.around[k]) integrate(table, table.FindPatchOnFace(coverage.level, face), points, neighbours);
+            }
+            const double range = neighbours.kMax - neighbours.kMin;
+            const double excess = std::max({0.0, caps.kMax - neighbours.kMax, neighbours.kMin - caps.kMin});
+            pool.overshoot = std::max(pool.overshoot, range > 0 ? excess / range : 0.0);
+            pool.caps.gradient += caps.gradient;
+            pool.caps.area += caps.area;
+            pool.neighbours.gradient += neighbours.gradient;
+            pool.neighbours.area += neighbours.area;
         }
-        const double range = neighbours.kMax - neighbours.kMin;
-        const double excess = std::max({0.0, caps.kMax - neighbours.kMax, neighbours.kMin - caps.kMin});
-        pool.overshoot = std::max(pool.overshoot, range > 0 ? excess / range : 0.0);
-        pool.caps.gradient += caps.gradient;
-        pool.caps.area += caps.area;
-        pool.neighbours.gradient += neighbours.gradient;
-        pool.neighbours.area += neighbours.area;
     }
     FairnessReport report;
     report.label = label;
     report.isolationLevel = table.GetIsolationLevel();
-    for (const auto& [valence, pool] : pools) {
+    for (const auto& [key, pool] : pools) {
         FairnessRow row;
-        row.valence = valence;
+        row.fan = key.first;
+        row.valence = key.second;
         row.vertices = pool.vertices;
         row.maxDistance = pool.maxDistance;
         row.rmsDistance = std::sqrt(pool.sumSquares / std::max(1, pool.samples));

@@ -101,6 +101,9 @@ struct VertexCoverage {
     int valence = 0;
     bool covered = false;
     std::string reason;  // empty when covered
+    // Covered in part: the faces that stay Gregory and why (a crease's side
+    // of one face; its other side has a cap). Empty otherwise.
+    std::string note;
 };
 
 class PatchTable {
@@ -184,11 +187,13 @@ public:
     static std::unique_ptr<PatchTable> Create(const Far::TopologyRefiner& refiner, Options options = Options());
 };
 
-// The 2-ring of a vertex at one refinement level in CapStencil's labels, with
-// the face each sector's cap patch lies on and the faces around it.
+// The 2-ring of a vertex at one refinement level in CapStencil's labels (or,
+// for a fan, BoundaryCapStencil's), with the face each sector's cap patch
+// lies on and the faces around it.
 struct TwoRing {
-    int valence = 0;
-    std::vector<Far::Index> points;               // 6n+1 level vertices, CapStencil column order
+    int valence = 0;  // sectors: n around an interior vertex, k in a fan
+    bool fan = false;  // a boundary or crease fan
+    std::vector<Far::Index> points;               // 6n+1 (fan: 6k+3) level vertices in column order
     std::vector<Far::Index> faces;                // F_k = [a00, a^k_10, a^k_11, a^k_01]
     std::vector<int> corners;                     // local index of a00 in F_k
     std::vector<std::array<Far::Index, 3>> around;  // faces across u = 1, across v = 1, at the corner (1,1)
@@ -196,6 +201,12 @@ struct TwoRing {
 // Gathers it, or returns why it cannot (non-quad faces, incomplete or
 // non-grid 2-ring); an empty string on success.
 std::string gatherTwoRing(const Far::TopologyLevel& level, Far::Index vertex, TwoRing& ring);
+// The edges at the vertex that split its faces into fans: boundary edges and
+// infinitely sharp ones.
+int countDividingEdges(const Far::TopologyLevel& level, Far::Index vertex);
+// The fans of a vertex with dividing edges (boundary_cap_stencil.h's layout:
+// each starts after a dividing edge and ends at the next), or why not.
+std::string gatherBoundaryFans(const Far::TopologyLevel& level, Far::Index vertex, std::vector<TwoRing>& fans);
 
 // Far::PatchMap over a PatchTable: the patch containing ptex coordinates.
 class PatchMap {

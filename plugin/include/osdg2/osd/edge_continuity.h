@@ -20,6 +20,11 @@ struct EdgeGap {
     // curvature of a sphere the size of the model instead of rounding noise.
     double curvature = 0;
     int edges = 0, samples = 0;
+    // Infinitely sharp edges are only C0 by definition: counted apart, with
+    // the largest position gap across them (relative to D), and not in the
+    // normal and curvature gaps above.
+    int creaseEdges = 0;
+    double creasePosition = 0;
 };
 
 // An edge between two patches on refined faces the factory located
@@ -27,6 +32,7 @@ struct EdgeGap {
 // b[s] on patchB (ptex coordinates) are the same point of the edge.
 struct SharedEdge {
     int patchA = -1, patchB = -1;
+    bool infinitelySharp = false;  // an infinitely sharp crease edge at its level
     std::vector<Eigen::Vector2d> a, b;
 };
 // Every such edge where at least one side (both sides, with `bothSides`) is
@@ -47,6 +53,18 @@ std::vector<SharedEdge> sharedEdges(const far::PatchTable& table, far::PatchKind
 // surface of the table's weights, not the rounding of evaluating it.
 EdgeGap measureEdgeContinuity(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
                               far::PatchKind kind, int samplesPerEdge = 9, bool bothSides = false);
+
+// How closely the biseptic patches' edges on boundaries and infinitely sharp
+// creases follow the Catmull-Clark limit curve there: the uniform cubic
+// B-spline of the boundary (crease) vertices at the patch's level, sampled at
+// `samplesPerEdge` points per edge. Distances relative to D; needs the
+// table's topology.
+struct BoundaryCurveGap {
+    int edges = 0;
+    double distance = 0;
+};
+BoundaryCurveGap measureBoundaryCurves(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
+                                       int samplesPerEdge = 9);
 
 // A limit sample with the derivatives used for curvature: exact for regular and
 // biseptic patches, finite-difference second derivatives for Gregory patches.

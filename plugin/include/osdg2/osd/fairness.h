@@ -14,6 +14,7 @@ namespace osdg2::osd {
 // Figures for the caps of one valence, pooled over the mesh's vertices of that
 // valence. Distances are relative to the base cage's bounding-box diagonal.
 struct FairnessRow {
+    bool fan = false;  // a boundary or crease fan of `valence` faces
     int valence = 0;
     int vertices = 0;
     double maxDistance = 0;       // cap samples to the closest limit-surface point
@@ -26,7 +27,7 @@ struct FairnessRow {
 struct FairnessReport {
     std::string label;  // the variant, or "gregory"
     int isolationLevel = 0;
-    std::vector<FairnessRow> rows;  // by increasing valence
+    std::vector<FairnessRow> rows;  // interior vertices by increasing valence, then fans by faces
 };
 
 // The limit surface to compare against: OpenSubdiv's adaptive table at a deep
