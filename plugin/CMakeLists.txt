@@ -68,6 +68,13 @@ target_link_libraries(osdg2 PRIVATE osdg2_far)
 # CPU tessellation (the reference for the Vulkan one).
 target_sources(osdg2_far PRIVATE src/osd/tessellation.cpp)
 
+# Batched (vectorized) and threaded CPU evaluators: OpenMP (GCC's libgomp)
+# and oneTBB. Link-only for the library's users.
+find_package(OpenMP REQUIRED)
+find_package(TBB REQUIRED)
+target_sources(osdg2_far PRIVATE src/osd/simd_evaluator.cpp src/osd/omp_evaluator.cpp src/osd/tbb_evaluator.cpp)
+target_link_libraries(osdg2_far PRIVATE OpenMP::OpenMP_CXX TBB::tbb)
+
 # osdg2::osdg2: every library of this build.
 add_library(osdg2_all INTERFACE)
 add_library(osdg2::osdg2 ALIAS osdg2_all)

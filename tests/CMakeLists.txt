@@ -45,6 +45,9 @@ target_link_libraries(patch_table_test PRIVATE osdg2_far)
 osdg2_add_test(tessellation_test tessellation_test.cpp)
 target_link_libraries(tessellation_test PRIVATE osdg2_far)
 
+osdg2_add_test(evaluator_test evaluator_test.cpp)
+target_link_libraries(evaluator_test PRIVATE osdg2_far)
+
 osdg2_add_test(cage_update_test cage_update_test.cpp)
 target_link_libraries(cage_update_test PRIVATE osdg2_far)
 

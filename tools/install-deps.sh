@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libosd-dev libgtest-dev
+  # threaded CPU evaluators: oneTBB (OpenMP is GCC's libgomp, with build-essential)
+  libtbb-dev
   # osdg2-viewer (viewer/) and its tests
   libglfw3-dev libxrandr-dev libglm-dev libstb-dev libimgui-dev libvulkan-dev
   mesa-vulkan-drivers glslang-tools xvfb xauth

@@ -1,17 +1,18 @@
 #include "osdg2/osd/cpu_evaluator.h"
 
+#include "evaluator_ranges.h"
+
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
 
 namespace osdg2::osd {
 
+namespace detail {
+
 template <class REAL>
-bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
-                                const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
-    if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
-    src += srcDesc.offset;
-    dst += dstDesc.offset;
+void evaluateStencilRange(const REAL* src, int srcStride, REAL* dst, int dstStride, int length,
+                          const far::StencilTable& stencils, int begin, int end) {
     const REAL* weights = nullptr;  // float weights for float buffers
     if constexpr (std::is_same_v<REAL, float>)
         weights = stencils.weightsFloat.data();
@@ -22,60 +23,78 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
     const int* indices = stencils.indices.data();
     // Identity stencils (the base vertices themselves): a copy, exact; one
     // block copy for packed buffers (on a large cage it is a third of the update).
-    if (srcDesc.stride == srcDesc.length && dstDesc.stride == dstDesc.length) {
-        std::copy(src, src + static_cast<std::size_t>(stencils.numCopies) * srcDesc.length, dst);
-    } else {
-        for (int s = 0; s < stencils.numCopies; ++s) {
-            const REAL* in = src + static_cast<std::size_t>(s) * srcDesc.stride;
-            REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
-            for (int c = 0; c < dstDesc.length; ++c) out[c] = in[c];
+    const int copyEnd = std::min(end, stencils.numCopies);
+    if (begin < copyEnd) {
+        if (srcStride == length && dstStride == length) {
+            std::copy(src + static_cast<std::size_t>(begin) * length, src + static_cast<std::size_t>(copyEnd) * length,
+                      dst + static_cast<std::size_t>(begin) * length);
+        } else {
+            for (int s = begin; s < copyEnd; ++s) {
+                const REAL* in = src + static_cast<std::size_t>(s) * srcStride;
+                REAL* out = dst + static_cast<std::size_t>(s) * dstStride;
+                for (int c = 0; c < length; ++c) out[c] = in[c];
+            }
         }
     }
     const int firstLocal = stencils.FirstLocalPoint();
-    if (dstDesc.length == 3) {
+    const int sumBegin = std::max(begin, stencils.numCopies), sumEnd = std::min(end, firstLocal);
+    if (length == 3) {
         // The general loop's order of summation, in registers: identical results.
-        for (int s = stencils.numCopies; s < firstLocal; ++s) {
+        for (int s = sumBegin; s < sumEnd; ++s) {
             REAL x = 0, y = 0, z = 0;
-            for (int k = offsets[s], end = offsets[s] + sizes[s]; k < end; ++k) {
+            for (int k = offsets[s], stop = offsets[s] + sizes[s]; k < stop; ++k) {
                 const REAL weight = weights[k];
-                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcDesc.stride;
+                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcStride;
                 x += weight * in[0];
                 y += weight * in[1];
                 z += weight * in[2];
             }
-            REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
+            REAL* out = dst + static_cast<std::size_t>(s) * dstStride;
             out[0] = x;
             out[1] = y;
             out[2] = z;
         }
     } else {
-        for (int s = stencils.numCopies; s < firstLocal; ++s) {
-            REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
-            for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
+        for (int s = sumBegin; s < sumEnd; ++s) {
+            REAL* out = dst + static_cast<std::size_t>(s) * dstStride;
+            for (int c = 0; c < length; ++c) out[c] = 0;
             for (int k = offsets[s]; k < offsets[s] + sizes[s]; ++k) {
                 const REAL weight = weights[k];
-                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcDesc.stride;
-                for (int c = 0; c < dstDesc.length; ++c) out[c] += weight * in[c];
+                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcStride;
+                for (int c = 0; c < length; ++c) out[c] += weight * in[c];
             }
         }
     }
     // Local points from the control points just written, relative to the
     // row's first one (the rows are affine): the rounding stays at the scale
     // of the cap, so its curvature survives evaluation far from the origin.
-    for (int s = firstLocal; s < stencils.GetNumStencils(); ++s) {
-        REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
+    for (int s = std::max(begin, firstLocal); s < end; ++s) {
+        REAL* out = dst + static_cast<std::size_t>(s) * dstStride;
         if (sizes[s] == 0) {
-            for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
+            for (int c = 0; c < length; ++c) out[c] = 0;
             continue;
         }
-        const REAL* first = dst + static_cast<std::size_t>(indices[offsets[s]]) * dstDesc.stride;
-        for (int c = 0; c < dstDesc.length; ++c) {
+        const REAL* first = dst + static_cast<std::size_t>(indices[offsets[s]]) * dstStride;
+        for (int c = 0; c < length; ++c) {
             REAL sum = 0;
             for (int k = offsets[s]; k < offsets[s] + sizes[s]; ++k)
-                sum += weights[k] * (dst[static_cast<std::size_t>(indices[k]) * dstDesc.stride + c] - first[c]);
+                sum += weights[k] * (dst[static_cast<std::size_t>(indices[k]) * dstStride + c] - first[c]);
             out[c] = first[c] + sum;
         }
     }
+}
+
+template void evaluateStencilRange<float>(const float*, int, float*, int, int, const far::StencilTable&, int, int);
+template void evaluateStencilRange<double>(const double*, int, double*, int, int, const far::StencilTable&, int, int);
+
+}  // namespace detail
+
+template <class REAL>
+bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                                const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
+    if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
+    detail::evaluateStencilRange<REAL>(src + srcDesc.offset, srcDesc.stride, dst + dstDesc.offset, dstDesc.stride,
+                                       srcDesc.length, stencils, 0, stencils.GetNumStencils());
     return true;
 }
 

@@ -1,0 +1,47 @@
+// OpenMP evaluation of an osdg2::far::PatchTable in Osd::OmpEvaluator's
+// shape: osd::CpuEvaluator's API, the stencil rows and the points split among
+// OpenMP threads (GCC's libgomp). Each thread's points go through
+// SimdEvaluator's batched kernel, its stencil rows through CpuEvaluator's
+// loop, so the results equal SimdEvaluator::EvalPatches and
+// CpuEvaluator::EvalStencils bit for bit, whatever the number of threads.
+//
+// Thread safety: EvalStencils and EvalPatches only read the table and the
+// source buffer; concurrent calls with distinct outputs are safe (each starts
+// its own team). SetNumThreads is process-wide and may be called at any time;
+// a call in flight keeps the count it started with.
+#pragma once
+
+#include "osdg2/far/patch_table.h"
+
+#include <opensubdiv/osd/bufferDescriptor.h>
+#include <opensubdiv/osd/types.h>
+
+namespace osdg2::osd {
+
+namespace Osd = OpenSubdiv::Osd;
+
+class OmpEvaluator {
+public:
+    // As CpuEvaluator::EvalStencils.
+    template <class REAL>
+    static bool EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                             const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils);
+
+    // As SimdEvaluator::EvalPatches (false on mismatched descriptors or a
+    // patch index outside the table; outputs then partly written).
+    template <class REAL>
+    static bool EvalPatches(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                            const Osd::BufferDescriptor& dstDesc, REAL* du, const Osd::BufferDescriptor& duDesc,
+                            REAL* dv, const Osd::BufferDescriptor& dvDesc, REAL* duu,
+                            const Osd::BufferDescriptor& duuDesc, REAL* duv, const Osd::BufferDescriptor& duvDesc,
+                            REAL* dvv, const Osd::BufferDescriptor& dvvDesc, int numPatchCoords,
+                            const Osd::PatchCoord* patchCoords, const far::PatchTable& table);
+
+    // Threads of the following calls; numThreads <= 0 restores OpenMP's
+    // default (OMP_NUM_THREADS, else one per core).
+    static void SetNumThreads(int numThreads);
+    // The threads a call started now would use.
+    static int GetNumThreads();
+};
+
+}  // namespace osdg2::osd

@@ -1,0 +1,46 @@
+// Batched CPU evaluation of an osdg2::far::PatchTable: the API of
+// osd::CpuEvaluator (the scalar reference), with the points evaluated in
+// batches of one vector register's width, the basis and the control points
+// in structure-of-arrays form (one lane per point) so that the compiler
+// vectorizes the tensor contraction. Compiled for AVX2 + FMA (x86-64-v3),
+// AVX-512 (x86-64-v4) and the baseline, picked at run time.
+//
+// Results equal CpuEvaluator's to rounding (tests/evaluator_test.cpp), and a
+// point's result does not depend on the other points of the call, so
+// OmpEvaluator and TbbEvaluator, which run this kernel on each thread's
+// share, return the same bits.
+//
+// Thread safety: both functions only read the table and the source buffer;
+// concurrent calls with distinct outputs are safe.
+#pragma once
+
+#include "osdg2/far/patch_table.h"
+
+#include <opensubdiv/osd/bufferDescriptor.h>
+#include <opensubdiv/osd/types.h>
+
+namespace osdg2::osd {
+
+namespace Osd = OpenSubdiv::Osd;
+
+class SimdEvaluator {
+public:
+    // As CpuEvaluator::EvalStencils (the same code: the update is bound by memory, not arithmetic).
+    template <class REAL>
+    static bool EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                             const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils);
+
+    // As CpuEvaluator::EvalPatches. Points of regular and biseptic patches
+    // are batched (3-component buffers; other lengths and Gregory patches
+    // take the scalar path). Returns false on mismatched descriptors or a
+    // patch index outside the table (outputs then partly written).
+    template <class REAL>
+    static bool EvalPatches(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                            const Osd::BufferDescriptor& dstDesc, REAL* du, const Osd::BufferDescriptor& duDesc,
+                            REAL* dv, const Osd::BufferDescriptor& dvDesc, REAL* duu,
+                            const Osd::BufferDescriptor& duuDesc, REAL* duv, const Osd::BufferDescriptor& duvDesc,
+                            REAL* dvv, const Osd::BufferDescriptor& dvvDesc, int numPatchCoords,
+                            const Osd::PatchCoord* patchCoords, const far::PatchTable& table);
+};
+
+}  // namespace osdg2::osd

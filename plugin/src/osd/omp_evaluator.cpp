@@ -1,0 +1,100 @@
+// OpenMP back end: the single-threaded range functions of the CPU evaluators
+// (evaluator_ranges.h) over chunks of stencil rows or points.
+#include "osdg2/osd/omp_evaluator.h"
+
+#include "evaluator_ranges.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+
+namespace osdg2::osd {
+
+namespace {
+
+std::atomic<int> requestedThreads{0};
+
+// Chunks of rows or points per scheduling step: small enough to balance two
+// cores when one is shared, large enough that sorted points stay together.
+constexpr std::size_t kGrain = 4096;
+
+}  // namespace
+
+namespace detail {
+
+void ompParallelFor(std::size_t count, std::size_t grain, const std::function<void(std::size_t, std::size_t)>& body) {
+    const long chunks = static_cast<long>((count + grain - 1) / grain);
+    const int threads = OmpEvaluator::GetNumThreads();
+    if (chunks <= 1 || threads <= 1) {
+        if (count > 0) body(0, count);
+        return;
+    }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (long chunk = 0; chunk < chunks; ++chunk) {
+        const std::size_t begin = static_cast<std::size_t>(chunk) * grain;
+        body(begin, std::min(count, begin + grain));
+    }
+}
+
+}  // namespace detail
+
+void OmpEvaluator::SetNumThreads(int numThreads) { requestedThreads = std::max(0, numThreads); }
+
+int OmpEvaluator::GetNumThreads() {
+    const int requested = requestedThreads;
+    return requested > 0 ? requested : omp_get_max_threads();
+}
+
+template <class REAL>
+bool OmpEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                                const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
+    if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
+    // Two stages: the rows over the base cage, then the local points over them.
+    const int stages[3] = {0, stencils.FirstLocalPoint(), stencils.GetNumStencils()};
+    for (int stage = 0; stage < 2; ++stage) {
+        const int first = stages[stage];
+        detail::ompParallelFor(static_cast<std::size_t>(stages[stage + 1] - first), kGrain,
+                           [&](std::size_t begin, std::size_t end) {
+                               detail::evaluateStencilRange<REAL>(
+                                   src + srcDesc.offset, srcDesc.stride, dst + dstDesc.offset, dstDesc.stride,
+                                   srcDesc.length, stencils, first + static_cast<int>(begin),
+                                   first + static_cast<int>(end));
+                           });
+    }
+    return true;
+}
+
+template <class REAL>
+bool OmpEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                               const Osd::BufferDescriptor& dstDesc, REAL* du, const Osd::BufferDescriptor& duDesc,
+                               REAL* dv, const Osd::BufferDescriptor& dvDesc, REAL* duu,
+                               const Osd::BufferDescriptor& duuDesc, REAL* duv, const Osd::BufferDescriptor& duvDesc,
+                               REAL* dvv, const Osd::BufferDescriptor& dvvDesc, int numPatchCoords,
+                               const Osd::PatchCoord* patchCoords, const far::PatchTable& table) {
+    REAL* const outputs[6] = {dst, du, dv, duu, duv, dvv};
+    const Osd::BufferDescriptor* const descriptors[6] = {&dstDesc, &duDesc, &dvDesc, &duuDesc, &duvDesc, &dvvDesc};
+    detail::PatchEvaluation<REAL> evaluation;
+    if (!detail::preparePatchEvaluation<REAL>(src, srcDesc, outputs, descriptors, numPatchCoords, patchCoords, table,
+                                              evaluation))
+        return false;
+    std::atomic<bool> ok{true};
+    detail::ompParallelFor(static_cast<std::size_t>(numPatchCoords), kGrain, [&](std::size_t begin, std::size_t end) {
+        if (!detail::evaluatePatchRange<REAL>(evaluation, static_cast<int>(begin), static_cast<int>(end))) ok = false;
+    });
+    return ok;
+}
+
+#define OSDG2_INSTANTIATE(REAL)                                                                                \
+    template bool OmpEvaluator::EvalStencils<REAL>(const REAL*, const Osd::BufferDescriptor&, REAL*,           \
+                                                   const Osd::BufferDescriptor&, const far::StencilTable&);    \
+    template bool OmpEvaluator::EvalPatches<REAL>(                                                             \
+        const REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, REAL*,                 \
+        const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, \
+        REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, int, const Osd::PatchCoord*, \
+        const far::PatchTable&);
+OSDG2_INSTANTIATE(float)
+OSDG2_INSTANTIATE(double)
+#undef OSDG2_INSTANTIATE
+
+}  // namespace osdg2::osd

@@ -1,0 +1,394 @@
+// Batched patch evaluation: points of one patch kind are gathered into
+// batches of kLanes, and every step (the 1D bases in u and v, the control
+// points, the separable contraction R_a = sum_b B_b(v) C_ab, then
+// P = sum_a B_a(u) R_a and the derivatives from the same rows) is a loop over
+// the lanes, which the compiler turns into vector instructions.
+#include "osdg2/osd/simd_evaluator.h"
+
+#include "osdg2/osd/cpu_evaluator.h"
+#include "evaluator_ranges.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <type_traits>
+
+// One clone per instruction set, chosen when the library is loaded; the
+// kernels below are inlined into each (flatten).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define OSDG2_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), flatten))
+#else
+#define OSDG2_VECTOR_CLONES
+#endif
+
+namespace osdg2::osd {
+
+namespace detail {
+
+namespace {
+
+// Lanes per batch: one 256-bit register (8 floats, 4 doubles). The lanes of
+// a batch are a GCC vector type, so every step below is vector arithmetic
+// whatever the instruction set of the clone.
+constexpr int kVectorBytes = 32;
+template <class REAL>
+constexpr int kLanes = kVectorBytes / sizeof(REAL);
+// Aligned explicitly: the type's default alignment follows the file's
+// baseline target (16 bytes), while the clones assume the full width.
+template <class REAL>
+struct VectorOf {
+    typedef REAL type __attribute__((vector_size(kVectorBytes), aligned(kVectorBytes)));
+};
+template <class REAL>
+using Lanes = typename VectorOf<REAL>::type;
+template <class REAL>
+struct IntVectorOf {
+    typedef int type __attribute__((vector_size(kLanes<REAL> * sizeof(int)), aligned(kLanes<REAL> * sizeof(int))));
+};
+template <class REAL>
+using IntLanes = typename IntVectorOf<REAL>::type;
+
+// Values and first and second derivatives of the D basis functions of one
+// direction, one lane per point.
+template <class REAL, int D>
+struct Basis {
+    Lanes<REAL> value[D], first[D], second[D];
+};
+
+// OpenSubdiv's boundary rule on one direction's B-spline weights: the point
+// missing beyond a boundary edge is the reflection 2 P1 - P2 (low: index 0
+// missing, high: index 3), folded into the weights as Far folds them.
+// low and high are 0 or 1 per lane.
+template <class REAL>
+inline void foldBoundary(Lanes<REAL> (&w)[4], Lanes<REAL> low, Lanes<REAL> high) {
+    w[2] -= low * w[0];
+    w[1] += 2 * low * w[0];
+    w[0] -= low * w[0];
+    w[1] -= high * w[3];
+    w[2] += 2 * high * w[3];
+    w[3] -= high * w[3];
+}
+
+// The uniform cubic B-spline basis (Far's EvaluateBasis for regular patches).
+template <class REAL, bool FIRST, bool SECOND>
+inline void bsplineBasis(Lanes<REAL> t, Lanes<REAL> low, Lanes<REAL> high, Basis<REAL, 4>& b) {
+    const REAL sixth = REAL(1) / REAL(6);
+    const Lanes<REAL> t2 = t * t, t3 = t2 * t;
+    b.value[0] = sixth * (1 - 3 * (t - t2) - t3);
+    b.value[1] = sixth * (4 - 6 * t2 + 3 * t3);
+    b.value[2] = sixth * (1 + 3 * (t + t2 - t3));
+    b.value[3] = sixth * t3;
+    foldBoundary<REAL>(b.value, low, high);
+    if constexpr (FIRST) {
+        b.first[0] = REAL(-0.5) * t2 + t - REAL(0.5);
+        b.first[1] = REAL(1.5) * t2 - 2 * t;
+        b.first[2] = REAL(-1.5) * t2 + t + REAL(0.5);
+        b.first[3] = REAL(0.5) * t2;
+        foldBoundary<REAL>(b.first, low, high);
+    }
+    if constexpr (SECOND) {
+        b.second[0] = 1 - t;
+        b.second[1] = 3 * t - 2;
+        b.second[2] = 1 - 3 * t;
+        b.second[3] = t;
+        foldBoundary<REAL>(b.second, low, high);
+    }
+}
+
+// Bernstein polynomials of degree 7 (biseptic patches, Loop 2004 Section 2):
+// B_i(t) = C(7,i) t^i (1-t)^(7-i); B_i' = 7 (B^6_(i-1) - B^6_i),
+// B_i'' = 42 (B^5_(i-2) - 2 B^5_(i-1) + B^5_i), zero outside the index range.
+template <class REAL, bool FIRST, bool SECOND>
+inline void bernsteinBasis(Lanes<REAL> t, Basis<REAL, 8>& b) {
+    static constexpr REAL binomial7[8] = {1, 7, 21, 35, 35, 21, 7, 1};
+    static constexpr REAL binomial6[7] = {1, 6, 15, 20, 15, 6, 1};
+    static constexpr REAL binomial5[6] = {1, 5, 10, 10, 5, 1};
+    Lanes<REAL> power[8], complement[8];
+    power[0] = t * 0 + 1;
+    complement[0] = power[0];
+    for (int k = 1; k < 8; ++k) {
+        power[k] = power[k - 1] * t;
+        complement[k] = complement[k - 1] * (1 - t);
+    }
+    for (int i = 0; i < 8; ++i) b.value[i] = binomial7[i] * power[i] * complement[7 - i];
+    const Lanes<REAL> zero = t * 0;
+    if constexpr (FIRST) {
+        Lanes<REAL> lower[9];  // B^6_(i-1) at [i], zero at [0] and [8]
+        lower[0] = lower[8] = zero;
+        for (int i = 0; i < 7; ++i) lower[i + 1] = binomial6[i] * power[i] * complement[6 - i];
+        for (int i = 0; i < 8; ++i) b.first[i] = 7 * (lower[i] - lower[i + 1]);
+    }
+    if constexpr (SECOND) {
+        Lanes<REAL> lower[10];  // B^5_(i-2) at [i], zero at [0], [1], [8], [9]
+        lower[0] = lower[1] = lower[8] = lower[9] = zero;
+        for (int i = 0; i < 6; ++i) lower[i + 2] = binomial5[i] * power[i] * complement[5 - i];
+        for (int i = 0; i < 8; ++i) b.second[i] = 42 * (lower[i] - 2 * lower[i + 1] + lower[i + 2]);
+    }
+}
+
+// A batch of up to kLanes points of one patch kind (D = 4: regular, B-spline
+// basis; D = 8: biseptic, Bernstein basis).
+template <class REAL, int D, bool FIRST, bool SECOND>
+void evaluateBatch(const PatchEvaluation<REAL>& e, const int* points, int count) {
+    constexpr int W = kLanes<REAL>;
+    constexpr bool kBspline = D == 4;
+    using V = Lanes<REAL>;
+    const int* indices = e.table->GetPatchControlPoints();
+    // The patch parameters per lane; Far::PatchParam::Normalize and the
+    // derivative scale 2^depth as vector arithmetic (powers of two: exact).
+    V s, t;
+    IntLanes<REAL> depth, fraction, u0, v0, boundary;
+    const int* cvs[W];
+    for (int l = 0; l < W; ++l) {
+        // Unused lanes repeat the last point; they are not stored.
+        const Osd::PatchCoord& coord = e.coords[points[std::min(l, count - 1)]];
+        const far::PatchTable::Patch& patch = e.table->GetPatch(coord.handle.patchIndex);
+        s[l] = static_cast<REAL>(coord.s);
+        t[l] = static_cast<REAL>(coord.t);
+        depth[l] = patch.param.GetDepth();
+        fraction[l] = patch.param.GetDepth() - patch.param.NonQuadRoot();
+        u0[l] = patch.param.GetU();
+        v0[l] = patch.param.GetV();
+        boundary[l] = kBspline ? patch.param.GetBoundary() : 0;
+        cvs[l] = indices + patch.firstControlPoint;
+    }
+    const IntLanes<REAL> one = depth * 0 + 1;
+    const V fractionInverse = __builtin_convertvector(one << fraction, V);
+    s = s * fractionInverse - __builtin_convertvector(u0, V);
+    t = t * fractionInverse - __builtin_convertvector(v0, V);
+    const V scale = __builtin_convertvector(one << depth, V);
+    const V lowV = __builtin_convertvector(boundary & 1, V), highU = __builtin_convertvector((boundary >> 1) & 1, V);
+    const V highV = __builtin_convertvector((boundary >> 2) & 1, V), lowU = __builtin_convertvector((boundary >> 3) & 1, V);
+    Basis<REAL, D> bu{}, bv{};
+    if constexpr (kBspline) {
+        bsplineBasis<REAL, FIRST, SECOND>(s, lowU, highU, bu);
+        bsplineBasis<REAL, FIRST, SECOND>(t, lowV, highV, bv);
+    } else {
+        bernsteinBasis<REAL, FIRST, SECOND>(s, bu);
+        bernsteinBasis<REAL, FIRST, SECOND>(t, bv);
+    }
+    // Control points per coordinate, [a][b] with a the u index: Far orders a
+    // B-spline patch's 16 points 4 * (t index) + (s index), the biseptic
+    // patches 8 * (u index) + (v index).
+    V points3[3][D][D];
+    for (int l = 0; l < W; ++l)
+        for (int k = 0; k < D * D; ++k) {
+            const int a = kBspline ? k % 4 : k / 8, b = kBspline ? k / 4 : k % 8;
+            const REAL* in = e.source + static_cast<std::size_t>(cvs[l][k]) * e.sourceStride;
+            points3[0][a][b][l] = in[0];
+            points3[1][a][b][l] = in[1];
+            points3[2][a][b][l] = in[2];
+        }
+    // Relative to the patch's first control point (the weights sum to 1, the
+    // derivatives' to 0): the rounding is at the scale of the patch, not of
+    // its place in the model, and the derivatives are free of the points'
+    // common part.
+    const V zero = s * 0;
+    V origin[3];
+    for (int c = 0; c < 3; ++c) {
+        origin[c] = points3[c][0][0];
+        for (int a = 0; a < D; ++a)
+            for (int b = 0; b < D; ++b) points3[c][a][b] -= origin[c];
+    }
+    for (int c = 0; c < 3; ++c) {
+        V p = zero, du = zero, dv = zero, duu = zero, duv = zero, dvv = zero;
+        for (int a = 0; a < D; ++a) {
+            V row = zero, rowV = zero, rowVV = zero;
+            for (int b = 0; b < D; ++b) {
+                row += bv.value[b] * points3[c][a][b];
+                if constexpr (FIRST) rowV += bv.first[b] * points3[c][a][b];
+                if constexpr (SECOND) rowVV += bv.second[b] * points3[c][a][b];
+            }
+            p += bu.value[a] * row;
+            if constexpr (FIRST) {
+                du += bu.first[a] * row;
+                dv += bu.value[a] * rowV;
+            }
+            if constexpr (SECOND) {
+                duu += bu.second[a] * row;
+                duv += bu.first[a] * rowV;
+                dvv += bu.value[a] * rowVV;
+            }
+        }
+        p += origin[c];
+        // Derivatives with respect to ptex u, v: times 2^depth (exact).
+        if constexpr (FIRST) {
+            du *= scale;
+            dv *= scale;
+        }
+        if constexpr (SECOND) {
+            duu *= scale * scale;
+            duv *= scale * scale;
+            dvv *= scale * scale;
+        }
+        const V* values[6] = {&p, &du, &dv, &duu, &duv, &dvv};
+        for (int o = 0; o < 6; ++o) {
+            if (!e.outputs[o]) continue;
+            for (int l = 0; l < count; ++l)
+                e.outputs[o][static_cast<std::size_t>(points[l]) * e.strides[o] + c] = (*values[o])[l];
+        }
+    }
+}
+
+// Points [begin, end) in batches per patch kind; Gregory patches one by one
+// on the scalar path.
+template <class REAL, bool FIRST, bool SECOND>
+bool evaluateBatches(const PatchEvaluation<REAL>& e, int begin, int end) {
+    constexpr int W = kLanes<REAL>;
+    const far::PatchTable& table = *e.table;
+    const int numPatches = table.GetNumPatches();
+    const int* indices = table.GetPatchControlPoints();
+    int regular[W], biseptic[W], numRegular = 0, numBiseptic = 0;
+    const auto patchOf = [&](int i) { return e.coords[i].handle.patchIndex; };
+    for (int i = begin; i < end; ++i) {
+        // Random points wait on memory: ask for the patch record 16 points
+        // ahead and its control point indices 8 ahead (the record arrived).
+        if (i + 16 < end && static_cast<unsigned>(patchOf(i + 16)) < static_cast<unsigned>(numPatches))
+            __builtin_prefetch(&table.GetPatch(patchOf(i + 16)));
+        if (i + 8 < end && static_cast<unsigned>(patchOf(i + 8)) < static_cast<unsigned>(numPatches)) {
+            const far::PatchTable::Patch& ahead = table.GetPatch(patchOf(i + 8));
+            __builtin_prefetch(indices + ahead.firstControlPoint);
+            __builtin_prefetch(indices + ahead.firstControlPoint + ahead.numControlPoints - 1);
+        }
+        const int patch = patchOf(i);
+        if (patch < 0 || patch >= numPatches) return false;
+        switch (table.GetPatch(patch).kind) {
+            case far::PatchKind::Regular:
+                regular[numRegular++] = i;
+                if (numRegular == W) {
+                    evaluateBatch<REAL, 4, FIRST, SECOND>(e, regular, W);
+                    numRegular = 0;
+                }
+                break;
+            case far::PatchKind::Biseptic:
+                biseptic[numBiseptic++] = i;
+                if (numBiseptic == W) {
+                    evaluateBatch<REAL, 8, FIRST, SECOND>(e, biseptic, W);
+                    numBiseptic = 0;
+                }
+                break;
+            case far::PatchKind::Gregory: {
+                REAL* outputs[6];
+                for (int o = 0; o < 6; ++o)
+                    outputs[o] = e.outputs[o] ? e.outputs[o] + static_cast<std::size_t>(i) * e.strides[o] : nullptr;
+                const Osd::BufferDescriptor source(0, 3, e.sourceStride);
+                Osd::BufferDescriptor d[6];
+                for (int o = 0; o < 6; ++o) d[o] = Osd::BufferDescriptor(0, 3, e.strides[o]);
+                CpuEvaluator::EvalPatches<REAL>(e.source, source, outputs[0], d[0], outputs[1], d[1], outputs[2], d[2],
+                                                outputs[3], d[3], outputs[4], d[4], outputs[5], d[5], 1, e.coords + i,
+                                                table);
+                break;
+            }
+        }
+    }
+    if (numRegular > 0) evaluateBatch<REAL, 4, FIRST, SECOND>(e, regular, numRegular);
+    if (numBiseptic > 0) evaluateBatch<REAL, 8, FIRST, SECOND>(e, biseptic, numBiseptic);
+    return true;
+}
+
+// Second derivatives need the first ones' rows (duv), so they come together.
+template <class REAL>
+bool evaluateRangeOf(const PatchEvaluation<REAL>& e, int begin, int end) {
+    const bool first = e.outputs[1] || e.outputs[2], second = e.outputs[3] || e.outputs[4] || e.outputs[5];
+    if (second) return evaluateBatches<REAL, true, true>(e, begin, end);
+    return first ? evaluateBatches<REAL, true, false>(e, begin, end) : evaluateBatches<REAL, false, false>(e, begin, end);
+}
+
+OSDG2_VECTOR_CLONES bool evaluateRangeFloat(const PatchEvaluation<float>& e, int begin, int end) {
+    return evaluateRangeOf<float>(e, begin, end);
+}
+OSDG2_VECTOR_CLONES bool evaluateRangeDouble(const PatchEvaluation<double>& e, int begin, int end) {
+    return evaluateRangeOf<double>(e, begin, end);
+}
+
+}  // namespace
+
+template <class REAL>
+bool preparePatchEvaluation(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* const outputs[6],
+                            const Osd::BufferDescriptor* const descriptors[6], int numPatchCoords,
+                            const Osd::PatchCoord* patchCoords, const far::PatchTable& table,
+                            PatchEvaluation<REAL>& e) {
+    const int length = srcDesc.length;
+    if (length <= 0 || numPatchCoords < 0) return false;
+    for (int o = 0; o < 6; ++o)
+        if (outputs[o] && descriptors[o]->length != length) return false;
+    e.source = src + srcDesc.offset;
+    e.sourceStride = srcDesc.stride;
+    e.length = length;
+    for (int o = 0; o < 6; ++o) {
+        e.outputs[o] = outputs[o] ? outputs[o] + descriptors[o]->offset : nullptr;
+        e.strides[o] = descriptors[o]->stride;
+    }
+    e.coords = patchCoords;
+    e.numCoords = numPatchCoords;
+    e.table = &table;
+    return true;
+}
+
+template <class REAL>
+bool evaluatePatchRange(const PatchEvaluation<REAL>& e, int begin, int end) {
+    if (begin >= end) return true;
+    if (e.length != 3) {
+        // Any other length: the scalar path on the range.
+        REAL* outputs[6];
+        Osd::BufferDescriptor d[6];
+        for (int o = 0; o < 6; ++o) {
+            outputs[o] = e.outputs[o] ? e.outputs[o] + static_cast<std::size_t>(begin) * e.strides[o] : nullptr;
+            d[o] = Osd::BufferDescriptor(0, e.length, e.strides[o]);
+        }
+        return CpuEvaluator::EvalPatches<REAL>(e.source, Osd::BufferDescriptor(0, e.length, e.sourceStride),
+                                               outputs[0], d[0], outputs[1], d[1], outputs[2], d[2], outputs[3], d[3],
+                                               outputs[4], d[4], outputs[5], d[5], end - begin, e.coords + begin,
+                                               *e.table);
+    }
+    if constexpr (std::is_same_v<REAL, float>)
+        return evaluateRangeFloat(e, begin, end);
+    else
+        return evaluateRangeDouble(e, begin, end);
+}
+
+#define OSDG2_INSTANTIATE(REAL)                                                                                  \
+    template bool preparePatchEvaluation<REAL>(const REAL*, const Osd::BufferDescriptor&, REAL* const[6],        \
+                                               const Osd::BufferDescriptor* const[6], int, const Osd::PatchCoord*, \
+                                               const far::PatchTable&, PatchEvaluation<REAL>&);                  \
+    template bool evaluatePatchRange<REAL>(const PatchEvaluation<REAL>&, int, int);
+OSDG2_INSTANTIATE(float)
+OSDG2_INSTANTIATE(double)
+#undef OSDG2_INSTANTIATE
+
+}  // namespace detail
+
+template <class REAL>
+bool SimdEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                                 const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
+    return CpuEvaluator::EvalStencils<REAL>(src, srcDesc, dst, dstDesc, stencils);
+}
+
+template <class REAL>
+bool SimdEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                                const Osd::BufferDescriptor& dstDesc, REAL* du, const Osd::BufferDescriptor& duDesc,
+                                REAL* dv, const Osd::BufferDescriptor& dvDesc, REAL* duu,
+                                const Osd::BufferDescriptor& duuDesc, REAL* duv, const Osd::BufferDescriptor& duvDesc,
+                                REAL* dvv, const Osd::BufferDescriptor& dvvDesc, int numPatchCoords,
+                                const Osd::PatchCoord* patchCoords, const far::PatchTable& table) {
+    REAL* const outputs[6] = {dst, du, dv, duu, duv, dvv};
+    const Osd::BufferDescriptor* const descriptors[6] = {&dstDesc, &duDesc, &dvDesc, &duuDesc, &duvDesc, &dvvDesc};
+    detail::PatchEvaluation<REAL> evaluation;
+    if (!detail::preparePatchEvaluation<REAL>(src, srcDesc, outputs, descriptors, numPatchCoords, patchCoords, table,
+                                              evaluation))
+        return false;
+    return detail::evaluatePatchRange<REAL>(evaluation, 0, numPatchCoords);
+}
+
+#define OSDG2_INSTANTIATE(REAL)                                                                                \
+    template bool SimdEvaluator::EvalStencils<REAL>(const REAL*, const Osd::BufferDescriptor&, REAL*,          \
+                                                    const Osd::BufferDescriptor&, const far::StencilTable&);   \
+    template bool SimdEvaluator::EvalPatches<REAL>(                                                            \
+        const REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, REAL*,                 \
+        const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, \
+        REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, int, const Osd::PatchCoord*, \
+        const far::PatchTable&);
+OSDG2_INSTANTIATE(float)
+OSDG2_INSTANTIATE(double)
+#undef OSDG2_INSTANTIATE
+
+}  // namespace osdg2::osd
