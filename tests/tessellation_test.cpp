@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -135,4 +137,125 @@ TEST(TessellationPattern, SamplesAreTheEvaluatorsLimitPoints) {
         worst = std::max(worst, (sample.position - tessellation.vertices[k].position).norm() / diagonal);
     }
     EXPECT_LE(worst, 1e-12);
+}
+
+namespace {
+
+// Largest gap between two tessellations of one pattern: positions over the
+// model size, derivatives over the model size times 2^depth per order (with
+// respect to ptex u, v), normals as vectors, H and K over the largest |H|, |K|.
+struct TessellationGap {
+    double position = 0, derivatives = 0, normal = 0, curvature = 0;
+};
+TessellationGap gapOf(const far::PatchTable& table, const osd::CpuTessellation& a, const osd::CpuTessellation& b,
+                      double diagonal) {
+    TessellationGap gap;
+    double largestH = 0, largestK = 0;
+    for (const osd::Curvature& c : a.curvature) {
+        largestH = std::max(largestH, std::abs(c.mean));
+        largestK = std::max(largestK, std::abs(c.gaussian));
+    }
+    for (std::size_t k = 0; k < a.vertices.size(); ++k) {
+        const osd::LimitSample &x = a.vertices[k], &y = b.vertices[k];
+        const double scale = std::pow(2.0, table.GetPatch(a.pattern->vertices[k].patch).param.GetDepth());
+        gap.position = std::max(gap.position, (x.position - y.position).norm() / diagonal);
+        gap.derivatives = std::max({gap.derivatives, (x.du - y.du).norm() / (diagonal * scale),
+                                    (x.dv - y.dv).norm() / (diagonal * scale),
+                                    (x.duu - y.duu).norm() / (diagonal * scale * scale),
+                                    (x.duv - y.duv).norm() / (diagonal * scale * scale),
+                                    (x.dvv - y.dvv).norm() / (diagonal * scale * scale)});
+        gap.normal = std::max(gap.normal, (a.curvature[k].normal - b.curvature[k].normal).norm());
+        gap.curvature = std::max({gap.curvature, std::abs(a.curvature[k].mean - b.curvature[k].mean) / largestH,
+                                  std::abs(a.curvature[k].gaussian - b.curvature[k].gaussian) / largestK});
+    }
+    return gap;
+}
+
+}  // namespace
+
+// Tensor-product grids (osd::tessellate, tessellateVertices) against every
+// vertex evaluated on its own (tessellatePerPoint), with and without
+// transition midpoints, on shapes with boundary, biseptic and Gregory
+// patches; threads give the same bits. Negative control: a base vertex moved
+// by 1e-9 of the model size must show at these tolerances.
+TEST(TessellationPattern, TensorProductGridsEqualPerPointEvaluation) {
+    for (const char* name : {"catmark_car", "catmark_pyramid", "catmark_xord_boundary"}) {
+        const Built built = build(name);
+        const far::PatchTable& table = *built.table;
+        const double diagonal = diagonalOf(built.mesh.positions);
+        for (const int samples : {2, 5}) {
+            for (const auto transitions : {osd::TransitionEdges::Split, osd::TransitionEdges::Ignore}) {
+                const auto pattern = std::make_shared<const osd::TessellationPattern>(
+                    osd::tessellationPattern(table, samples, transitions));
+                const osd::CpuTessellation reference = osd::tessellatePerPoint(table, built.mesh.positions, pattern);
+                const osd::CpuTessellation grid = osd::tessellate(table, built.mesh.positions, pattern);
+                const TessellationGap gap = gapOf(table, reference, grid, diagonal);
+                std::printf("[ %-24s ] N = %d %-6s grid - per point: positions %.1e, derivatives %.1e, normals %.1e, "
+                            "H and K %.1e\n",
+                            name, samples, transitions == osd::TransitionEdges::Split ? "split" : "plain",
+                            gap.position, gap.derivatives, gap.normal, gap.curvature);
+                EXPECT_LE(gap.position, 1e-12) << name;
+                EXPECT_LE(gap.derivatives, 1e-12) << name;
+                EXPECT_LE(gap.normal, 1e-10) << name;
+                EXPECT_LE(gap.curvature, 1e-8) << name;
+
+                // The float attributes: tessellate's values rounded once (the
+                // normal up to the rounding of its normalization).
+                const osd::TessellationVertices vertices = osd::tessellateVertices(
+                    table, built.mesh.positions, *pattern, osd::VertexAttributes::Curvature);
+                ASSERT_EQ(vertices.positions.size(), 3 * grid.vertices.size());
+                ASSERT_EQ(vertices.curvature.size(), 4 * grid.vertices.size());
+                for (std::size_t k = 0; k < grid.vertices.size(); ++k) {
+                    for (int c = 0; c < 3; ++c) {
+                        ASSERT_EQ(vertices.positions[3 * k + c], static_cast<float>(grid.vertices[k].position[c]));
+                        ASSERT_NEAR(vertices.normals[3 * k + c], grid.curvature[k].normal[c], 2e-7);
+                    }
+                    ASSERT_EQ(vertices.curvature[4 * k], static_cast<float>(grid.curvature[k].mean));
+                    ASSERT_EQ(vertices.curvature[4 * k + 3], static_cast<float>(grid.curvature[k].kMin));
+                }
+                for (const osd::CpuThreads threads : {osd::CpuThreads::Omp, osd::CpuThreads::Tbb}) {
+                    const osd::TessellationVertices threaded = osd::tessellateVertices(
+                        table, built.mesh.positions, *pattern, osd::VertexAttributes::PositionNormal, threads);
+                    EXPECT_EQ(threaded.positions, vertices.positions);
+                    EXPECT_EQ(threaded.normals, vertices.normals);
+                    EXPECT_TRUE(threaded.curvature.empty());
+                }
+            }
+        }
+        // Negative control.
+        std::vector<Eigen::Vector3d> moved = built.mesh.positions;
+        moved[moved.size() / 2].x() += 1e-9 * diagonal;
+        const auto pattern = std::make_shared<const osd::TessellationPattern>(osd::tessellationPattern(table, 3));
+        const TessellationGap control = gapOf(table, osd::tessellatePerPoint(table, built.mesh.positions, pattern),
+                                              osd::tessellate(table, moved, pattern), diagonal);
+        std::printf("[ %-24s ] negative control, a base vertex moved by 1e-9: positions %.1e\n", name,
+                    control.position);
+        EXPECT_GT(control.position, 1e-12) << name;
+    }
+}
+
+// A pattern over a range of patches: the others get no vertices, and the
+// range's vertices equal those of the whole pattern.
+TEST(TessellationPattern, PatchRanges) {
+    const Built built = build("catmark_pyramid");
+    const far::PatchTable& table = *built.table;
+    const osd::TessellationPattern whole = osd::tessellationPattern(table, 4);
+    const int first = 10, end = 50;
+    const osd::TessellationPattern part = osd::tessellationPattern(table, 4, osd::TransitionEdges::Split, first, end);
+    const std::uint32_t offset = whole.patchVertices[first];
+    ASSERT_EQ(part.vertices.size(), whole.patchVertices[end] - offset);
+    for (int p = 0; p <= table.GetNumPatches(); ++p) {
+        const int clamped = std::min(std::max(p, first), end);
+        EXPECT_EQ(part.patchVertices[p], whole.patchVertices[clamped] - offset);
+    }
+    for (std::size_t k = 0; k < part.vertices.size(); ++k) {
+        EXPECT_EQ(part.vertices[k].patch, whole.vertices[offset + k].patch);
+        EXPECT_EQ(part.vertices[k].s, whole.vertices[offset + k].s);
+        EXPECT_EQ(part.vertices[k].t, whole.vertices[offset + k].t);
+    }
+    const osd::TessellationVertices a = osd::tessellateVertices(table, built.mesh.positions, whole);
+    const osd::TessellationVertices b = osd::tessellateVertices(table, built.mesh.positions, part);
+    EXPECT_TRUE(std::equal(b.positions.begin(), b.positions.end(), a.positions.begin() + 3 * offset));
+    EXPECT_THROW(osd::tessellationPattern(table, 4, osd::TransitionEdges::Split, 5, table.GetNumPatches() + 1),
+                 std::invalid_argument);
 }

@@ -196,7 +196,7 @@ OSDG2_INSTANTIATE(float)
 OSDG2_INSTANTIATE(double)
 #undef OSDG2_INSTANTIATE
 
-Curvature curvatureOf(const LimitSample& sample) {
+Curvature curvatureValuesOf(const LimitSample& sample) {
     Curvature result;
     const Eigen::Vector3d cross = sample.du.cross(sample.dv);
     result.normal = cross.normalized();
@@ -208,6 +208,15 @@ Curvature curvatureOf(const LimitSample& sample) {
     const double root = std::sqrt(std::max(0.0, result.mean * result.mean - result.gaussian));
     result.kMax = result.mean + root;
     result.kMin = result.mean - root;
+    result.directionMax.setZero();
+    result.directionMin.setZero();
+    return result;
+}
+
+Curvature curvatureOf(const LimitSample& sample) {
+    Curvature result = curvatureValuesOf(sample);
+    const double e = sample.du.dot(sample.du), f = sample.du.dot(sample.dv), g = sample.dv.dot(sample.dv);
+    const double l = result.normal.dot(sample.duu), m = result.normal.dot(sample.duv), n = result.normal.dot(sample.dvv);
     // Principal directions: eigenvectors of the shape operator I^-1 II in (du, dv).
     Eigen::Matrix2d first, second;
     first << e, f, f, g;
@@ -236,7 +245,7 @@ LimitSample evaluatePatch(const far::PatchTable& table, int patch, const Eigen::
                           double v) {
     // Osd::PatchCoord holds float parameters; this path keeps (u, v) in double.
     const far::PatchTable::Patch& p = table.GetPatch(patch);
-    std::vector<double> w(6 * 64);
+    double w[6 * 64];
     table.EvaluateBasis<double>(patch, u, v, &w[0], &w[64], &w[128], &w[192], &w[256], &w[320]);
     LimitSample sample;
     Eigen::Vector3d* outputs[6] = {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv, &sample.dvv};
@@ -257,9 +266,8 @@ LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vect
 }
 
 template <class Real>
-std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTable& table, int patch,
-                                                             const std::vector<Eigen::Vector3d>& basePositions,
-                                                             const Eigen::Vector3d& origin) {
+void patchPointsRelativeTo(const far::PatchTable& table, int patch, const std::vector<Eigen::Vector3d>& basePositions,
+                           const Eigen::Vector3d& origin, Eigen::Matrix<Real, 3, 1>* points) {
     const far::PatchTable::Patch& p = table.GetPatch(patch);
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
     using PointLong = Eigen::Matrix<long double, 3, 1>;
@@ -272,7 +280,6 @@ std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTab
                    (basePositions[stencils.indices[e]].cast<long double>() - originLong);
         return sum;
     };
-    std::vector<Eigen::Matrix<Real, 3, 1>> points(p.numControlPoints);
     const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
     for (int k = 0; k < p.numControlPoints; ++k) {
         const int s = indices[k];
@@ -285,9 +292,19 @@ std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTab
             sum += static_cast<long double>(stencils.weights[e]) * fromBase(stencils.indices[e]);
         points[k] = sum.template cast<Real>();
     }
+}
+
+template <class Real>
+std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTable& table, int patch,
+                                                             const std::vector<Eigen::Vector3d>& basePositions,
+                                                             const Eigen::Vector3d& origin) {
+    std::vector<Eigen::Matrix<Real, 3, 1>> points(table.GetPatch(patch).numControlPoints);
+    patchPointsRelativeTo<Real>(table, patch, basePositions, origin, points.data());
     return points;
 }
 
+template void patchPointsRelativeTo<double>(const far::PatchTable&, int, const std::vector<Eigen::Vector3d>&,
+                                            const Eigen::Vector3d&, Eigen::Vector3d*);
 template std::vector<Eigen::Vector3d> patchPointsRelativeTo<double>(const far::PatchTable&, int,
                                                                     const std::vector<Eigen::Vector3d>&,
                                                                     const Eigen::Vector3d&);

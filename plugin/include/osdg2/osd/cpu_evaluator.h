@@ -54,6 +54,8 @@ struct Curvature {
     Eigen::Vector3d directionMax, directionMin;
 };
 Curvature curvatureOf(const LimitSample& sample);
+// The same without the principal directions (left zero): closed forms only.
+Curvature curvatureValuesOf(const LimitSample& sample);
 
 // Convenience for the command line and tests: control points of `table` from
 // base positions, and limit samples at (patch, ptex u, v) locations.
@@ -73,5 +75,9 @@ template <class Real = double>
 std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTable& table, int patch,
                                                              const std::vector<Eigen::Vector3d>& basePositions,
                                                              const Eigen::Vector3d& origin);
+// The same into points[0 .. numControlPoints) without allocating (Real = double).
+template <class Real>
+void patchPointsRelativeTo(const far::PatchTable& table, int patch, const std::vector<Eigen::Vector3d>& basePositions,
+                           const Eigen::Vector3d& origin, Eigen::Matrix<Real, 3, 1>* points);
 
 }  // namespace osdg2::osd
