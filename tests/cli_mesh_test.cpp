@@ -3,6 +3,7 @@
 // input files, never a crash or a half-written output.
 #include "osdg2/far/mesh.h"
 #include "osdg2/osd/cpu_evaluator.h"
+#include "osdg2/osd/tessellation.h"
 #include "run_tool.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <map>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -161,9 +164,15 @@ TEST(EvalCommand, UnwritableOutputFailsCleanly) {
         "/nonexistent/dir/out.txt");
 }
 
+// Every CPU back end against the library: cpu in double at the given (u, v);
+// omp and tbb (OmpEvaluator, TbbEvaluator in double) at (u, v) rounded to
+// float, as Osd::PatchCoord holds them (the double (u, v) would miss by about
+// 1e-8, far beyond the tolerance).
 TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
+    for (const std::string backend : {"cpu", "omp", "tbb"})
     for (const std::string shape : {"catmark_car", "catmark_pole8", "catmark_edgecorner"}) {
-        SCOPED_TRACE(shape);
+        SCOPED_TRACE(shape + " " + backend);
+        const bool threaded = backend != "cpu";
         const far::Mesh mesh = far::readObj(meshPath(shape));
         const auto table = far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh));
         const auto controlPoints = osd::controlPoints(*table, mesh.positions);
@@ -184,7 +193,8 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
         }
         const std::string pointsPath = writeTemp("points_" + shape + ".txt", text.str());
         const std::string out = ::testing::TempDir() + "eval_" + shape + ".txt";
-        const ToolRun run = runTool("eval " + meshPath(shape) + " --points " + pointsPath + " --out " + out);
+        const ToolRun run = runTool("eval " + meshPath(shape) + " --points " + pointsPath + " --out " + out +
+                                    " --backend " + backend + (threaded ? " --threads 2" : ""));
         ASSERT_EQ(run.exitCode, 0) << run.output;
         std::ifstream in(out);
         std::string line;
@@ -199,7 +209,8 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
             const auto& [face, u, v] = points[count];
             const int patch = map.FindPatch(static_cast<int>(face), u, v);
             ASSERT_GE(patch, 0);
-            const osd::LimitSample sample = osd::evaluate(*table, controlPoints, patch, u, v);
+            const double atU = threaded ? static_cast<float>(u) : u, atV = threaded ? static_cast<float>(v) : v;
+            const osd::LimitSample sample = osd::evaluate(*table, controlPoints, patch, atU, atV);
             const osd::Curvature curvature = osd::curvatureOf(sample);
             std::vector<double> expected;
             for (const Eigen::Vector3d* vector :
@@ -212,8 +223,39 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
             ++count;
         }
         EXPECT_EQ(count, points.size());
-        EXPECT_LE(worst, 1e-12);
+        EXPECT_LE(worst, threaded ? 1e-10 : 1e-12);
     }
+}
+
+// tessellate on one thread and on OpenMP and oneTBB threads: the same file,
+// its positions those of osd::tessellate rounded to float.
+TEST(TessellateCommand, CpuBackendsWriteTheSameFile) {
+    const std::string mesh = meshPath("catmark_car");
+    std::map<std::string, std::string> files;
+    for (const std::string backend : {"cpu", "omp", "tbb"}) {
+        const std::string out = ::testing::TempDir() + "tessellate_" + backend + ".ply";
+        const ToolRun run = runTool("tessellate " + mesh + " --level 3 --out " + out + " --backend " + backend +
+                                    (backend == "cpu" ? "" : " --threads 2"));
+        ASSERT_EQ(run.exitCode, 0) << run.output;
+        std::ifstream in(out, std::ios::binary);
+        files[backend] = std::string(std::istreambuf_iterator<char>(in), {});
+    }
+    EXPECT_EQ(files["cpu"], files["omp"]);
+    EXPECT_EQ(files["cpu"], files["tbb"]);
+    const far::Mesh cage = far::readObj(mesh);
+    const auto table = far::PatchTableFactory::Create(*far::createTopologyRefiner(cage));
+    const osd::CpuTessellation reference = osd::tessellate(*table, cage.positions, 3);
+    const std::string& ply = files["cpu"];
+    const std::size_t header = ply.find("end_header\n") + 11;
+    ASSERT_GE(ply.size(), header + 40 * reference.vertices.size());
+    for (std::size_t k = 0; k < reference.vertices.size(); ++k) {
+        float position[3];
+        std::memcpy(position, ply.data() + header + 40 * k, sizeof position);
+        for (int c = 0; c < 3; ++c)
+            ASSERT_EQ(position[c], static_cast<float>(reference.vertices[k].position[c])) << "vertex " << k;
+    }
+    expectOneLineError(runTool("tessellate " + mesh + " --level 3 --out x.ply --threads 2"), 2, "--threads");
+    expectOneLineError(runTool("eval " + mesh + " --points p.txt --backend omp --threads 0"), 2, "--threads");
 }
 
 TEST(ExportCommand, WritesBothFormatsAtomically) {

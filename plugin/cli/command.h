@@ -32,6 +32,12 @@ void writeOutput(const std::string& path, const std::function<void(std::ostream&
 // exit code for a missing Vulkan device.
 int reportNoVulkan(const std::string& what);
 
+// The CPU back ends of eval and tessellate: `cpu` (one thread), `omp`
+// (osd::OmpEvaluator's threads), `tbb` (osd::TbbEvaluator's). Sets the thread
+// count of the chosen back end to `threads` (0: its default). Throws
+// UsageError when threads is outside 0..256, or nonzero with another back end.
+void setBackendThreads(const std::string& backend, int threads);
+
 int runStencil(const std::vector<std::string>& args);
 int runBench(const std::vector<std::string>& args);
 int runInfo(const std::vector<std::string>& args);

@@ -1,10 +1,13 @@
 // osdg2 eval: limit position, first and second derivatives (with respect to
 // the ptex face's u and v), normal, mean and Gaussian curvature at points
-// given as `face u v` lines.
+// given as `face u v` lines; in double on one thread (cpu), on OpenMP or
+// oneTBB threads (omp, tbb), or on the Vulkan device.
 #include "command.h"
 #include "surface.h"
 
 #include "osdg2/osd/cpu_evaluator.h"
+#include "osdg2/osd/omp_evaluator.h"
+#include "osdg2/osd/tbb_evaluator.h"
 #if OSDG2_VULKAN
 #include "osdg2/vk/evaluator.h"
 #endif
@@ -105,13 +108,54 @@ int evalOnVulkan(const Surface&, const std::vector<EvalPoint>&, const std::vecto
 }
 #endif
 
+// One line of the output: position, du, dv, duu, duv, dvv, normal, H, K.
+std::string formatLine(const osd::LimitSample& sample) {
+    const osd::Curvature curvature = osd::curvatureOf(sample);
+    std::string line;
+    for (const Eigen::Vector3d* vector :
+         {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv, &sample.dvv, &curvature.normal})
+        for (int c = 0; c < 3; ++c) line += formatNumber((*vector)[c]) + " ";
+    line += formatNumber(curvature.mean) + " " + formatNumber(curvature.gaussian) + "\n";
+    return line;
+}
+
+// The omp and tbb back ends: OmpEvaluator / TbbEvaluator in double, (u, v)
+// rounded to float as Osd::PatchCoord holds them.
+template <class Evaluator>
+std::vector<osd::LimitSample> evaluateThreaded(const far::PatchTable& table,
+                                               const std::vector<Eigen::Vector3d>& basePositions,
+                                               const std::vector<Osd::PatchCoord>& coords) {
+    const Osd::BufferDescriptor desc(0, 3, 3);
+    std::vector<Eigen::Vector3d> points(table.GetNumControlPoints());
+    Evaluator::template EvalStencils<double>(basePositions.front().data(), desc, points.front().data(), desc,
+                                             table.GetControlPointStencilTable());
+    std::vector<double> outputs[6];
+    for (auto& output : outputs) output.resize(3 * coords.size());
+    if (!Evaluator::template EvalPatches<double>(
+            points.front().data(), desc, outputs[0].data(), desc, outputs[1].data(), desc, outputs[2].data(), desc,
+            outputs[3].data(), desc, outputs[4].data(), desc, outputs[5].data(), desc, static_cast<int>(coords.size()),
+            coords.data(), table))
+        throw std::logic_error("eval: the evaluator refused the points");
+    std::vector<osd::LimitSample> samples(coords.size());
+    for (std::size_t p = 0; p < coords.size(); ++p) {
+        Eigen::Vector3d* vectors[6] = {&samples[p].position, &samples[p].du, &samples[p].dv,
+                                       &samples[p].duu, &samples[p].duv, &samples[p].dvv};
+        for (int o = 0; o < 6; ++o) *vectors[o] = Eigen::Vector3d(outputs[o].data() + 3 * p);
+    }
+    return samples;
+}
+
 }  // namespace
 
 int runEval(const std::vector<std::string>& args) {
     SurfaceOptions options;
     std::string pointsPath, output = "-", backend = "cpu";
+    int threads = 0;
     for (std::size_t i = 0; i < args.size(); ++i) {
-        if (args[i] == "--points")
+        if (args[i] == "--threads") {
+            threads = parseInteger("--threads", optionValue(args, i));
+            if (threads < 1) throw UsageError("--threads must lie in 1..256");
+        } else if (args[i] == "--points")
             pointsPath = optionValue(args, i);
         else if (args[i] == "--out")
             output = optionValue(args, i);
@@ -120,8 +164,9 @@ int runEval(const std::vector<std::string>& args) {
         else if (!parseSurfaceOption(args, i, options))
             throw UsageError("unknown argument '" + args[i] + "'");
     }
-    if (backend != "cpu" && backend != "vulkan")
-        throw UsageError("--backend: unknown backend '" + backend + "' (expected cpu or vulkan)");
+    if (backend != "cpu" && backend != "omp" && backend != "tbb" && backend != "vulkan")
+        throw UsageError("--backend: unknown backend '" + backend + "' (expected cpu, omp, tbb or vulkan)");
+    setBackendThreads(backend, threads);
     if (options.meshPath.empty() && !options.defaultMesh) throw UsageError("MESH.obj (or --default) is required");
     if (pointsPath.empty()) throw UsageError("--points PTS.txt is required");
     const Surface surface = loadSurface(options);
@@ -136,19 +181,25 @@ int runEval(const std::vector<std::string>& args) {
                                      std::to_string(points[p].face) + " (a hole)");
     }
     if (backend == "vulkan") return evalOnVulkan(surface, points, patches, output);
+    if (backend == "omp" || backend == "tbb") {
+        std::vector<Osd::PatchCoord> coords(points.size());
+        for (std::size_t p = 0; p < points.size(); ++p) {
+            coords[p].handle.patchIndex = patches[p];
+            coords[p].s = static_cast<float>(points[p].u);
+            coords[p].t = static_cast<float>(points[p].v);
+        }
+        const std::vector<osd::LimitSample> samples =
+            backend == "omp" ? evaluateThreaded<osd::OmpEvaluator>(table, surface.mesh.positions, coords)
+                             : evaluateThreaded<osd::TbbEvaluator>(table, surface.mesh.positions, coords);
+        writeOutput(output, [&](std::ostream& out) {
+            for (const osd::LimitSample& sample : samples) out << formatLine(sample);
+        });
+        return 0;
+    }
     const std::vector<Eigen::Vector3d> controlPoints = osd::controlPoints(table, surface.mesh.positions);
     writeOutput(output, [&](std::ostream& out) {
-        std::string line;
-        for (std::size_t p = 0; p < points.size(); ++p) {
-            const osd::LimitSample sample = osd::evaluate(table, controlPoints, patches[p], points[p].u, points[p].v);
-            const osd::Curvature curvature = osd::curvatureOf(sample);
-            line.clear();
-            for (const Eigen::Vector3d* vector : {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv,
-                                                  &sample.dvv, &curvature.normal})
-                for (int c = 0; c < 3; ++c) line += formatNumber((*vector)[c]) + " ";
-            line += formatNumber(curvature.mean) + " " + formatNumber(curvature.gaussian) + "\n";
-            out << line;
-        }
+        for (std::size_t p = 0; p < points.size(); ++p)
+            out << formatLine(osd::evaluate(table, controlPoints, patches[p], points[p].u, points[p].v));
     });
     return 0;
 }

@@ -1,6 +1,9 @@
 // osdg2: command-line front end. Each subcommand lives in its own file.
 #include "command.h"
 
+#include "osdg2/osd/omp_evaluator.h"
+#include "osdg2/osd/tbb_evaluator.h"
+
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -60,6 +63,17 @@ int reportNoVulkan(const std::string& what) {
     return 3;
 }
 
+void setBackendThreads(const std::string& backend, int threads) {
+    if (threads < 0 || threads > 256) throw UsageError("--threads must lie in 1..256");
+    if (threads == 0) return;
+    if (backend == "omp")
+        osd::OmpEvaluator::SetNumThreads(threads);
+    else if (backend == "tbb")
+        osd::TbbEvaluator::SetNumThreads(threads);
+    else
+        throw UsageError("--threads needs --backend omp or tbb");
+}
+
 }  // namespace osdg2::cli
 
 namespace {
@@ -73,15 +87,19 @@ const char* kUsage =
     "          [--diagnostics] [--out FILE]     boundary / crease fan of K faces (2..64)\n"
     "  bench stencil [--max-valence N]          time to build the stencil tables\n"
     "  bench patches [--mesh FILE | --default] [--levels N] [--points N] [--isolation L] [--repeats R]\n"
-    "                                           G2 patch table vs OpenSubdiv's Gregory end caps on a ~1M-face cage\n"
+    "                [--threads N] [--tessellation-level N]\n"
+    "                                           G2 patch table vs OpenSubdiv's Gregory end caps on a ~1M-face cage;\n"
+    "                                           threaded and SIMD evaluation, grid tessellation\n"
     "  info MESH.obj|--default [--variant V] [--level N] [--continuity]\n"
     "                                           cage, extraordinary vertices, caps and fallbacks, patches;\n"
     "                                           --continuity: measured G2 gap beside Gregory's\n"
     "  export MESH.obj [--bezier OUT.json] [--stencils OUT.json|OUT.bin] [--precision float|double] [--variant V] [--level N]\n"
     "                                           patches as Bezier points, or stencils + patch list\n"
-    "  eval MESH.obj --points PTS.txt [--out OUT.txt] [--backend cpu|vulkan] [--variant V] [--level N]\n"
+    "  eval MESH.obj --points PTS.txt [--out OUT.txt] [--backend cpu|omp|tbb|vulkan] [--threads N]\n"
+    "       [--variant V] [--level N]\n"
     "                                           limit position, derivatives, normal, H, K per point\n"
-    "  tessellate MESH.obj --level N --out OUT.obj|OUT.ply|OUT.glb|OUT.gltf [--backend cpu|vulkan] [--variant V] [--isolation N]\n"
+    "  tessellate MESH.obj --level N --out OUT.obj|OUT.ply|OUT.glb|OUT.gltf [--backend cpu|omp|tbb|vulkan]\n"
+    "             [--threads N] [--variant V] [--isolation N]\n"
     "                                           N x N grid per patch, watertight at T-junctions; PLY with normals, H, K, k1, k2\n"
     "  bench vulkan [--mesh FILE] [--refine N] [--points N] [--level N] [--large-level N] [--repeats R]\n"
     "                                           Vulkan vs CPU evaluators: points/s, stencil update, tessellation\n"

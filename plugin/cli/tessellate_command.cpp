@@ -1,9 +1,10 @@
 // osdg2 tessellate: every patch sampled on an N x N grid of its own (s, t),
 // plus the midpoints of its edges to finer neighbours (osd::tessellationPattern,
-// watertight), evaluated by osd::tessellate on the CPU or
-// vk::VkEvaluator::Tessellate on Vulkan, written as OBJ (positions, UVs,
-// normals), binary PLY (positions, normals, H, K, k1, k2) or glTF 2.0
-// (.glb/.gltf: positions, normals, UVs, _MEAN_CURVATURE, _GAUSSIAN_CURVATURE).
+// watertight), evaluated by osd::tessellateVertices on the CPU (one thread,
+// or OpenMP or oneTBB threads: the same values) or vk::VkEvaluator::Tessellate
+// on Vulkan, written as OBJ (positions, UVs, normals), binary PLY (positions,
+// normals, H, K, k1, k2) or glTF 2.0 (.glb/.gltf: positions, normals, UVs,
+// _MEAN_CURVATURE, _GAUSSIAN_CURVATURE).
 #include "command.h"
 #include "surface.h"
 
@@ -140,9 +141,12 @@ int tessellateOnVulkan(const Surface&, int, std::vector<OutputVertex>&, std::vec
 int runTessellate(const std::vector<std::string>& args) {
     SurfaceOptions options;
     std::string output, backend = "cpu";
-    int samples = 0;
+    int samples = 0, threads = 0;
     for (std::size_t i = 0; i < args.size(); ++i) {
-        if (args[i] == "--level") {
+        if (args[i] == "--threads") {
+            threads = parseInteger("--threads", optionValue(args, i));
+            if (threads < 1) throw UsageError("--threads must lie in 1..256");
+        } else if (args[i] == "--level") {
             samples = parseInteger("--level", optionValue(args, i));
             if (samples < 2 || samples > 1024) throw UsageError("--level " + std::to_string(samples) + " is outside 2..1024");
         } else if (args[i] == "--isolation") {
@@ -157,8 +161,9 @@ int runTessellate(const std::vector<std::string>& args) {
             throw UsageError("unknown argument '" + args[i] + "'");
         }
     }
-    if (backend != "cpu" && backend != "vulkan")
-        throw UsageError("--backend: unknown backend '" + backend + "' (expected cpu or vulkan)");
+    if (backend != "cpu" && backend != "omp" && backend != "tbb" && backend != "vulkan")
+        throw UsageError("--backend: unknown backend '" + backend + "' (expected cpu, omp, tbb or vulkan)");
+    setBackendThreads(backend, threads);
     if (options.meshPath.empty()) throw UsageError("MESH.obj is required");
     if (samples == 0) throw UsageError("--level N (samples per patch side) is required");
     if (output.empty()) throw UsageError("--out OUT.obj|OUT.ply|OUT.glb|OUT.gltf is required");
@@ -175,19 +180,21 @@ int runTessellate(const std::vector<std::string>& args) {
         const int status = tessellateOnVulkan(surface, samples, vertices, indices, tessellationSamples);
         if (status != 0) return status;
     } else {
-        const osd::CpuTessellation tessellation = osd::tessellate(table, surface.mesh.positions, samples);
-        vertices.resize(tessellation.vertices.size());
+        const osd::TessellationPattern pattern = osd::tessellationPattern(table, samples);
+        const osd::CpuThreads threading = backend == "omp"   ? osd::CpuThreads::Omp
+                                          : backend == "tbb" ? osd::CpuThreads::Tbb
+                                                             : osd::CpuThreads::Serial;
+        const osd::TessellationVertices tessellation = osd::tessellateVertices(
+            table, surface.mesh.positions, pattern, osd::VertexAttributes::Curvature, threading);
+        vertices.resize(pattern.vertices.size());
         for (std::size_t k = 0; k < vertices.size(); ++k) {
-            const Eigen::Vector3d& p = tessellation.vertices[k].position;
-            const osd::Curvature& c = tessellation.curvature[k];
-            vertices[k] = {{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()),
-                            static_cast<float>(c.normal.x()), static_cast<float>(c.normal.y()),
-                            static_cast<float>(c.normal.z()), static_cast<float>(c.mean),
-                            static_cast<float>(c.gaussian), static_cast<float>(c.kMax), static_cast<float>(c.kMin)},
-                           {0, 0}};
+            const float* p = &tessellation.positions[3 * k];
+            const float* n = &tessellation.normals[3 * k];
+            const float* c = &tessellation.curvature[4 * k];
+            vertices[k] = {{p[0], p[1], p[2], n[0], n[1], n[2], c[0], c[1], c[2], c[3]}, {0, 0}};
         }
-        indices = tessellation.pattern->indices;
-        tessellationSamples = tessellation.pattern->vertices;
+        indices = pattern.indices;
+        tessellationSamples = pattern.vertices;
     }
     const bool withUvs = addTextureCoordinates(surface, tessellationSamples, vertices);
     if (glb || gltf) {
