@@ -49,6 +49,8 @@ if(NOT osdg2_osd_libdir IN_LIST CMAKE_CXX_IMPLICIT_LINK_DIRECTORIES)
   list(APPEND osdg2_pc_libs -L${osdg2_osd_libdir})
 endif()
 list(APPEND osdg2_pc_libs -losdCPU)
+# The threaded evaluators: oneTBB and OpenMP (GCC's libgomp).
+list(APPEND osdg2_pc_libs -ltbb ${OpenMP_CXX_FLAGS})
 if(OSDG2_VULKAN AND CMAKE_DL_LIBS)
   list(APPEND osdg2_pc_libs -l${CMAKE_DL_LIBS})
 endif()

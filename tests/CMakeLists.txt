@@ -157,6 +157,10 @@ add_test(NAME package.cpu_only COMMAND bash ${osdg2_package_test} cpu-only ${osd
 set_tests_properties(package.subproject PROPERTIES TIMEOUT 900 COST 1000)
 set_tests_properties(package.cpu_only PROPERTIES TIMEOUT 120)
 
+# The plugin links the static libraries' own dependencies by hand, the threaded
+# evaluators' oneTBB and OpenMP included.
+find_package(TBB REQUIRED)
+find_package(OpenMP REQUIRED)
 add_library(osdg2_plugin_probe OBJECT package/plugin_probe.cpp)
 target_link_libraries(osdg2_plugin_probe PRIVATE osdg2_far)
 add_executable(plugin_loader package/plugin_loader.cpp)
@@ -168,6 +172,6 @@ endif()
 add_test(NAME package.plugin COMMAND bash ${osdg2_package_test} plugin ${osdg2_package_common}
          object=$<TARGET_OBJECTS:osdg2_plugin_probe> loader=$<TARGET_FILE:plugin_loader>
          osdg2=$<TARGET_FILE:osdg2> "archives=${osdg2_plugin_archives}"
-         "libraries=${OpenSubdiv_CPU_LIBRARY};-l${CMAKE_DL_LIBS}")
+         "libraries=${OpenSubdiv_CPU_LIBRARY};$<TARGET_LINKER_FILE:TBB::tbb>;${OpenMP_CXX_FLAGS};-l${CMAKE_DL_LIBS}")
 set_tests_properties(package.plugin PROPERTIES TIMEOUT 120)
 set_tests_properties(${osdg2_package_tests} PROPERTIES LABELS package SKIP_RETURN_CODE 77)
