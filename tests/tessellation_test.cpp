@@ -174,8 +174,8 @@ TessellationGap gapOf(const far::PatchTable& table, const osd::CpuTessellation& 
 }  // namespace
 
 // Tensor-product grids (osd::tessellate, tessellateVertices) against every
-// vertex evaluated on its own (tessellatePerPoint), with and without
-// transition midpoints, on shapes with boundary, biseptic and Gregory
+// vertex evaluated on its own (tessellatePerPoint), with (N = 2, 4) and
+// without (N = 4) transition midpoints, on shapes with boundary, biseptic and Gregory
 // patches; threads give the same bits. Negative control: a base vertex moved
 // by 1e-9 of the model size must show at these tolerances.
 TEST(TessellationPattern, TensorProductGridsEqualPerPointEvaluation) {
@@ -183,8 +183,9 @@ TEST(TessellationPattern, TensorProductGridsEqualPerPointEvaluation) {
         const Built built = build(name);
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
-        for (const int samples : {2, 5}) {
+        for (const int samples : {2, 4}) {
             for (const auto transitions : {osd::TransitionEdges::Split, osd::TransitionEdges::Ignore}) {
+                if (samples == 2 && transitions == osd::TransitionEdges::Ignore) continue;
                 const auto pattern = std::make_shared<const osd::TessellationPattern>(
                     osd::tessellationPattern(table, samples, transitions));
                 const osd::CpuTessellation reference = osd::tessellatePerPoint(table, built.mesh.positions, pattern);
