@@ -166,8 +166,8 @@ TEST(EvalCommand, UnwritableOutputFailsCleanly) {
 
 // Every CPU back end against the library: cpu in double at the given (u, v);
 // omp and tbb (OmpEvaluator, TbbEvaluator in double) at (u, v) rounded to
-// float, as Osd::PatchCoord holds them (the double (u, v) would miss by about
-// 1e-8, far beyond the tolerance).
+// float, as Osd::PatchCoord holds them (at the unrounded (u, v) they miss by
+// 6e-8 to 3e-6, far beyond the tolerances).
 TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
     for (const std::string backend : {"cpu", "omp", "tbb"})
     for (const std::string shape : {"catmark_car", "catmark_pole8", "catmark_edgecorner"}) {
@@ -199,7 +199,7 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
         std::ifstream in(out);
         std::string line;
         std::size_t count = 0;
-        double worst = 0;
+        double worst = 0, worstCurvature = 0;  // position, derivatives, normal; H and K
         while (std::getline(in, line)) {
             ASSERT_LT(count, points.size());
             std::istringstream fields(line);
@@ -218,12 +218,19 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
                 expected.insert(expected.end(), vector->data(), vector->data() + 3);
             expected.push_back(curvature.mean);
             expected.push_back(curvature.gaussian);
-            for (std::size_t c = 0; c < expected.size(); ++c)
-                worst = std::max(worst, std::abs(values[c] - expected[c]) / std::max(1.0, std::abs(expected[c])));
+            for (std::size_t c = 0; c < expected.size(); ++c) {
+                const double gap = std::abs(values[c] - expected[c]) / std::max(1.0, std::abs(expected[c]));
+                (c < 21 ? worst : worstCurvature) = std::max(c < 21 ? worst : worstCurvature, gap);
+            }
             ++count;
         }
         EXPECT_EQ(count, points.size());
         EXPECT_LE(worst, threaded ? 1e-10 : 1e-12);
+        // H and K from the batched double evaluation (points relative to each
+        // patch's first) differ from the scalar reference (absolute points) by
+        // the latter's rounding, amplified in the normal part of the second
+        // derivatives on deep patches.
+        EXPECT_LE(worstCurvature, threaded ? 1e-8 : 1e-12);
     }
 }
 

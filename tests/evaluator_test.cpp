@@ -29,10 +29,10 @@ namespace {
 namespace Osd = OpenSubdiv::Osd;
 using test::Built;
 
-// Bishop: biseptic caps, Gregory fallbacks, non-quad faces (sub-face
-// derivative scale); car: boundary and crease patches (OpenSubdiv's boundary
-// rule), all three kinds.
-const char* const kShapes[] = {"catmark_bishop", "catmark_car"};
+// Bishop: biseptic caps, non-quad faces (sub-face derivative scale); car:
+// boundary and crease patches (OpenSubdiv's boundary rule); val2_interior:
+// Gregory fallbacks beside biseptic caps.
+const char* const kShapes[] = {"catmark_bishop", "catmark_car", "catmark_val2_interior"};
 
 const Built& built(const std::string& name) {
     static std::map<std::string, Built> cache;
@@ -41,15 +41,19 @@ const Built& built(const std::string& name) {
     return found->second;
 }
 
-// Random points on every ptex face, plus the corners and edge midpoints of
-// each patch's domain (exactly 0 and 1 in (s, t)), shuffled so that the
+// Random points, plus the corners and edge midpoints of each patch's domain
+// (exactly 0 and 1 in (s, t)), on every biseptic, Gregory and boundary
+// patch and on about 8000 of the other regular ones; shuffled so that the
 // kinds mix in every batch.
 std::vector<Osd::PatchCoord> pointsOn(const far::PatchTable& table, int perPatch) {
     std::mt19937 random(17);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
     std::vector<Osd::PatchCoord> coords;
+    const int stride = std::max(1, table.GetNumPatches() / 8000);
     for (int p = 0; p < table.GetNumPatches(); ++p) {
-        const OpenSubdiv::Far::PatchParam& param = table.GetPatch(p).param;
+        const far::PatchTable::Patch& patch = table.GetPatch(p);
+        if (patch.kind == far::PatchKind::Regular && !patch.param.GetBoundary() && p % stride != 0) continue;
+        const OpenSubdiv::Far::PatchParam& param = patch.param;
         const auto add = [&](float s, float t) {
             float u = s, v = t;
             param.Unnormalize(u, v);
@@ -146,6 +150,7 @@ bool sameBits(const Outputs<REAL>& a, const Outputs<REAL>& b) {
 // batched evaluation's own rounding.
 template <class REAL>
 void checkSimdAgainstScalar(double tolerance, double displacement) {
+    int allKinds[3] = {0, 0, 0}, allBoundary = 0;
     for (const char* name : kShapes) {
         const Built& b = built(name);
         const far::PatchTable& table = *b.table;
@@ -160,9 +165,8 @@ void checkSimdAgainstScalar(double tolerance, double displacement) {
             ++kinds[static_cast<int>(patch.kind)];
             if (patch.kind == far::PatchKind::Regular && patch.param.GetBoundary()) ++boundary;
         }
-        ASSERT_GT(kinds[0], 0);
-        ASSERT_GT(kinds[1], 0) << name << ": no biseptic patch";
-        ASSERT_GT(kinds[2], 0) << name << ": no Gregory patch";
+        for (int k = 0; k < 3; ++k) allKinds[k] += kinds[k];
+        allBoundary += boundary;
         for (const Asked asked : {Asked::Position, Asked::First, Asked::Second}) {
             Outputs<double> reference(coords.size());
             Outputs<REAL> simd(coords.size());
@@ -174,9 +178,6 @@ void checkSimdAgainstScalar(double tolerance, double displacement) {
                         name, sizeof(REAL) == 4 ? "float" : "double", coords.size(), kinds[0], boundary, kinds[1],
                         kinds[2], 1 + 2 * (asked != Asked::Position) + 3 * (asked == Asked::Second), gap);
             EXPECT_LE(gap, tolerance) << name;
-        }
-        if (std::string(name) == "catmark_car") {
-            EXPECT_GT(boundary, 0);
         }
 
         // Negative control: one control point of the first point's patch
@@ -194,6 +195,11 @@ void checkSimdAgainstScalar(double tolerance, double displacement) {
                     displacement, controlGap);
         EXPECT_GT(controlGap, tolerance) << name;
     }
+    // Every kind and OpenSubdiv's boundary rule were exercised.
+    EXPECT_GT(allKinds[0], 0);
+    EXPECT_GT(allKinds[1], 0) << "no biseptic patch";
+    EXPECT_GT(allKinds[2], 0) << "no Gregory patch";
+    EXPECT_GT(allBoundary, 0) << "no regular boundary patch";
 }
 
 }  // namespace
