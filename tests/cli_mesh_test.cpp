@@ -237,7 +237,7 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
 // tessellate on one thread and on OpenMP and oneTBB threads: the same file,
 // its positions those of osd::tessellate rounded to float.
 TEST(TessellateCommand, CpuBackendsWriteTheSameFile) {
-    const std::string mesh = meshPath("catmark_car");
+    const std::string mesh = meshPath("catmark_val2_interior");
     std::map<std::string, std::string> files;
     for (const std::string backend : {"cpu", "omp", "tbb"}) {
         const std::string out = ::testing::TempDir() + "tessellate_" + backend + ".ply";

@@ -179,7 +179,7 @@ TessellationGap gapOf(const far::PatchTable& table, const osd::CpuTessellation& 
 // patches; threads give the same bits. Negative control: a base vertex moved
 // by 1e-9 of the model size must show at these tolerances.
 TEST(TessellationPattern, TensorProductGridsEqualPerPointEvaluation) {
-    for (const char* name : {"catmark_car", "catmark_pyramid", "catmark_xord_boundary"}) {
+    for (const char* name : {"catmark_val2_interior", "catmark_pyramid", "catmark_xord_boundary"}) {
         const Built built = build(name);
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
@@ -211,8 +211,12 @@ TEST(TessellationPattern, TensorProductGridsEqualPerPointEvaluation) {
                         ASSERT_EQ(vertices.positions[3 * k + c], static_cast<float>(grid.vertices[k].position[c]));
                         ASSERT_NEAR(vertices.normals[3 * k + c], grid.curvature[k].normal[c], 2e-7);
                     }
-                    ASSERT_EQ(vertices.curvature[4 * k], static_cast<float>(grid.curvature[k].mean));
-                    ASSERT_EQ(vertices.curvature[4 * k + 3], static_cast<float>(grid.curvature[k].kMin));
+                    // Undefined (NaN) alike where du x dv vanishes (valence-2 vertices).
+                    const auto same = [](float a, double b) {
+                        return (std::isnan(a) && std::isnan(b)) || a == static_cast<float>(b);
+                    };
+                    ASSERT_TRUE(same(vertices.curvature[4 * k], grid.curvature[k].mean)) << k;
+                    ASSERT_TRUE(same(vertices.curvature[4 * k + 3], grid.curvature[k].kMin)) << k;
                 }
                 for (const osd::CpuThreads threads : {osd::CpuThreads::Omp, osd::CpuThreads::Tbb}) {
                     const osd::TessellationVertices threaded = osd::tessellateVertices(

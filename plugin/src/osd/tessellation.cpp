@@ -381,7 +381,10 @@ OSDG2_VECTOR_CLONES void writePositionsNormals(const SampleBlock& block, std::si
         const double nx = uy[k] * vz[k] - uz[k] * vy[k];
         const double ny = uz[k] * vx[k] - ux[k] * vz[k];
         const double nz = ux[k] * vy[k] - uy[k] * vx[k];
-        const double inverse = 1 / std::sqrt(nx * nx + ny * ny + nz * nz);
+        // A degenerate normal (du x dv = 0, as at a valence-2 vertex) stays
+        // zero, as curvatureOf's.
+        const double squared = nx * nx + ny * ny + nz * nz;
+        const double inverse = squared > 0 ? 1 / std::sqrt(squared) : 0;
         normals[3 * k] = static_cast<float>(nx * inverse);
         normals[3 * k + 1] = static_cast<float>(ny * inverse);
         normals[3 * k + 2] = static_cast<float>(nz * inverse);
