@@ -574,7 +574,8 @@ void benchThreadedEvalPatches(PatchBench& bench, const Osd::CpuPatchTable& osdPa
 // === (f) CPU grid tessellation: tensor products (position + normal, float
 // out) against today's per-point osd::tessellate (tessellatePerPoint: every
 // vertex on its own, with derivatives and curvature), in ranges of patches
-// (the whole large cage at once would take gigabytes).
+// (the whole large cage at once would take gigabytes; the per-point path,
+// 15 GB of records, runs on a sample of ranges).
 void benchTessellation(PatchBench& bench) {
     const far::PatchTable& table = *bench.g2;
     const int n = bench.options.tessellationLevel, repeats = bench.options.repeats;
@@ -596,13 +597,16 @@ void benchTessellation(PatchBench& bench) {
         serialSeconds += time.first;
         threadedSeconds += time.second;
     }
-    // Four ranges spread over the table (the last holds the biseptic caps):
-    // the per-point reference, osd::tessellate and the grid on the same patterns.
+    // Sixteen ranges of 2048 patches spread evenly over the table (the last
+    // holds the biseptic caps and the isolated patches around them): the
+    // per-point reference, osd::tessellate and the grid on the same patterns.
+    constexpr int kSamples = 16, kSampleRange = 2048;
     double referenceSeconds = 0, fullSeconds = 0, sampleGridSeconds = 0, sampleVertices = 0;
-    for (int k = 0; k < 4; ++k) {
-        const int first = std::max(0, std::min(numPatches - kRange, k * (numPatches - kRange) / 3));
+    for (int k = 0; k < kSamples; ++k) {
+        const int first = std::max(0, static_cast<int>(static_cast<long long>(numPatches - kSampleRange) * k /
+                                                       (kSamples - 1)));
         const auto pattern = std::make_shared<const osd::TessellationPattern>(osd::tessellationPattern(
-            table, n, osd::TransitionEdges::Split, first, std::min(numPatches, first + kRange)));
+            table, n, osd::TransitionEdges::Split, first, std::min(numPatches, first + kSampleRange)));
         sampleVertices += static_cast<double>(pattern->vertices.size());
         auto start = Clock::now();
         osd::tessellatePerPoint(table, base, pattern);
@@ -624,7 +628,8 @@ void benchTessellation(PatchBench& bench) {
                 ("grid by tensor products, position + normal, all patches, " + std::to_string(bench.options.threads) +
                  " threads (OpenMP)").c_str(),
                 1e-6 * vertices / threadedSeconds);
-    std::printf("  on 4 ranges of %d patches (%.2f M vertices):\n", kRange, 1e-6 * sampleVertices);
+    std::printf("  on %d ranges of %d patches spread over the table (%.2f M vertices):\n", kSamples, kSampleRange,
+                1e-6 * sampleVertices);
     std::printf("  %-78s %8.2f\n", "  today's per-point osd::tessellate (tessellatePerPoint; derivatives, curvature), 1 thread",
                 referenceRate);
     std::printf("  %-78s %8.2f\n", "  osd::tessellate by tensor products (derivatives, curvature), 1 thread",

@@ -281,15 +281,36 @@ void patchPointsRelativeTo(const far::PatchTable& table, int patch, const std::v
         return sum;
     };
     const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
+    // The local points of a biseptic cap are rows over the few first-stage
+    // points of its 2-ring: each of those is summed once (a small open
+    // addressing table from stencil index to its sum, for this patch only).
+    constexpr int kSlots = 512;
+    int keys[kSlots], slots[kSlots];
+    std::vector<PointLong> shared;
+    bool anyLocal = false;
+    const auto sharedPoint = [&](int index) -> PointLong {
+        unsigned h = (static_cast<unsigned>(index) * 2654435761u) >> 23;  // 9 bits: kSlots
+        while (keys[h] != -1 && keys[h] != index) h = (h + 1) & (kSlots - 1);
+        if (keys[h] == index) return shared[slots[h]];
+        if (shared.size() >= kSlots / 2) return fromBase(index);  // a table this large: no cache
+        keys[h] = index;
+        slots[h] = static_cast<int>(shared.size());
+        shared.push_back(fromBase(index));
+        return shared.back();
+    };
     for (int k = 0; k < p.numControlPoints; ++k) {
         const int s = indices[k];
         if (s < stencils.FirstLocalPoint()) {
             points[k] = fromBase(s).template cast<Real>();
             continue;
         }
+        if (!anyLocal) {
+            std::fill(keys, keys + kSlots, -1);
+            anyLocal = true;
+        }
         PointLong sum = PointLong::Zero();
         for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e)
-            sum += static_cast<long double>(stencils.weights[e]) * fromBase(stencils.indices[e]);
+            sum += static_cast<long double>(stencils.weights[e]) * sharedPoint(stencils.indices[e]);
         points[k] = sum.template cast<Real>();
     }
 }

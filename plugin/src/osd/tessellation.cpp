@@ -391,33 +391,55 @@ OSDG2_VECTOR_CLONES void writePositionsNormals(const SampleBlock& block, std::si
     }
 }
 
-// The pattern must be the table's, each patch with no vertices, its plain
-// grid, or its grid and the midpoints of its transition edges.
-void checkPattern(const far::PatchTable& table, const TessellationPattern& pattern) {
-    const int numPatches = table.GetNumPatches();
-    if (pattern.samples < 2 || pattern.samples > 1024 ||
-        pattern.patchVertices.size() != static_cast<std::size_t>(numPatches) + 1 ||
-        pattern.patchVertices.back() != pattern.vertices.size())
-        throw std::invalid_argument("tessellate: the pattern is not the table's");
+// The patches [first, end) that have vertices (all, or the pattern's range:
+// outside it patchVertices is 0 before and the total after, so the span is
+// found by bisection), and the most vertices any of them has.
+struct PatchSpan {
+    std::size_t first = 0, end = 0;
+    std::uint32_t largest = 0;
+};
+
+// The pattern must be the table's: within the span, each patch with no
+// vertices, its plain grid, or its grid and the midpoints of its transition
+// edges, and nothing outside the span. Throws std::invalid_argument.
+PatchSpan checkPattern(const far::PatchTable& table, const TessellationPattern& pattern) {
+    const auto bad = [] { throw std::invalid_argument("tessellate: the pattern is not the table's"); };
+    const std::size_t numPatches = static_cast<std::size_t>(table.GetNumPatches());
+    const std::vector<std::uint32_t>& offsets = pattern.patchVertices;
+    if (pattern.samples < 2 || pattern.samples > 1024 || offsets.size() != numPatches + 1 || offsets.front() != 0 ||
+        offsets.back() != pattern.vertices.size())
+        bad();
+    PatchSpan span;
+    span.first = static_cast<std::size_t>(std::upper_bound(offsets.begin(), offsets.end(), 0u) - offsets.begin());
+    if (span.first > numPatches) return span;  // no vertices at all
+    span.first -= 1;
+    span.end = static_cast<std::size_t>(std::lower_bound(offsets.begin(), offsets.end(), offsets.back()) - offsets.begin());
+    // Within the span the offsets must rise from 0 to the total (checked
+    // below), so that every vertex written lies in the pattern.
+    if (span.end <= span.first || offsets[span.first] != 0 || offsets[span.end] != offsets.back()) bad();
     const std::uint32_t n = static_cast<std::uint32_t>(pattern.samples);
-    for (int p = 0; p < numPatches; ++p) {
-        if (pattern.patchVertices[p + 1] < pattern.patchVertices[p])
-            throw std::invalid_argument("tessellate: the pattern is not the table's");
-        const std::uint32_t count = pattern.patchVertices[p + 1] - pattern.patchVertices[p];
-        const std::uint32_t edges = __builtin_popcount(static_cast<unsigned>(table.GetPatch(p).param.GetTransition()));
-        if (count != 0 && count != n * n && count != n * n + edges * (n - 1))
-            throw std::invalid_argument("tessellate: the pattern is not the table's");
+    for (std::size_t p = span.first; p < span.end; ++p) {
+        if (offsets[p + 1] < offsets[p]) bad();
+        const std::uint32_t count = offsets[p + 1] - offsets[p];
+        span.largest = std::max(span.largest, count);
+        if (count == 0) continue;
+        const std::uint32_t edges =
+            __builtin_popcount(static_cast<unsigned>(table.GetPatch(static_cast<int>(p)).param.GetTransition()));
+        if (count != n * n && count != n * n + edges * (n - 1)) bad();
     }
+    return span;
 }
 
-// Runs body(firstPatch, endPatch) over the table's patches on the chosen threads.
-void forEachPatchRange(int numPatches, CpuThreads threads, const std::function<void(std::size_t, std::size_t)>& body) {
+// Runs body(first, end) over patches [firstPatch, endPatch) on the chosen threads.
+void forEachPatchRange(std::size_t firstPatch, std::size_t endPatch, CpuThreads threads,
+                       const std::function<void(std::size_t, std::size_t)>& body) {
     constexpr std::size_t kPatchesPerTask = 256;
-    const std::size_t count = static_cast<std::size_t>(numPatches);
+    const auto shifted = [&](std::size_t begin, std::size_t end) { body(firstPatch + begin, firstPatch + end); };
+    const std::size_t count = endPatch - firstPatch;
     switch (threads) {
-        case CpuThreads::Serial: body(0, count); break;
-        case CpuThreads::Omp: detail::ompParallelFor(count, kPatchesPerTask, body); break;
-        case CpuThreads::Tbb: detail::tbbParallelFor(count, kPatchesPerTask, body); break;
+        case CpuThreads::Serial: body(firstPatch, endPatch); break;
+        case CpuThreads::Omp: detail::ompParallelFor(count, kPatchesPerTask, shifted); break;
+        case CpuThreads::Tbb: detail::tbbParallelFor(count, kPatchesPerTask, shifted); break;
     }
 }
 
@@ -426,16 +448,14 @@ void forEachPatchRange(int numPatches, CpuThreads threads, const std::function<v
 template <class Write>
 void evaluatePattern(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
                      const TessellationPattern& pattern, bool second, CpuThreads threads, Write&& write) {
-    checkPattern(table, pattern);
+    const PatchSpan span = checkPattern(table, pattern);
+    if (span.end == 0) return;
     const GridBasis bspline = gridBasis(3, true, pattern.samples);
     const GridBasis bernstein = gridBasis(7, false, pattern.samples);
     const GridEvaluator grid{table, basePositions, pattern, second, bspline, bernstein};
-    std::uint32_t largest = 0;
-    for (int p = 0; p < table.GetNumPatches(); ++p)
-        largest = std::max(largest, pattern.patchVertices[p + 1] - pattern.patchVertices[p]);
-    forEachPatchRange(table.GetNumPatches(), threads, [&](std::size_t begin, std::size_t end) {
+    forEachPatchRange(span.first, span.end, threads, [&](std::size_t begin, std::size_t end) {
         // Room for a Gregory patch's vertices, all evaluated on their own.
-        SampleBlock block(pattern.samples, largest);
+        SampleBlock block(pattern.samples, span.largest);
         RowVector scratch(3 * 8 * static_cast<std::size_t>(bspline.chunks));
         for (std::size_t p = begin; p < end; ++p) {
             if (pattern.patchVertices[p + 1] == pattern.patchVertices[p]) continue;
