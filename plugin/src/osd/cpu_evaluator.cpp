@@ -1,17 +1,18 @@
 #include "osdg2/osd/cpu_evaluator.h"
 
+#include "evaluator_ranges.h"
+
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
 
 namespace osdg2::osd {
 
+namespace detail {
+
 template <class REAL>
-bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
-                                const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
-    if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
-    src += srcDesc.offset;
-    dst += dstDesc.offset;
+void evaluateStencilRange(const REAL* src, int srcStride, REAL* dst, int dstStride, int length,
+                          const far::StencilTable& stencils, int begin, int end) {
     const REAL* weights = nullptr;  // float weights for float buffers
     if constexpr (std::is_same_v<REAL, float>)
         weights = stencils.weightsFloat.data();
@@ -22,60 +23,78 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
     const int* indices = stencils.indices.data();
     // Identity stencils (the base vertices themselves): a copy, exact; one
     // block copy for packed buffers (on a large cage it is a third of the update).
-    if (srcDesc.stride == srcDesc.length && dstDesc.stride == dstDesc.length) {
-        std::copy(src, src + static_cast<std::size_t>(stencils.numCopies) * srcDesc.length, dst);
-    } else {
-        for (int s = 0; s < stencils.numCopies; ++s) {
-            const REAL* in = src + static_cast<std::size_t>(s) * srcDesc.stride;
-            REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
-            for (int c = 0; c < dstDesc.length; ++c) out[c] = in[c];
+    const int copyEnd = std::min(end, stencils.numCopies);
+    if (begin < copyEnd) {
+        if (srcStride == length && dstStride == length) {
+            std::copy(src + static_cast<std::size_t>(begin) * length, src + static_cast<std::size_t>(copyEnd) * length,
+                      dst + static_cast<std::size_t>(begin) * length);
+        } else {
+            for (int s = begin; s < copyEnd; ++s) {
+                const REAL* in = src + static_cast<std::size_t>(s) * srcStride;
+                REAL* out = dst + static_cast<std::size_t>(s) * dstStride;
+                for (int c = 0; c < length; ++c) out[c] = in[c];
+            }
         }
     }
     const int firstLocal = stencils.FirstLocalPoint();
-    if (dstDesc.length == 3) {
+    const int sumBegin = std::max(begin, stencils.numCopies), sumEnd = std::min(end, firstLocal);
+    if (length == 3) {
         // The general loop's order of summation, in registers: identical results.
-        for (int s = stencils.numCopies; s < firstLocal; ++s) {
+        for (int s = sumBegin; s < sumEnd; ++s) {
             REAL x = 0, y = 0, z = 0;
-            for (int k = offsets[s], end = offsets[s] + sizes[s]; k < end; ++k) {
+            for (int k = offsets[s], stop = offsets[s] + sizes[s]; k < stop; ++k) {
                 const REAL weight = weights[k];
-                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcDesc.stride;
+                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcStride;
                 x += weight * in[0];
                 y += weight * in[1];
                 z += weight * in[2];
             }
-            REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
+            REAL* out = dst + static_cast<std::size_t>(s) * dstStride;
             out[0] = x;
             out[1] = y;
             out[2] = z;
         }
     } else {
-        for (int s = stencils.numCopies; s < firstLocal; ++s) {
-            REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
-            for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
+        for (int s = sumBegin; s < sumEnd; ++s) {
+            REAL* out = dst + static_cast<std::size_t>(s) * dstStride;
+            for (int c = 0; c < length; ++c) out[c] = 0;
             for (int k = offsets[s]; k < offsets[s] + sizes[s]; ++k) {
                 const REAL weight = weights[k];
-                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcDesc.stride;
-                for (int c = 0; c < dstDesc.length; ++c) out[c] += weight * in[c];
+                const REAL* in = src + static_cast<std::size_t>(indices[k]) * srcStride;
+                for (int c = 0; c < length; ++c) out[c] += weight * in[c];
             }
         }
     }
     // Local points from the control points just written, relative to the
     // row's first one (the rows are affine): the rounding stays at the scale
     // of the cap, so its curvature survives evaluation far from the origin.
-    for (int s = firstLocal; s < stencils.GetNumStencils(); ++s) {
-        REAL* out = dst + static_cast<std::size_t>(s) * dstDesc.stride;
+    for (int s = std::max(begin, firstLocal); s < end; ++s) {
+        REAL* out = dst + static_cast<std::size_t>(s) * dstStride;
         if (sizes[s] == 0) {
-            for (int c = 0; c < dstDesc.length; ++c) out[c] = 0;
+            for (int c = 0; c < length; ++c) out[c] = 0;
             continue;
         }
-        const REAL* first = dst + static_cast<std::size_t>(indices[offsets[s]]) * dstDesc.stride;
-        for (int c = 0; c < dstDesc.length; ++c) {
+        const REAL* first = dst + static_cast<std::size_t>(indices[offsets[s]]) * dstStride;
+        for (int c = 0; c < length; ++c) {
             REAL sum = 0;
             for (int k = offsets[s]; k < offsets[s] + sizes[s]; ++k)
-                sum += weights[k] * (dst[static_cast<std::size_t>(indices[k]) * dstDesc.stride + c] - first[c]);
+                sum += weights[k] * (dst[static_cast<std::size_t>(indices[k]) * dstStride + c] - first[c]);
             out[c] = first[c] + sum;
         }
     }
+}
+
+template void evaluateStencilRange<float>(const float*, int, float*, int, int, const far::StencilTable&, int, int);
+template void evaluateStencilRange<double>(const double*, int, double*, int, int, const far::StencilTable&, int, int);
+
+}  // namespace detail
+
+template <class REAL>
+bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                                const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
+    if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
+    detail::evaluateStencilRange<REAL>(src + srcDesc.offset, srcDesc.stride, dst + dstDesc.offset, dstDesc.stride,
+                                       srcDesc.length, stencils, 0, stencils.GetNumStencils());
     return true;
 }
 
@@ -177,7 +196,7 @@ OSDG2_INSTANTIATE(float)
 OSDG2_INSTANTIATE(double)
 #undef OSDG2_INSTANTIATE
 
-Curvature curvatureOf(const LimitSample& sample) {
+Curvature curvatureValuesOf(const LimitSample& sample) {
     Curvature result;
     const Eigen::Vector3d cross = sample.du.cross(sample.dv);
     result.normal = cross.normalized();
@@ -189,6 +208,15 @@ Curvature curvatureOf(const LimitSample& sample) {
     const double root = std::sqrt(std::max(0.0, result.mean * result.mean - result.gaussian));
     result.kMax = result.mean + root;
     result.kMin = result.mean - root;
+    result.directionMax.setZero();
+    result.directionMin.setZero();
+    return result;
+}
+
+Curvature curvatureOf(const LimitSample& sample) {
+    Curvature result = curvatureValuesOf(sample);
+    const double e = sample.du.dot(sample.du), f = sample.du.dot(sample.dv), g = sample.dv.dot(sample.dv);
+    const double l = result.normal.dot(sample.duu), m = result.normal.dot(sample.duv), n = result.normal.dot(sample.dvv);
     // Principal directions: eigenvectors of the shape operator I^-1 II in (du, dv).
     Eigen::Matrix2d first, second;
     first << e, f, f, g;
@@ -217,7 +245,7 @@ LimitSample evaluatePatch(const far::PatchTable& table, int patch, const Eigen::
                           double v) {
     // Osd::PatchCoord holds float parameters; this path keeps (u, v) in double.
     const far::PatchTable::Patch& p = table.GetPatch(patch);
-    std::vector<double> w(6 * 64);
+    double w[6 * 64];
     table.EvaluateBasis<double>(patch, u, v, &w[0], &w[64], &w[128], &w[192], &w[256], &w[320]);
     LimitSample sample;
     Eigen::Vector3d* outputs[6] = {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv, &sample.dvv};
@@ -238,9 +266,8 @@ LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vect
 }
 
 template <class Real>
-std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTable& table, int patch,
-                                                             const std::vector<Eigen::Vector3d>& basePositions,
-                                                             const Eigen::Vector3d& origin) {
+void patchPointsRelativeTo(const far::PatchTable& table, int patch, const std::vector<Eigen::Vector3d>& basePositions,
+                           const Eigen::Vector3d& origin, Eigen::Matrix<Real, 3, 1>* points) {
     const far::PatchTable::Patch& p = table.GetPatch(patch);
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
     using PointLong = Eigen::Matrix<long double, 3, 1>;
@@ -253,22 +280,52 @@ std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTab
                    (basePositions[stencils.indices[e]].cast<long double>() - originLong);
         return sum;
     };
-    std::vector<Eigen::Matrix<Real, 3, 1>> points(p.numControlPoints);
     const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
+    // The local points of a biseptic cap are rows over the few first-stage
+    // points of its 2-ring: each of those is summed once (a small open
+    // addressing table from stencil index to its sum, for this patch only).
+    constexpr int kSlots = 512;
+    int keys[kSlots], slots[kSlots];
+    std::vector<PointLong> shared;
+    bool anyLocal = false;
+    const auto sharedPoint = [&](int index) -> PointLong {
+        unsigned h = (static_cast<unsigned>(index) * 2654435761u) >> 23;  // 9 bits: kSlots
+        while (keys[h] != -1 && keys[h] != index) h = (h + 1) & (kSlots - 1);
+        if (keys[h] == index) return shared[slots[h]];
+        if (shared.size() >= kSlots / 2) return fromBase(index);  // a table this large: no cache
+        keys[h] = index;
+        slots[h] = static_cast<int>(shared.size());
+        shared.push_back(fromBase(index));
+        return shared.back();
+    };
     for (int k = 0; k < p.numControlPoints; ++k) {
         const int s = indices[k];
         if (s < stencils.FirstLocalPoint()) {
             points[k] = fromBase(s).template cast<Real>();
             continue;
         }
+        if (!anyLocal) {
+            std::fill(keys, keys + kSlots, -1);
+            anyLocal = true;
+        }
         PointLong sum = PointLong::Zero();
         for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e)
-            sum += static_cast<long double>(stencils.weights[e]) * fromBase(stencils.indices[e]);
+            sum += static_cast<long double>(stencils.weights[e]) * sharedPoint(stencils.indices[e]);
         points[k] = sum.template cast<Real>();
     }
+}
+
+template <class Real>
+std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTable& table, int patch,
+                                                             const std::vector<Eigen::Vector3d>& basePositions,
+                                                             const Eigen::Vector3d& origin) {
+    std::vector<Eigen::Matrix<Real, 3, 1>> points(table.GetPatch(patch).numControlPoints);
+    patchPointsRelativeTo<Real>(table, patch, basePositions, origin, points.data());
     return points;
 }
 
+template void patchPointsRelativeTo<double>(const far::PatchTable&, int, const std::vector<Eigen::Vector3d>&,
+                                            const Eigen::Vector3d&, Eigen::Vector3d*);
 template std::vector<Eigen::Vector3d> patchPointsRelativeTo<double>(const far::PatchTable&, int,
                                                                     const std::vector<Eigen::Vector3d>&,
                                                                     const Eigen::Vector3d&);
