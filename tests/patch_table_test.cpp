@@ -83,12 +83,7 @@ TEST_P(G2OnShapes, BisepticEdgesAreG2AndGregoryEdgesAreNot) {
                 name, g2.table->GetIsolationLevel(), gap.edges, gap.curvature, gap.normalAngle, gap.position,
                 baseline.edges, baseline.curvature, baseline.normalAngle);
     EXPECT_GT(gap.edges, 0);
-    // The bishop's caps at its decayed creases (level 6) sit on 2-rings whose
-    // curvature across the crease is thousands of times that along their
-    // edges: there one unit in the last place of the double cap weights moves
-    // the gap by as much as it measures (README, "precision").
-    const double bound = std::string(name) == "catmark_bishop" ? 5e-9 : 1e-9;
-    EXPECT_LE(gap.curvature, bound);
+    EXPECT_LE(gap.curvature, 1e-9);
     EXPECT_LE(gap.normalAngle, 1e-9);
     EXPECT_LE(gap.position, 1e-12);
     // The same test on OpenSubdiv's Gregory end caps must fail.

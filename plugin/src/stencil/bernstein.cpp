@@ -42,23 +42,33 @@ BernsteinValuesOf<Real> evaluateBernstein(int degree, Real t) {
 template BernsteinValuesOf<double> evaluateBernstein<double>(int, double);
 template BernsteinValuesOf<long double> evaluateBernstein<long double>(int, long double);
 
-Eigen::MatrixXd bernsteinToPower(int degree) {
-    // B_i^d(t) = sum_k C(d,i) C(d-i,k-i) (-1)^(k-i) t^k.
-    Eigen::MatrixXd matrix = Eigen::MatrixXd::Zero(degree + 1, degree + 1);
+template <class Real>
+Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> bernsteinToPower(int degree) {
+    // B_i^d(t) = sum_k C(d,i) C(d-i,k-i) (-1)^(k-i) t^k: integers, exact.
+    using Matrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
+    Matrix matrix = Matrix::Zero(degree + 1, degree + 1);
     for (int i = 0; i <= degree; ++i)
         for (int k = i; k <= degree; ++k)
-            matrix(k, i) = binomial(degree, i) * binomial(degree - i, k - i) *
-                           (((k - i) % 2 == 0) ? 1.0 : -1.0);
+            matrix(k, i) = static_cast<Real>(binomial(degree, i) * binomial(degree - i, k - i) *
+                                             (((k - i) % 2 == 0) ? 1.0 : -1.0));
     return matrix;
 }
 
-Eigen::MatrixXd powerToBernstein(int degree) {
-    // t^k = sum_{i>=k} C(i,k)/C(d,k) B_i^d(t).
-    Eigen::MatrixXd matrix = Eigen::MatrixXd::Zero(degree + 1, degree + 1);
+template <class Real>
+Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> powerToBernstein(int degree) {
+    // t^k = sum_{i>=k} C(i,k)/C(d,k) B_i^d(t); the quotient rounded in Real.
+    using Matrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
+    Matrix matrix = Matrix::Zero(degree + 1, degree + 1);
     for (int k = 0; k <= degree; ++k)
-        for (int i = k; i <= degree; ++i) matrix(i, k) = binomial(i, k) / binomial(degree, k);
+        for (int i = k; i <= degree; ++i)
+            matrix(i, k) = static_cast<Real>(binomial(i, k)) / static_cast<Real>(binomial(degree, k));
     return matrix;
 }
+
+template Eigen::MatrixXd bernsteinToPower<double>(int);
+template Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> bernsteinToPower<long double>(int);
+template Eigen::MatrixXd powerToBernstein<double>(int);
+template Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> powerToBernstein<long double>(int);
 
 SurfaceDerivatives evaluateBezierPatch(const std::vector<Eigen::Vector3d>& points, int degreeU,
                                        int degreeV, double u, double v) {

@@ -33,9 +33,30 @@ namespace osdg2::stencil {
 namespace {
 
 using namespace construction;
-using Form = Eigen::RowVectorXd;
+// The forms and solutions in long double, the solvers in double (cap_construction.h).
+using Form = Eigen::Matrix<Real, 1, Eigen::Dynamic>;
 using Net = BezierNet<Form>;
-using MatrixLong = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+using MatrixLong = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
+
+// Weights of the degree-elevated uniform cubic (boundaryCurveWeights) in
+// RealType: integer numerators and denominator, one rounding.
+template <class RealType>
+std::array<RealType, 4> curveWeights(int degree, int index) {
+    if (degree < 3 || degree > 7 || index < 0 || index > degree)
+        throw std::invalid_argument("boundaryCurveWeights: degree " + std::to_string(degree) + ", index " +
+                                    std::to_string(index));
+    // Bezier points of the uniform cubic segment: 6 b = Q6 P (bsplineToBezier);
+    // raised to `degree`: c_i = sum_j C(3,j) C(d-3,i-j) / C(d,i) b_j.
+    static const int q6[4][4] = {{1, 4, 1, 0}, {0, 4, 2, 0}, {0, 2, 4, 0}, {0, 1, 4, 1}};
+    std::array<RealType, 4> weights{};
+    const RealType denominator = static_cast<RealType>(6.0 * binomial(degree, index));
+    for (int m = 0; m < 4; ++m) {
+        double numerator = 0.0;
+        for (int j = 0; j <= 3; ++j) numerator += binomial(3, j) * binomial(degree - 3, index - j) * q6[j][m];
+        weights[m] = static_cast<RealType>(numerator) / denominator;
+    }
+    return weights;
+}
 
 // A sector's six 2-ring labels in column order (kA10..kA22), and a00.
 constexpr int kLabels[6][2] = {{1, 0}, {2, 0}, {1, 1}, {1, 2}, {2, 1}, {2, 2}};
@@ -78,7 +99,7 @@ public:
     // Control point `index` of one side's boundary curve.
     Form boundaryCurve(BoundarySide side, int degree, int index) const {
         const std::array<int, 4> columns = boundaryCurveColumns(faces_, side);
-        const std::array<double, 4> weights = boundaryCurveWeights(degree, index);
+        const std::array<Real, 4> weights = curveWeights<Real>(degree, index);
         Form form = zero();
         for (int m = 0; m < 4; ++m) form[unknowns_ + columns[m]] += weights[m];
         return form;
@@ -112,9 +133,9 @@ BoundaryNet<Form> proxyNet(const FanForms& forms, int sector) {
         for (int c = 0; c < 4; ++c) {
             if (present[r][c] || (r == 0 && c == 0)) continue;  // (-1,-1) does not matter
             if (r == 0 && sector == 0)
-                grid[0][c] = 2.0 * grid[1][c] - grid[2][c];
+                grid[0][c] = 2.0L * grid[1][c] - grid[2][c];
             else if (c == 0 && sector == k - 1)
-                grid[r][0] = 2.0 * grid[r][1] - grid[r][2];
+                grid[r][0] = 2.0L * grid[r][1] - grid[r][2];
             else
                 throw std::logic_error("boundary proxy grid: missing point off the boundary");
         }
@@ -127,7 +148,7 @@ struct FanPatches {
     double truncation = 0.0;    // B o psi above degree 7
 };
 
-double distance(const Form& a, const Form& b) { return (a - b).cwiseAbs().maxCoeff(); }
+double distance(const Form& a, const Form& b) { return static_cast<double>((a - b).cwiseAbs().maxCoeff()); }
 
 FanPatches buildFanPatches(const FanForms& forms) {
     const int k = forms.faces();
@@ -172,7 +193,7 @@ FanPatches buildFanPatches(const FanForms& forms) {
 // === The spatial system
 
 struct FanSystem {
-    Eigen::MatrixXd rows;  // [unknowns | data]
+    MatrixLong rows;  // [unknowns | data]
     std::string names;
 };
 
@@ -182,7 +203,7 @@ FanSystem continuityRows(const FanForms& forms, const FanPatches& fan) {
     std::vector<Form> rows;
     for (int j = 0; j + 1 < k; ++j) {
         // G = C^j, H(u,v) = C^(j+1)(v,u) along C^j(u,0) = C^(j+1)(0,u).
-        const EdgeConditions<Form> edge = edgeConditions(fan.c[j], fan.c[j + 1], 1.0, valence);
+        const EdgeConditions<Form> edge = edgeConditions(fan.c[j], fan.c[j + 1], 1.0L, valence);
         rows.insert(rows.end(), edge.g1.begin(), edge.g1.end());
         rows.insert(rows.end(), edge.g2.begin(), edge.g2.end());
     }
@@ -195,13 +216,13 @@ FanSystem continuityRows(const FanForms& forms, const FanPatches& fan) {
 
 // c = fromUnknowns * y(used) + fromData * x, per patch (64 rows each).
 struct PatchMatrices {
-    std::vector<Eigen::MatrixXd> fromUnknowns, fromData;
+    std::vector<MatrixLong> fromUnknowns, fromData;
     std::vector<std::vector<int>> used;  // the unknowns each patch depends on
 };
 PatchMatrices patchMatrices(const FanForms& forms, const FanPatches& fan) {
     PatchMatrices m;
     for (const Net& c : fan.c) {
-        Eigen::MatrixXd u(64, forms.unknowns()), d(64, forms.data());
+        MatrixLong u(64, forms.unknowns()), d(64, forms.data());
         for (int i = 0; i < 8; ++i)
             for (int l = 0; l < 8; ++l) {
                 u.row(i * 8 + l) = c[i][l].head(forms.unknowns());
@@ -227,9 +248,10 @@ FanEnergy fanEnergy(const PatchMatrices& m, int unknowns, int data) {
     const Eigen::MatrixXd& energy = fourthDerivativeEnergy();
     FanEnergy result{Eigen::MatrixXd::Zero(unknowns, unknowns), Eigen::MatrixXd::Zero(unknowns, data)};
     for (std::size_t j = 0; j < m.fromUnknowns.size(); ++j) {
-        const Eigen::MatrixXd& local = m.fromUnknowns[j];
+        // The energy only picks a point of the solution space: double suffices.
+        const Eigen::MatrixXd local = toDouble(m.fromUnknowns[j]);
         result.hessian(m.used[j], m.used[j]) += local.transpose() * energy * local;
-        result.coupling(m.used[j], Eigen::all) += local.transpose() * energy * m.fromData[j];
+        result.coupling(m.used[j], Eigen::all) += local.transpose() * energy * toDouble(m.fromData[j]);
     }
     return result;
 }
@@ -252,33 +274,32 @@ struct FanSolution {
 // minimum fourth-derivative energy; refined in long double (as the interior).
 // `rows` = [unknowns | data block 0 | data block 1 ...]: one solve for
 // several right-hand sides of the same rows.
-FanSolution solveFair(const FanForms& forms, const Eigen::MatrixXd& rows, const PatchMatrices& m,
+FanSolution solveFair(const FanForms& forms, const MatrixLong& rows, const PatchMatrices& m,
                       const FanEnergy& energy) {
     const int unknowns = forms.unknowns(), data = forms.data();
     const int blocks = static_cast<int>((rows.cols() - unknowns) / data);
-    const CleanRows<double> clean = cleanRows(rows, unknowns, blocks * data);
+    const CleanRows<Real> clean = cleanRows(rows, unknowns, blocks * data);
     // BDCSVD: the fan's system grows with k (k = 32: 341 x 636), where
     // JacobiSVD takes ten times as long.
-    Eigen::BDCSVD<Eigen::MatrixXd> svd(clean.unknownPart, Eigen::ComputeFullV | Eigen::ComputeThinU);
+    Eigen::BDCSVD<Eigen::MatrixXd> svd(toDouble(clean.unknownPart), Eigen::ComputeFullV | Eigen::ComputeThinU);
     svd.setThreshold(1e-10);
     const int rank = static_cast<int>(svd.rank());
-    const Eigen::MatrixXd particular = svd.solve(-clean.dataPart);  // unknowns x (blocks data)
+    const Eigen::MatrixXd particular = svd.solve(-toDouble(clean.dataPart));  // unknowns x (blocks data)
     const Eigen::MatrixXd nullSpace = svd.matrixV().rightCols(unknowns - rank);
     const Eigen::MatrixXd hessian = nullSpace.transpose() * energy.hessian * nullSpace;
     const Eigen::MatrixXd gradient =
         nullSpace.transpose() * (energy.hessian * particular + energy.coupling.replicate(1, blocks));
     Eigen::MatrixXd start = particular;
     if (nullSpace.cols() > 0) start -= nullSpace * hessian.ldlt().solve(gradient);
-    const Eigen::SparseMatrix<double> sparse = clean.unknownPart.sparseView();
+    const Eigen::SparseMatrix<Real> sparse = clean.unknownPart.sparseView();
     const MatrixLong y = refineSolution(svd, sparse, clean.dataPart, start);
 
     FanSolution solution;
     for (int b = 0; b < blocks; ++b) {
         std::vector<MatrixLong> points;
         for (std::size_t j = 0; j < m.fromUnknowns.size(); ++j)
-            points.push_back(m.fromUnknowns[j].cast<long double>() *
-                                 MatrixLong(y(m.used[j], Eigen::seqN(b * data, data))) +
-                             m.fromData[j].cast<long double>());
+            points.push_back(m.fromUnknowns[j] * MatrixLong(y(m.used[j], Eigen::seqN(b * data, data))) +
+                             m.fromData[j]);
         solution.points.push_back(std::move(points));
     }
     solution.rows = static_cast<int>(clean.unknownPart.rows());
@@ -294,11 +315,11 @@ FanSolution solveFair(const FanForms& forms, const Eigen::MatrixXd& rows, const 
 // the Catmull-Clark limit tangent plane, t_0 = cos(pi/k) t_-1 + s X with
 // t_-1 = c^0_01 - c00 along the boundary and X the cross-boundary limit
 // tangent (G1 at every internal edge then puts every t_j in that plane).
-Form tangentRow(const FanForms& forms, const FanPatches& fan, double scale) {
+Form tangentRow(const FanForms& forms, const FanPatches& fan, Real scale) {
     const int k = forms.faces();
     const Net& c = fan.c[0];
     const BoundaryLimitTangentWeights tangents = boundaryLimitTangentWeights(k);
-    Form row = (c[1][0] - c[0][0]) - std::cos(M_PI / k) * (c[0][1] - c[0][0]);
+    Form row = (c[1][0] - c[0][0]) - std::cos(pi() / k) * (c[0][1] - c[0][0]);
     for (int column = 0; column < forms.data(); ++column)
         row[forms.unknowns() + column] -= scale * tangents.across[column];
     return row;
@@ -358,22 +379,22 @@ BoundaryCapStencil computeBiseptic(int k, Variant variant) {
     } else {
         // Solved for s = 0 and s = 1 at once; the solution is affine in s, and
         // s minimizes the energy summed over the unit basis of the 2-ring.
-        const Form atZero = tangentRow(forms, fan, 0.0), atOne = tangentRow(forms, fan, 1.0);
+        const Form atZero = tangentRow(forms, fan, 0.0L), atOne = tangentRow(forms, fan, 1.0L);
         const int rowCount = static_cast<int>(system.rows.rows());
-        Eigen::MatrixXd rows(rowCount + 1, forms.unknowns() + 2 * forms.data());
+        MatrixLong rows(rowCount + 1, forms.unknowns() + 2 * forms.data());
         rows << system.rows, system.rows.rightCols(forms.data()),  //
             atZero, atOne.tail(forms.data());
         solution = solveFair(forms, rows, matrices, energy);
         const Eigen::MatrixXd& e = fourthDerivativeEnergy();
         double cross = 0.0, square = 0.0;
         for (int j = 0; j < k; ++j) {
-            const Eigen::MatrixXd base = solution.points[0][j].cast<double>();
-            const Eigen::MatrixXd slope = solution.points[1][j].cast<double>() - base;
+            const Eigen::MatrixXd base = toDouble(solution.points[0][j]);
+            const Eigen::MatrixXd slope = toDouble(solution.points[1][j]) - base;
             cross += (slope.transpose() * e * base).trace();
             square += (slope.transpose() * e * slope).trace();
         }
         stencil.tangentScale = -cross / square;
-        const long double scale = stencil.tangentScale;
+        const Real scale = stencil.tangentScale;
         for (int j = 0; j < k; ++j)
             points.push_back(solution.points[0][j] + scale * (solution.points[1][j] - solution.points[0][j]));
         stencil.constraintSet += ", limit tangent plane";
@@ -404,7 +425,8 @@ BoundaryCapStencil computeProxy(int k) {
     for (int j = 0; j < k; ++j) {
         const BoundaryNet<Form> net = proxyNet(forms, j);
         for (int i = 0; i < 4; ++i)
-            for (int l = 0; l < 4; ++l) stencil.weights.row(stencil.row(j, i, l)) = net[i][l].tail(forms.data());
+            for (int l = 0; l < 4; ++l)
+                stencil.weights.row(stencil.row(j, i, l)) = toDouble(net[i][l].tail(forms.data()));
     }
     exactRows(stencil);
     return stencil;
@@ -437,23 +459,7 @@ std::array<int, 4> boundaryCurveColumns(int faces, BoundarySide side) {
                                        : std::array<int, 4>{minus1, 0, plus1, plus2};
 }
 
-std::array<double, 4> boundaryCurveWeights(int degree, int index) {
-    if (degree < 3 || degree > 7 || index < 0 || index > degree)
-        throw std::invalid_argument("boundaryCurveWeights: degree " + std::to_string(degree) + ", index " +
-                                    std::to_string(index));
-    // Bezier points of the uniform cubic segment: 6 b = Q6 P (bsplineToBezier);
-    // raised to `degree`: c_i = sum_j C(3,j) C(d-3,i-j) / C(d,i) b_j. The
-    // numerators and the denominator are integers, exact in double.
-    static const int q6[4][4] = {{1, 4, 1, 0}, {0, 4, 2, 0}, {0, 2, 4, 0}, {0, 1, 4, 1}};
-    std::array<double, 4> weights{};
-    const double denominator = 6.0 * binomial(degree, index);
-    for (int m = 0; m < 4; ++m) {
-        double numerator = 0.0;
-        for (int j = 0; j <= 3; ++j) numerator += binomial(3, j) * binomial(degree - 3, index - j) * q6[j][m];
-        weights[m] = numerator / denominator;
-    }
-    return weights;
-}
+std::array<double, 4> boundaryCurveWeights(int degree, int index) { return curveWeights<double>(degree, index); }
 
 Eigen::Vector3d boundaryCurvePoint(int degree, int index, const std::array<Eigen::Vector3d, 4>& polygon) {
     const std::array<double, 4> w = boundaryCurveWeights(degree, index);

@@ -2,23 +2,23 @@
 
 namespace osdg2::stencil::construction {
 
-ScalarPolynomial toPower(const std::vector<double>& bernstein) {
+ScalarPolynomial toPower(const std::vector<Real>& bernstein) {
+    using Vector = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
     const int degree = static_cast<int>(bernstein.size()) - 1;
-    const Eigen::VectorXd power =
-        bernsteinToPower(degree) * Eigen::Map<const Eigen::VectorXd>(bernstein.data(), degree + 1);
+    const Vector power = bernsteinToPower<Real>(degree) * Eigen::Map<const Vector>(bernstein.data(), degree + 1);
     return ScalarPolynomial(power.data(), power.data() + power.size());
 }
 
 ScalarPolynomial operator*(const ScalarPolynomial& a, const ScalarPolynomial& b) {
-    ScalarPolynomial product(a.size() + b.size() - 1, 0.0);
+    ScalarPolynomial product(a.size() + b.size() - 1, 0.0L);
     for (std::size_t i = 0; i < a.size(); ++i)
         for (std::size_t j = 0; j < b.size(); ++j) product[i + j] += a[i] * b[j];
     return product;
 }
 
-Eigen::Matrix<double, 5, 4> psiNet(const Valence& valence) {
-    const double c = valence.c;
-    Eigen::Matrix<double, 5, 4> psi;
+PsiNet psiNet(const Valence& valence) {
+    const Real c = valence.c;
+    PsiNet psi;
     psi << 0, 0, 0, 0,                                                      //
         0.25, (5 * c * c * c - 3 * c * c - 15 * c + 18) / (12 * (c - 2) * (2 * c - 3)),
         (c * c + 2 * c - 6) / (12 * (c - 2)), 0.25,                        //

@@ -4,7 +4,12 @@
 // forms and their polynomials, psi of Section 8, the outer rows from B o psi,
 // the G1/G2 edge conditions of Sections 5-6, and the fair solve's linear
 // algebra. A Form is an Eigen row vector of coefficients over
-// [unknowns | data]; every routine here is generic in it.
+// [unknowns | data]; every routine here is generic in it. The forms and
+// everything that enters them (C, S, T, psi, the boundary nets, the
+// polynomial algebra) are in long double: refineSolution drives the
+// solutions to the constraints it is given, and constraints rounded to
+// double would leave the weights G2 only to that rounding. The solvers
+// themselves run in double.
 #pragma once
 
 #include "osdg2/stencil/bernstein.h"
@@ -23,10 +28,13 @@ namespace osdg2::stencil::construction {
 
 // === Linear forms and their polynomials
 
+// The construction's precision.
+using Real = long double;
+
 // Power-basis coefficients, index = exponent.
 template <class Form>
 using FormPolynomial = std::vector<Form>;
-using ScalarPolynomial = std::vector<double>;
+using ScalarPolynomial = std::vector<Real>;
 
 template <class Form>
 Form zeroLike(const Form& form) {
@@ -36,20 +44,20 @@ Form zeroLike(const Form& form) {
 template <class Form>
 FormPolynomial<Form> toPower(const std::vector<Form>& bernstein) {
     const int degree = static_cast<int>(bernstein.size()) - 1;
-    const Eigen::MatrixXd matrix = bernsteinToPower(degree);
+    const auto matrix = bernsteinToPower<Real>(degree);
     FormPolynomial<Form> power(bernstein.size(), zeroLike(bernstein.front()));
     for (int k = 0; k <= degree; ++k)
         for (int i = 0; i <= degree; ++i) power[k] += matrix(k, i) * bernstein[i];
     return power;
 }
 
-ScalarPolynomial toPower(const std::vector<double>& bernstein);
+ScalarPolynomial toPower(const std::vector<Real>& bernstein);
 
 // Bernstein coefficients of degree `degree`; the caller guarantees that the
 // power coefficients above `degree` vanish (see truncationError()).
 template <class Form>
 std::vector<Form> toBernstein(const FormPolynomial<Form>& power, int degree) {
-    const Eigen::MatrixXd matrix = powerToBernstein(degree);
+    const auto matrix = powerToBernstein<Real>(degree);
     std::vector<Form> bernstein(degree + 1, zeroLike(power.front()));
     for (int i = 0; i <= degree; ++i)
         for (int k = 0; k <= degree && k < static_cast<int>(power.size()); ++k)
@@ -83,14 +91,14 @@ FormPolynomial<Form> operator+(FormPolynomial<Form> a, const FormPolynomial<Form
 }
 
 template <class Form>
-FormPolynomial<Form> operator*(double scale, FormPolynomial<Form> a) {
+FormPolynomial<Form> operator*(Real scale, FormPolynomial<Form> a) {
     for (Form& form : a) form *= scale;
     return a;
 }
 
 template <class Form>
 FormPolynomial<Form> operator-(const FormPolynomial<Form>& a, const FormPolynomial<Form>& b) {
-    return a + (-1.0) * b;
+    return a + (-1.0L) * b;
 }
 
 // Power coefficients of a Bezier curve given by `count` coefficients.
@@ -106,18 +114,20 @@ auto curveOf(Coefficient&& coefficient, int count) {
 
 // The sector of an interior valence-n vertex (Section 6). A boundary fan of k
 // faces is half of an interior valence-2k configuration: it takes Valence(2k).
+inline Real pi() { return std::acos(-1.0L); }
 struct Valence {
     int n;
-    double c, s, t;  // C_n = cos(2 pi/n), S_n = sin(2 pi/n), T_n = tan(pi/n)  (Section 6)
+    Real c, s, t;  // C_n = cos(2 pi/n), S_n = sin(2 pi/n), T_n = tan(pi/n)  (Section 6)
     explicit Valence(int valence)
         : n(valence),
-          c(std::cos(2.0 * M_PI / valence)),
-          s(std::sin(2.0 * M_PI / valence)),
-          t(std::tan(M_PI / valence)) {}
+          c(std::cos(2 * pi() / valence)),
+          s(std::sin(2 * pi() / valence)),
+          t(std::tan(pi() / valence)) {}
 };
 
+using PsiNet = Eigen::Matrix<Real, 5, 4>;
 // Psi of Section 8: 5 x 4 (degree 4 in u, 3 in v), last row all ones.
-Eigen::Matrix<double, 5, 4> psiNet(const Valence& valence);
+PsiNet psiNet(const Valence& valence);
 
 // 2-ring labels of one sector (the interior's mode data, the boundary's sector columns).
 enum DataIndex { kA00 = 0, kA10, kA20, kA11, kA12, kA21, kA22, kDataCount };
@@ -138,7 +148,7 @@ using BoundaryNet = std::array<std::array<Form, 4>, 4>;
 // b = Q P Q^T for a B-spline grid of forms (rows u = -1..2, columns v = -1..2).
 template <class Form>
 BoundaryNet<Form> bezierOfGrid(const BoundaryNet<Form>& grid) {
-    const Eigen::Matrix4d& q = bsplineToBezier();
+    const Eigen::Matrix<Real, 4, 4>& q = bsplineToBezier<Real>();
     BoundaryNet<Form> net;
     for (int i = 0; i < 4; ++i)
         for (int j = 0; j < 4; ++j) {
@@ -168,40 +178,40 @@ struct EdgeRows {
 };
 
 template <class Form>
-EdgeRows<Form> externalEdgeRows(const BoundaryNet<Form>& net, const Eigen::Matrix<double, 5, 4>& psi) {
+EdgeRows<Form> externalEdgeRows(const BoundaryNet<Form>& net, const PsiNet& psi) {
     const FormPolynomial<Form> b = curveOf([&](int i) { return net[i][3]; }, 4);
-    const FormPolynomial<Form> bx = curveOf([&](int i) -> Form { return 3.0 * (net[i + 1][3] - net[i][3]); }, 3);
-    const FormPolynomial<Form> by = curveOf([&](int i) -> Form { return 3.0 * (net[i][3] - net[i][2]); }, 4);
+    const FormPolynomial<Form> bx = curveOf([&](int i) -> Form { return 3.0L * (net[i + 1][3] - net[i][3]); }, 3);
+    const FormPolynomial<Form> by = curveOf([&](int i) -> Form { return 3.0L * (net[i][3] - net[i][2]); }, 4);
     const FormPolynomial<Form> bxx = curveOf(
-        [&](int i) -> Form { return 6.0 * (net[i + 2][3] - 2.0 * net[i + 1][3] + net[i][3]); }, 2);
+        [&](int i) -> Form { return 6.0L * (net[i + 2][3] - 2.0L * net[i + 1][3] + net[i][3]); }, 2);
     const FormPolynomial<Form> bxy = curveOf(
-        [&](int i) -> Form { return 9.0 * (net[i + 1][3] - net[i][3] - net[i + 1][2] + net[i][2]); }, 3);
+        [&](int i) -> Form { return 9.0L * (net[i + 1][3] - net[i][3] - net[i + 1][2] + net[i][2]); }, 3);
     const FormPolynomial<Form> byy = curveOf(
-        [&](int i) -> Form { return 6.0 * (net[i][3] - 2.0 * net[i][2] + net[i][1]); }, 4);
+        [&](int i) -> Form { return 6.0L * (net[i][3] - 2.0L * net[i][2] + net[i][1]); }, 4);
 
-    std::vector<double> psixv(5), psixvv(5), psiyv(4), psiyvv(4);
+    std::vector<Real> psixv(5), psixvv(5), psiyv(4), psiyvv(4);
     for (int i = 0; i < 5; ++i) {
-        psixv[i] = 3.0 * (psi(i, 3) - psi(i, 2));
-        psixvv[i] = 6.0 * (psi(i, 3) - 2.0 * psi(i, 2) + psi(i, 1));
+        psixv[i] = 3 * (psi(i, 3) - psi(i, 2));
+        psixvv[i] = 6 * (psi(i, 3) - 2 * psi(i, 2) + psi(i, 1));
     }
     for (int j = 0; j < 4; ++j) {
         // psi_y(u, v) = psi_x(v, u): its v derivatives at v = 1 run over psi's rows.
-        psiyv[j] = 4.0 * (psi(4, j) - psi(3, j));
-        psiyvv[j] = 12.0 * (psi(4, j) - 2.0 * psi(3, j) + psi(2, j));
+        psiyv[j] = 4 * (psi(4, j) - psi(3, j));
+        psiyvv[j] = 12 * (psi(4, j) - 2 * psi(3, j) + psi(2, j));
     }
     const ScalarPolynomial xv = toPower(psixv), xvv = toPower(psixvv);
     const ScalarPolynomial yv = toPower(psiyv), yvv = toPower(psiyvv);
 
     const FormPolynomial<Form> cv = xv * bx + yv * by;
     const FormPolynomial<Form> cvv =
-        xvv * bx + yvv * by + (xv * xv) * bxx + 2.0 * ((xv * yv) * bxy) + (yv * yv) * byy;
+        xvv * bx + yvv * by + (xv * xv) * bxx + 2.0L * ((xv * yv) * bxy) + (yv * yv) * byy;
     EdgeRows<Form> result;
     result.truncation = std::max(truncationError(cv, 7), truncationError(cvv, 7));
     const std::vector<Form> c0 = toBernstein(b, 7), c1 = toBernstein(cv, 7), c2 = toBernstein(cvv, 7);
     for (int i = 0; i < 8; ++i) {
         result.rows[0][i] = c0[i];
-        result.rows[1][i] = c0[i] - c1[i] / 7.0;                           // (7)
-        result.rows[2][i] = c0[i] - (12.0 / 42.0) * c1[i] + c2[i] / 42.0;  // (8)
+        result.rows[1][i] = c0[i] - c1[i] / 7.0L;                            // (7)
+        result.rows[2][i] = c0[i] - (12.0L / 42.0L) * c1[i] + c2[i] / 42.0L;  // (8)
     }
     return result;
 }
@@ -228,30 +238,30 @@ template <class Form>
 EdgeConditions<Form> edgeConditions(const BezierNet<Form>& g, const BezierNet<Form>& h,
                                     typename Form::Scalar rotation, const Valence& valence) {
     const auto e = rotation;
-    const FormPolynomial<Form> gu = curveOf([&](int i) -> Form { return 7.0 * (g[i + 1][0] - g[i][0]); }, 7);
-    const FormPolynomial<Form> gv = curveOf([&](int i) -> Form { return 7.0 * (g[i][1] - g[i][0]); }, 8);
-    const FormPolynomial<Form> hv = curveOf([&](int j) -> Form { return (7.0 * e) * (h[1][j] - h[0][j]); }, 8);
+    const FormPolynomial<Form> gu = curveOf([&](int i) -> Form { return 7.0L * (g[i + 1][0] - g[i][0]); }, 7);
+    const FormPolynomial<Form> gv = curveOf([&](int i) -> Form { return 7.0L * (g[i][1] - g[i][0]); }, 8);
+    const FormPolynomial<Form> hv = curveOf([&](int j) -> Form { return (7.0L * e) * (h[1][j] - h[0][j]); }, 8);
     const FormPolynomial<Form> guv = curveOf(
-        [&](int i) -> Form { return 49.0 * (g[i + 1][1] - g[i][1] - g[i + 1][0] + g[i][0]); }, 7);
+        [&](int i) -> Form { return 49.0L * (g[i + 1][1] - g[i][1] - g[i + 1][0] + g[i][0]); }, 7);
     const FormPolynomial<Form> huv = curveOf(
-        [&](int j) -> Form { return (49.0 * e) * (h[1][j + 1] - h[0][j + 1] - h[1][j] + h[0][j]); }, 7);
+        [&](int j) -> Form { return (49.0L * e) * (h[1][j + 1] - h[0][j + 1] - h[1][j] + h[0][j]); }, 7);
     const FormPolynomial<Form> gvv =
-        curveOf([&](int i) -> Form { return 42.0 * (g[i][2] - 2.0 * g[i][1] + g[i][0]); }, 8);
+        curveOf([&](int i) -> Form { return 42.0L * (g[i][2] - 2.0L * g[i][1] + g[i][0]); }, 8);
     const FormPolynomial<Form> hvv =
-        curveOf([&](int j) -> Form { return (42.0 * e) * (h[2][j] - 2.0 * h[1][j] + h[0][j]); }, 8);
+        curveOf([&](int j) -> Form { return (42.0L * e) * (h[2][j] - 2.0L * h[1][j] + h[0][j]); }, 8);
 
     // Bilinear phi of Section 6 along v = 0: phi_x^u = 1, phi_x^v = C (1-u),
     // phi_y^v = S (1-u) + T u, phi_y^uv = T - S, phi_y^vv = 0.
     const ScalarPolynomial phixv = {valence.c, -valence.c};
     const ScalarPolynomial phiyv = {valence.s, valence.t - valence.s};
-    const double phiyuv = valence.t - valence.s;
+    const Real phiyuv = valence.t - valence.s;
 
     // (G1): 2 phi_x^v G^u = phi_x^u (G^v + H^v).
-    const FormPolynomial<Form> g1 = 2.0 * (phixv * gu) - (gv + hv);
+    const FormPolynomial<Form> g1 = 2.0L * (phixv * gu) - (gv + hv);
     // (G2): 2 phi_x^v phi_y^v (G^uv - H^uv)
     //       = (2 phi_x^v phi_y^uv - phi_x^u phi_y^vv)(G^v - H^v) + phi_x^u phi_y^v (G^vv - H^vv).
-    const FormPolynomial<Form> g2 = 2.0 * ((phixv * phiyv) * (guv - huv)) -
-                                    (2.0 * phiyuv) * (phixv * (gv - hv)) - phiyv * (gvv - hvv);
+    const FormPolynomial<Form> g2 = 2.0L * ((phixv * phiyv) * (guv - huv)) -
+                                    (2.0L * phiyuv) * (phixv * (gv - hv)) - phiyv * (gvv - hvv);
     EdgeConditions<Form> conditions;
     conditions.g1 = toBernstein(g1, 7);
     conditions.g2 = toBernstein(g2, 8);
@@ -263,16 +273,19 @@ EdgeConditions<Form> edgeConditions(const BezierNet<Form>& g, const BezierNet<Fo
 
 // === Linear algebra
 
+// The double counterpart of a construction scalar (Real or complex), for the solvers.
 template <class Scalar>
-struct LongOf {
-    using type = long double;
+struct DoubleOf {
+    using type = double;
 };
 template <>
-struct LongOf<std::complex<double>> {
-    using type = std::complex<long double>;
+struct DoubleOf<std::complex<Real>> {
+    using type = std::complex<double>;
 };
-template <class Scalar>
-using MatrixLongOf = Eigen::Matrix<typename LongOf<Scalar>::type, Eigen::Dynamic, Eigen::Dynamic>;
+template <class Matrix>
+auto toDouble(const Matrix& matrix) {
+    return matrix.template cast<typename DoubleOf<typename Matrix::Scalar>::type>().eval();
+}
 
 // Rows that vanish up to rounding are dropped before the rest are scaled to
 // unit length (docs/loop2004-notes.md: otherwise the tangent plane at the centre collapses).
@@ -287,12 +300,12 @@ struct CleanRows {
 
 template <class Rows>
 CleanRows<typename Rows::Scalar> cleanRows(const Rows& rows, int unknownCount, int dataCount) {
-    const double scale = rows.cwiseAbs().maxCoeff();
+    const double scale = static_cast<double>(rows.cwiseAbs().maxCoeff());
     std::vector<int> kept;
     CleanRows<typename Rows::Scalar> clean;
     for (int r = 0; r < rows.rows(); ++r) {
-        const double unknownNorm = rows.row(r).head(unknownCount).norm();
-        const double dataNorm = rows.row(r).tail(dataCount).norm();
+        const double unknownNorm = static_cast<double>(rows.row(r).head(unknownCount).norm());
+        const double dataNorm = static_cast<double>(rows.row(r).tail(dataCount).norm());
         if (unknownNorm <= 1e-11 * scale) {
             clean.inconsistency = std::max(clean.inconsistency, dataNorm / scale);
             ++clean.dropped;
@@ -303,7 +316,7 @@ CleanRows<typename Rows::Scalar> cleanRows(const Rows& rows, int unknownCount, i
     clean.unknownPart.resize(kept.size(), unknownCount);
     clean.dataPart.resize(kept.size(), dataCount);
     for (std::size_t k = 0; k < kept.size(); ++k) {
-        const double norm = rows.row(kept[k]).head(unknownCount).norm();
+        const auto norm = rows.row(kept[k]).head(unknownCount).norm();
         clean.unknownPart.row(k) = rows.row(kept[k]).head(unknownCount) / norm;
         clean.dataPart.row(k) = rows.row(kept[k]).tail(dataCount) / norm;
     }
@@ -311,35 +324,30 @@ CleanRows<typename Rows::Scalar> cleanRows(const Rows& rows, int unknownCount, i
 }
 
 // Iterative refinement of a solution x of the consistent system a x = -data,
-// with the solution and the residual kept in long double (mixed-precision
-// refinement: the corrections come from the double SVD). After the SVD solve
-// (and the energy step in the null space) the residual is up to 1e-14..1e-11
-// of the data; caps small against the model turn that into curvature gaps of
-// 1e-7 of 1/D (catmark_bishop). Three steps take it below double rounding,
-// so that the rounded spatial weights are G2 to their last bit.
+// a and data in long double: the residual against those constraints is
+// computed in long double, the corrections come from the double SVD of
+// their rounding (mixed-precision refinement). The start (the double SVD
+// solve and the energy step in its null space) leaves residuals of
+// 1e-14..1e-11; three steps take them to the long double rounding of the
+// constraints, so that the weights are G2 to 1e-18 before they are rounded.
 // `a` may be sparse (the boundary fan's rows each touch two patches).
-template <class Svd, class AMatrix, class Matrix>
-MatrixLongOf<typename Matrix::Scalar> refineSolution(const Svd& svd, const AMatrix& a, const Matrix& data,
-                                                     const Matrix& start) {
-    using Scalar = typename Matrix::Scalar;
-    using Long = typename LongOf<Scalar>::type;
-    const auto aLong = a.template cast<Long>().eval();
-    const MatrixLongOf<Scalar> dataLong = data.template cast<Long>();
-    MatrixLongOf<Scalar> x = start.template cast<Long>();
+template <class Svd, class AMatrix, class LongMatrix, class Start>
+LongMatrix refineSolution(const Svd& svd, const AMatrix& a, const LongMatrix& data, const Start& start) {
+    using Long = typename LongMatrix::Scalar;
+    using Double = typename Start::Scalar;
+    using DoubleMatrix = Eigen::Matrix<Double, Eigen::Dynamic, Eigen::Dynamic>;
+    LongMatrix x = start.template cast<Long>();
     for (int step = 0; step < 3; ++step) {
-        const MatrixLongOf<Scalar> residual = aLong * x + dataLong;
-        x -= svd.solve(Matrix(residual.template cast<Scalar>())).template cast<Long>();
+        const LongMatrix residual = a * x + data;
+        x -= svd.solve(DoubleMatrix(residual.template cast<Double>())).template cast<Long>();
     }
     return x;
 }
 
-template <class AMatrix, class Matrix>
-double relativeResidual(const AMatrix& a, const MatrixLongOf<typename Matrix::Scalar>& solution,
-                        const Matrix& data) {
-    using Long = typename LongOf<typename Matrix::Scalar>::type;
+template <class AMatrix, class LongMatrix>
+double relativeResidual(const AMatrix& a, const LongMatrix& solution, const LongMatrix& data) {
     const double scale = std::max(1.0, static_cast<double>(data.norm()));
-    const MatrixLongOf<typename Matrix::Scalar> residual =
-        a.template cast<Long>() * solution + data.template cast<Long>();
+    const LongMatrix residual = a * solution + data;
     return static_cast<double>(residual.norm()) / scale;
 }
 

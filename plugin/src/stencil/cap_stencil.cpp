@@ -27,11 +27,11 @@ namespace osdg2::stencil {
 namespace {
 
 using namespace construction;
-using Complex = std::complex<double>;
-// The mode solutions and their inverse DFT are carried in long double and the
-// spatial weights rounded once (see refineSolution).
-using ComplexLong = std::complex<long double>;
-using MatrixLong = Eigen::Matrix<ComplexLong, Eigen::Dynamic, Eigen::Dynamic>;
+// The linear forms, the mode solutions and their inverse DFT are in long
+// double (cap_construction.h); the solvers in double.
+using Complex = std::complex<Real>;
+using ComplexDouble = std::complex<double>;
+using MatrixLong = Eigen::Matrix<Complex, Eigen::Dynamic, Eigen::Dynamic>;
 
 // === Linear forms over [unknowns | mode data]
 
@@ -57,7 +57,7 @@ Form unknownForm(int index) {
     form[index] = 1.0;
     return form;
 }
-Form dataForm(int index, Complex scale = 1.0) {
+Form dataForm(int index, Complex scale = 1.0L) {
     Form form = Form::Zero();
     form[kUnknowns + index] = scale;
     return form;
@@ -86,8 +86,10 @@ struct ModePatch {
     double boundaryTruncation = 0.0;
 };
 
+Complex modeRotation(int n, int l) { return std::polar(1.0L, 2 * pi() * l / n); }
+
 ModePatch buildModePatch(const Valence& valence, int l) {
-    const Complex rotation = std::polar(1.0, 2.0 * M_PI * l / valence.n);
+    const Complex rotation = modeRotation(valence.n, l);
     ModePatch patch;
     for (int u = 0; u < kUnknowns; ++u) {
         const auto [i, j] = kUnknownPoints[u];
@@ -109,7 +111,8 @@ ModePatch buildModePatch(const Valence& valence, int l) {
     for (int d = 0; d < 3; ++d)
         for (int i = 5; i < 8; ++i)
             patch.boundaryMismatch = std::max(
-                patch.boundaryMismatch, (edgeU.rows[d][i] - patch.c[7 - d][i]).cwiseAbs().maxCoeff());
+                patch.boundaryMismatch,
+                static_cast<double>((edgeU.rows[d][i] - patch.c[7 - d][i]).cwiseAbs().maxCoeff()));
     return patch;
 }
 
@@ -143,7 +146,7 @@ Constraints buildConstraints(const ModePatch& patch, const Valence& valence, Com
     constraints.rows["c10"] = c[1][0];
     constraints.rows["c20"] = c[2][0];
     // C(0,0) = E^l C(0,0): the common point lives in mode 0 only.
-    constraints.rows["C0"] = (1.0 - e) * c[0][0];
+    constraints.rows["C0"] = (1.0L - e) * c[0][0];
     return constraints;
 }
 
@@ -213,7 +216,7 @@ RowMatrix stackRows(const Constraints& constraints, const std::vector<std::strin
 }
 
 // The mode patch as two matrices: c = pointsFromUnknowns * y + pointsFromData * x.
-void patchMatrices(const ModePatch& patch, Eigen::MatrixXcd& fromUnknowns, Eigen::MatrixXcd& fromData) {
+void patchMatrices(const ModePatch& patch, MatrixLong& fromUnknowns, MatrixLong& fromData) {
     fromUnknowns.resize(64, kUnknowns);
     fromData.resize(64, kDataCount);
     for (int i = 0; i < 8; ++i)
@@ -234,30 +237,30 @@ struct ModeSolution {
 ModeSolution solveLoop04(const ModePatch& patch, const Constraints& constraints, int n, int l) {
     const std::vector<std::string> names = loopConstraintSet(n, l);
     const CleanRows clean = cleanRows(stackRows(constraints, names), kCoreUnknowns, kDataCount);
-    const Eigen::MatrixXcd a = clean.unknownPart.leftCols(kCoreUnknowns);
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const MatrixLong a = clean.unknownPart.leftCols(kCoreUnknowns);
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(toDouble(a), Eigen::ComputeThinU | Eigen::ComputeThinV);
     svd.setThreshold(1e-10);
-    const MatrixLong core = refineSolution(svd, a, clean.dataPart, Eigen::MatrixXcd(svd.solve(-clean.dataPart)));  // 17 x 7
+    const Eigen::MatrixXcd start = svd.solve(-toDouble(clean.dataPart));
+    const MatrixLong core = refineSolution(svd, a, clean.dataPart, start);  // 17 x 7
 
-    Eigen::MatrixXcd fromUnknowns, fromData;
+    MatrixLong fromUnknowns, fromData;
     patchMatrices(patch, fromUnknowns, fromData);
     MatrixLong unknowns = MatrixLong::Zero(kUnknowns, kDataCount);
     unknowns.topRows(kCoreUnknowns) = core;
-    MatrixLong points = fromUnknowns.cast<ComplexLong>() * unknowns + fromData.cast<ComplexLong>();  // centres still zero
+    MatrixLong points = fromUnknowns * unknowns + fromData;  // centres still zero
 
     // Centre points (Section 9): give the curves c_3., c_4., c_.3, c_.4 degree 5
     // by cancelling their t^7 and t^6 power coefficients, then average.
-    // The power coefficients are integers, exact in double.
-    const Eigen::MatrixXd power = bernsteinToPower(7);
-    Eigen::Matrix2d leading;
+    const auto power = bernsteinToPower<Real>(7);
+    Eigen::Matrix<Real, 2, 2> leading;
     leading << power(7, 3), power(7, 4), power(6, 3), power(6, 4);
-    const MatrixLong inverse = Eigen::MatrixXd(leading).cast<long double>().inverse().cast<ComplexLong>();
+    const MatrixLong inverse = leading.inverse().cast<Complex>();
     auto reduce = [&](auto&& index) {  // index(j) -> point row of the curve's j-th coefficient
         MatrixLong rhs = MatrixLong::Zero(2, kDataCount);
         for (int j = 0; j < 8; ++j) {
             if (j == 3 || j == 4) continue;
-            rhs.row(0) -= ComplexLong(power(7, j)) * points.row(index(j));
-            rhs.row(1) -= ComplexLong(power(6, j)) * points.row(index(j));
+            rhs.row(0) -= power(7, j) * points.row(index(j));
+            rhs.row(1) -= power(6, j) * points.row(index(j));
         }
         return MatrixLong(inverse * rhs);
     };
@@ -265,7 +268,7 @@ ModeSolution solveLoop04(const ModePatch& patch, const Constraints& constraints,
     const MatrixLong row4 = reduce([](int j) { return 4 * 8 + j; });
     const MatrixLong column3 = reduce([](int i) { return i * 8 + 3; });
     const MatrixLong column4 = reduce([](int i) { return i * 8 + 4; });
-    const ComplexLong half(0.5L);
+    const Real half = 0.5L;
     points.row(3 * 8 + 3) = half * (row3.row(0) + column3.row(0));
     points.row(3 * 8 + 4) = half * (row3.row(1) + column4.row(0));
     points.row(4 * 8 + 3) = half * (row4.row(0) + column3.row(1));
@@ -293,24 +296,27 @@ ModeSolution solveFair(const ModePatch& patch, const Constraints& constraints, i
                        const std::vector<Form>& extraRows, const std::string& extraNames) {
     const CleanRows clean =
         cleanRows(stackRows(constraints, continuityRowNames(), extraRows), kUnknowns, kDataCount);
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(clean.unknownPart, Eigen::ComputeFullV | Eigen::ComputeThinU);
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(toDouble(clean.unknownPart), Eigen::ComputeFullV | Eigen::ComputeThinU);
     svd.setThreshold(1e-10);
     const int rank = static_cast<int>(svd.rank());
-    const Eigen::MatrixXcd particular = svd.solve(-clean.dataPart);  // 21 x 7
+    const Eigen::MatrixXcd particular = svd.solve(-toDouble(clean.dataPart));  // 21 x 7
     const Eigen::MatrixXcd nullSpace = svd.matrixV().rightCols(kUnknowns - rank);
 
-    Eigen::MatrixXcd fromUnknowns, fromData;
+    MatrixLong fromUnknowns, fromData;
     patchMatrices(patch, fromUnknowns, fromData);
-    const Eigen::MatrixXcd& energy = fourthDerivativeEnergy().cast<Complex>();
-    const Eigen::MatrixXcd basis = fromUnknowns * nullSpace;
+    // The energy only picks a point of the solution space: double suffices.
+    const Eigen::MatrixXcd fromUnknownsDouble = toDouble(fromUnknowns);
+    const Eigen::MatrixXcd& energy = fourthDerivativeEnergy().cast<ComplexDouble>();
+    const Eigen::MatrixXcd basis = fromUnknownsDouble * nullSpace;
     const Eigen::MatrixXcd hessian = basis.adjoint() * energy * basis;
-    const Eigen::MatrixXcd gradient = basis.adjoint() * energy * (fromUnknowns * particular + fromData);
+    const Eigen::MatrixXcd gradient =
+        basis.adjoint() * energy * (fromUnknownsDouble * particular + toDouble(fromData));
     Eigen::MatrixXcd start = particular;
     if (nullSpace.cols() > 0) start -= nullSpace * hessian.ldlt().solve(gradient);
     const MatrixLong unknowns = refineSolution(svd, clean.unknownPart, clean.dataPart, start);
 
     ModeSolution solution;
-    solution.points = fromUnknowns.cast<ComplexLong>() * unknowns + fromData.cast<ComplexLong>();
+    solution.points = fromUnknowns * unknowns + fromData;
     auto& diagnostics = solution.diagnostics;
     diagnostics.mode = l;
     diagnostics.unknowns = kUnknowns;
@@ -327,21 +333,22 @@ ModeSolution solveFair(const ModePatch& patch, const Constraints& constraints, i
 // Left eigenvector of the Catmull-Clark subdivision matrix restricted to mode 1
 // of the 1-ring (edge points e, face points f; f_k lies between e_k and
 // e_(k-1)): the functional whose value is the limit tangent coefficient.
-Eigen::Vector2cd limitTangentFunctional(Complex rotation) {
+Eigen::Matrix<Complex, 2, 1> limitTangentFunctional(Complex rotation) {
     // f'_k = (v + e_k + e_(k-1) + f_k)/4, e'_k = (v + e_k + f'_k + f'_(k+1))/4.
-    Eigen::Matrix2cd subdivision;
-    const Complex onePlus = 1.0 + rotation;
-    subdivision << 0.25 + std::norm(onePlus) / 16.0, onePlus / 16.0,  //
-        std::conj(onePlus) / 4.0, 0.25;
-    Eigen::ComplexEigenSolver<Eigen::Matrix2cd> solver(subdivision.transpose());
+    using Matrix2 = Eigen::Matrix<Complex, 2, 2>;
+    Matrix2 subdivision;
+    const Complex onePlus = 1.0L + rotation;
+    subdivision << 0.25L + std::norm(onePlus) / 16.0L, onePlus / 16.0L,  //
+        std::conj(onePlus) / 4.0L, 0.25L;
+    Eigen::ComplexEigenSolver<Matrix2> solver(subdivision.transpose());
     const int dominant = std::abs(solver.eigenvalues()(0)) > std::abs(solver.eigenvalues()(1)) ? 0 : 1;
-    Eigen::Vector2cd functional = solver.eigenvectors().col(dominant);
+    Eigen::Matrix<Complex, 2, 1> functional = solver.eigenvectors().col(dominant);
     return functional / functional(0);
 }
 
-MatrixLong solveMode(int n, int l, Variant variant, ModeDiagnostics& diagnostics, Complex& tangentScale) {
+MatrixLong solveMode(int n, int l, Variant variant, ModeDiagnostics& diagnostics, ComplexDouble& tangentScale) {
     const Valence valence(n);
-    const Complex rotation = std::polar(1.0, 2.0 * M_PI * l / n);
+    const Complex rotation = modeRotation(n, l);
     const ModePatch patch = buildModePatch(valence, l);
     const Constraints constraints = buildConstraints(patch, valence, rotation);
     ModeSolution solution;
@@ -351,24 +358,25 @@ MatrixLong solveMode(int n, int l, Variant variant, ModeDiagnostics& diagnostics
         solution = solveFair(patch, constraints, l, {}, "");
     } else if (l == 0) {
         // Common point = Catmull-Clark limit point (n a00 + 4 e-hat + f-hat)/(n+5) in mode 0.
-        const Form limit = constraints.rows.at("c00") - dataForm(kA00, n / (n + 5.0)) -
-                           dataForm(kA10, 4.0 / (n + 5.0)) - dataForm(kA11, 1.0 / (n + 5.0));
+        const Real size = n + 5.0L;
+        const Form limit = constraints.rows.at("c00") - dataForm(kA00, n / size) - dataForm(kA10, 4 / size) -
+                           dataForm(kA11, 1 / size);
         solution = solveFair(patch, constraints, l, {limit}, " limit");
     } else {
         // Tangent coefficient = s * (limit tangent functional); s chosen per
         // valence to minimize the energy summed over a unit basis of mode data.
-        const Eigen::Vector2cd functional = limitTangentFunctional(rotation);
+        const Eigen::Matrix<Complex, 2, 1> functional = limitTangentFunctional(rotation);
         auto solveFor = [&](Complex scale) {
             const Form tangent = constraints.rows.at("c10") - dataForm(kA10, scale * functional(0)) -
                                  dataForm(kA11, scale * functional(1));
             return solveFair(patch, constraints, l, {tangent}, " tangent");
         };
-        const ModeSolution atZero = solveFor(0.0), atOne = solveFor(1.0);
-        const Eigen::MatrixXcd& energy = fourthDerivativeEnergy().cast<Complex>();
-        const Eigen::MatrixXcd base = atZero.points.rightCols(kDataCount - 1).cast<Complex>();
-        const Eigen::MatrixXcd slope = Eigen::MatrixXcd(atOne.points.rightCols(kDataCount - 1).cast<Complex>()) - base;
+        const ModeSolution atZero = solveFor(0.0L), atOne = solveFor(1.0L);
+        const Eigen::MatrixXcd& energy = fourthDerivativeEnergy().cast<ComplexDouble>();
+        const Eigen::MatrixXcd base = toDouble(atZero.points.rightCols(kDataCount - 1));
+        const Eigen::MatrixXcd slope = toDouble(atOne.points.rightCols(kDataCount - 1)) - base;
         tangentScale = -(slope.adjoint() * energy * base).trace() / (slope.adjoint() * energy * slope).trace();
-        solution = solveFor(tangentScale);
+        solution = solveFor(Complex(tangentScale));
     }
     diagnostics = solution.diagnostics;
     diagnostics.residual = std::max({diagnostics.residual, patch.boundaryMismatch, patch.boundaryTruncation});
@@ -392,9 +400,8 @@ CapStencil computeBiseptic(int n, Variant variant) {
     // Inverse DFT (Section 2) with mode n-l the conjugate of mode l:
     // c^0_ij = sum_l M^l x^l, x^l_m = (1/n) sum_k conj(E)^(k l) a^k_m.
     // Summed in long double, rounded once. Phases by (k l) mod n from one table.
-    const long double pi = std::acos(-1.0L);
-    std::vector<ComplexLong> phases(n);
-    for (int j = 0; j < n; ++j) phases[j] = std::polar(1.0L, -2.0L * pi * j / n);
+    std::vector<Complex> phases(n);
+    for (int j = 0; j < n; ++j) phases[j] = std::polar(1.0L, -2 * pi() * j / n);
     using VectorLong = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
     stencil.weights = Eigen::MatrixXd::Zero(64, 6 * n + 1);
     stencil.weights.col(0) = modes[0].col(kA00).real().cast<double>();
@@ -403,7 +410,7 @@ CapStencil computeBiseptic(int n, Variant variant) {
             VectorLong column = VectorLong::Zero(64);
             for (int l = 0; l < n; ++l) {
                 const bool mirrored = l >= modeCount;
-                const ComplexLong phase = phases[(static_cast<long>(k) * l) % n];
+                const Complex phase = phases[(static_cast<long>(k) * l) % n];
                 if (mirrored)
                     column += (modes[n - l].col(m).conjugate() * phase).real();
                 else

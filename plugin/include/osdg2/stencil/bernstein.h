@@ -27,10 +27,13 @@ template <class Real>
 BernsteinValuesOf<Real> evaluateBernstein(int degree, Real t);
 
 // (d+1) x (d+1) matrix taking Bernstein coefficients to power-basis
-// coefficients: p = bernsteinToPower(d) * b, p_k multiplies t^k.
-Eigen::MatrixXd bernsteinToPower(int degree);
+// coefficients: p = bernsteinToPower(d) * b, p_k multiplies t^k. Real is
+// double, or long double for the cap construction (cap_construction.h).
+template <class Real = double>
+Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> bernsteinToPower(int degree);
 // Inverse of bernsteinToPower(d).
-Eigen::MatrixXd powerToBernstein(int degree);
+template <class Real = double>
+Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> powerToBernstein(int degree);
 
 // Position and derivatives of a surface at one parameter point.
 struct SurfaceDerivatives {
