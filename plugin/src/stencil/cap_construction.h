@@ -329,7 +329,8 @@ CleanRows<typename Rows::Scalar> cleanRows(const Rows& rows, int unknownCount, i
 // their rounding (mixed-precision refinement). The start (the double SVD
 // solve and the energy step in its null space) leaves residuals of
 // 1e-14..1e-11; three steps take them to the long double rounding of the
-// constraints, so that the weights are G2 to 1e-18 before they are rounded.
+// constraints, so that the weights are G2 to that rounding before they are
+// rounded to double.
 // `a` may be sparse (the boundary fan's rows each touch two patches).
 template <class Svd, class AMatrix, class LongMatrix, class Start>
 LongMatrix refineSolution(const Svd& svd, const AMatrix& a, const LongMatrix& data, const Start& start) {
