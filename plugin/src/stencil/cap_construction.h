@@ -47,7 +47,7 @@ FormPolynomial<Form> toPower(const std::vector<Form>& bernstein) {
     const auto matrix = bernsteinToPower<Real>(degree);
     FormPolynomial<Form> power(bernstein.size(), zeroLike(bernstein.front()));
     for (int k = 0; k <= degree; ++k)
-        for (int i = 0; i <= degree; ++i) power[k] += matrix(k, i) * bernstein[i];
+        for (int i = 0; i <= k; ++i) power[k] += matrix(k, i) * bernstein[i];  // lower triangular
     return power;
 }
 
@@ -60,7 +60,7 @@ std::vector<Form> toBernstein(const FormPolynomial<Form>& power, int degree) {
     const auto matrix = powerToBernstein<Real>(degree);
     std::vector<Form> bernstein(degree + 1, zeroLike(power.front()));
     for (int i = 0; i <= degree; ++i)
-        for (int k = 0; k <= degree && k < static_cast<int>(power.size()); ++k)
+        for (int k = 0; k <= i && k < static_cast<int>(power.size()); ++k)  // lower triangular
             bernstein[i] += matrix(i, k) * power[k];
     return bernstein;
 }
