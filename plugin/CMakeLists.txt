@@ -36,6 +36,7 @@ add_executable(osdg2
   cli/info_command.cpp
   cli/export_command.cpp
   cli/eval_command.cpp
+  cli/points_file.cpp
   cli/fairness_command.cpp
   cli/tessellate_command.cpp
 )

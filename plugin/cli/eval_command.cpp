@@ -3,6 +3,7 @@
 // given as `face u v` lines; in double on one thread (cpu), on OpenMP or
 // oneTBB threads (omp, tbb), or on the Vulkan device.
 #include "command.h"
+#include "points_file.h"
 #include "surface.h"
 
 #include "osdg2/osd/cpu_evaluator.h"
@@ -24,49 +25,6 @@ namespace osdg2::cli {
 namespace {
 
 namespace Osd = OpenSubdiv::Osd;
-
-struct EvalPoint {
-    int face;
-    double u, v;
-    int line;  // in the PTS file
-};
-
-// Reads PTS lines `face u v`; blank lines and # comments are skipped. Every
-// problem is a std::runtime_error "PATH:LINE: message".
-std::vector<EvalPoint> readPoints(const std::string& path, int numPtexFaces) {
-    std::ifstream in(path);
-    if (!in) throw std::runtime_error(path + ": cannot open points file");
-    std::vector<EvalPoint> points;
-    std::string line;
-    for (int number = 1; std::getline(in, line); ++number) {
-        const auto fail = [&](const std::string& message) {
-            throw std::runtime_error(path + ":" + std::to_string(number) + ": " + message);
-        };
-        line = line.substr(0, line.find('#'));
-        std::istringstream fields(line);
-        std::vector<std::string> tokens;
-        for (std::string token; fields >> token;) tokens.push_back(token);
-        if (tokens.empty()) continue;
-        if (tokens.size() != 3) fail("expected 'face u v', got " + std::to_string(tokens.size()) + " fields");
-        errno = 0;
-        char* end = nullptr;
-        const long face = std::strtol(tokens[0].c_str(), &end, 10);
-        if (*end != '\0' || errno == ERANGE) fail("face '" + tokens[0] + "' is not an integer");
-        if (face < 0 || face >= numPtexFaces)
-            fail("face " + tokens[0] + " out of range (" + std::to_string(numPtexFaces) + " ptex faces)");
-        double uv[2];
-        for (int c = 0; c < 2; ++c) {
-            const char* name = c == 0 ? "u" : "v";
-            errno = 0;
-            uv[c] = std::strtod(tokens[1 + c].c_str(), &end);
-            if (*end != '\0' || errno == ERANGE) fail(std::string(name) + " '" + tokens[1 + c] + "' is not a number");
-            if (!(uv[c] >= 0.0 && uv[c] <= 1.0)) fail(std::string(name) + " = " + tokens[1 + c] + " is outside [0,1]");
-        }
-        points.push_back({static_cast<int>(face), uv[0], uv[1], number});
-    }
-    if (in.bad()) throw std::runtime_error(path + ": read error");
-    return points;
-}
 
 #if OSDG2_VULKAN
 // The points on the Vulkan device, from the patch table's own tables (float
