@@ -2,6 +2,7 @@
 // caps (and OpenSubdiv's Gregory end caps beside it) with curvature-revealing
 // shading. Headless (--screenshot, --bench) or in a GLFW window.
 #include "options.h"
+#include "osdg2/far/output_file.h"
 #include "renderer.h"
 #include "scene.h"
 
@@ -165,22 +166,19 @@ Options parseOptions(int argc, char** argv) {
 }
 
 
-// Writes through a temporary renamed into place: no partial PNG on failure.
+// Encoded in memory (stbi_write_png does not check its fwrite), written
+// through far::writeFileAtomically: no partial PNG on failure.
 void writePng(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgba) {
     std::vector<std::uint8_t> rgb(static_cast<std::size_t>(width) * height * 3);
     for (std::size_t i = 0, n = static_cast<std::size_t>(width) * height; i < n; ++i)
         for (int c = 0; c < 3; ++c) rgb[3 * i + c] = rgba[4 * i + c];
-    const std::string temporary = path + ".tmp";
-    if (!stbi_write_png(temporary.c_str(), width, height, 3, rgb.data(), width * 3)) {
-        std::remove(temporary.c_str());
-        throw std::runtime_error("cannot write " + path);
-    }
-    std::error_code error;
-    std::filesystem::rename(temporary, path, error);
-    if (error) {
-        std::remove(temporary.c_str());
-        throw std::runtime_error("cannot write " + path + ": " + error.message());
-    }
+    std::string png;
+    const auto append = [](void* context, void* data, int size) {
+        static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
+    };
+    if (!stbi_write_png_to_func(append, &png, width, height, 3, rgb.data(), width * 3))
+        throw std::runtime_error(path + ": cannot encode the PNG");
+    far::writeFileAtomically(path, [&](std::ostream& out) { out.write(png.data(), static_cast<std::streamsize>(png.size())); });
 }
 
 void printStatistics(const Scene& scene) {
@@ -212,8 +210,10 @@ int runScreenshot(const Options& options) {
     std::printf("osdg2-viewer: wrote %s (%dx%d, %s%s", options.screenshot.c_str(), options.width, options.height,
                 shadingName(draw.shading), draw.compare ? ", osdg2 | gregory" : "");
     if (isCurvatureMap(draw.shading)) std::printf(", colour range +-%.4g", draw.range);
-    std::printf(", camera %.1f,%.1f at %.4g from %.4g,%.4g,%.4g)\n", draw.camera.azimuth, draw.camera.elevation,
-                draw.camera.distance, draw.camera.target.x(), draw.camera.target.y(), draw.camera.target.z());
+    std::printf(", camera %.1f,%.1f at %.4g from %.4g,%.4g,%.4g, tessellator %s%s%s)\n", draw.camera.azimuth,
+                draw.camera.elevation, draw.camera.distance, draw.camera.target.x(), draw.camera.target.y(),
+                draw.camera.target.z(), tessellatorName(scene.tessellator()),
+                scene.tessellatorDevice().empty() ? "" : " on ", scene.tessellatorDevice().c_str());
     return renderer.validationErrors() > 0 ? 4 : 0;
 }
 

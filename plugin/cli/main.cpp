@@ -1,6 +1,7 @@
 // osdg2: command-line front end. Each subcommand lives in its own file.
 #include "command.h"
 
+#include "osdg2/far/output_file.h"
 #include "osdg2/osd/omp_evaluator.h"
 #include "osdg2/osd/tbb_evaluator.h"
 
@@ -35,27 +36,7 @@ void writeOutput(const std::string& path, const std::function<void(std::ostream&
         if (!std::cout) throw std::runtime_error("<stdout>: write failed");
         return;
     }
-    const std::string temporary = path + ".tmp." + std::to_string(::getpid());
-    {
-        std::ofstream out(temporary, std::ios::binary);
-        if (!out) throw std::runtime_error(path + ": cannot create output file");
-        try {
-            write(out);
-        } catch (...) {
-            out.close();
-            std::remove(temporary.c_str());
-            throw;
-        }
-        out.close();
-        if (!out) {
-            std::remove(temporary.c_str());
-            throw std::runtime_error(path + ": write failed");
-        }
-    }
-    if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-        std::remove(temporary.c_str());
-        throw std::runtime_error(path + ": cannot rename temporary output into place");
-    }
+    far::writeFileAtomically(path, write);
 }
 
 int reportNoVulkan(const std::string& what) {
