@@ -60,6 +60,7 @@ osdg2_library(far
   src/osd/cpu_evaluator.cpp
   src/far/export_table.cpp
   src/far/face_varying.cpp
+  src/far/resource_limits.cpp
   src/far/output_file.cpp
   src/osd/edge_continuity.cpp
   src/osd/fairness.cpp

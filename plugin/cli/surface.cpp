@@ -2,6 +2,8 @@
 
 #include "command.h"
 
+#include "osdg2/far/resource_limits.h"
+
 #include <cstdio>
 
 namespace osdg2::cli {
@@ -44,7 +46,11 @@ Surface loadSurface(const SurfaceOptions& options) {
     Surface surface;
     surface.mesh = options.defaultMesh ? far::defaultMesh() : far::readObj(options.meshPath);
     surface.refiner = far::createTopologyRefiner(surface.mesh);
-    surface.table = far::PatchTableFactory::Create(*surface.refiner, options.table);
+    try {
+        surface.table = far::PatchTableFactory::Create(*surface.refiner, options.table);
+    } catch (const far::LimitError& error) {
+        throw far::InputError(surface.mesh.name + ": " + error.what());
+    }
     if (!surface.table) throw std::runtime_error(surface.mesh.name + ": could not build a patch table");
     return surface;
 }

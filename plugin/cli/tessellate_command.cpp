@@ -12,6 +12,7 @@
 
 #include "osdg2/far/export_table.h"
 #include "osdg2/far/face_varying.h"
+#include "osdg2/far/resource_limits.h"
 #include "osdg2/osd/tessellation.h"
 #if OSDG2_VULKAN
 #include "osdg2/vk/evaluator.h"
@@ -31,6 +32,21 @@ struct OutputVertex {
     float values[10];
     float uv[2];
 };
+
+// Before any sample is evaluated: about 360 bytes per vertex (the pattern,
+// the double samples and their curvature, the output vertex, two triangles).
+void requireTessellationMemory(const Surface& surface, int samples) {
+    const std::uint64_t perPatch = static_cast<std::uint64_t>(samples) * samples + 4 * static_cast<std::uint64_t>(samples - 1);
+    const std::uint64_t vertices = perPatch * static_cast<std::uint64_t>(surface.table->GetNumPatches());
+    try {
+        far::requireMemory(360 * vertices,
+                           "tessellating " + std::to_string(surface.table->GetNumPatches()) + " patches at --level " +
+                               std::to_string(samples) + " (" + std::to_string(vertices) + " vertices)",
+                           "a lower --level needs less");
+    } catch (const far::LimitError& error) {
+        throw far::InputError(surface.mesh.name + ": " + error.what());
+    }
+}
 
 bool endsWith(const std::string& text, const std::string& suffix) {
     return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -173,6 +189,7 @@ int runTessellate(const std::vector<std::string>& args) {
 
     const Surface surface = loadSurface(options);
     const far::PatchTable& table = *surface.table;
+    requireTessellationMemory(surface, samples);
     std::vector<OutputVertex> vertices;
     std::vector<std::uint32_t> indices;
     std::vector<osd::TessellationSample> tessellationSamples;

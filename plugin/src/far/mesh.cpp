@@ -3,6 +3,8 @@
 // Far::TopologyRefinerFactory<Far::TopologyDescriptor>.
 #include "osdg2/far/mesh.h"
 
+#include "osdg2/far/resource_limits.h"
+
 #include <filesystem>
 
 #include <opensubdiv/far/primvarRefiner.h>
@@ -19,6 +21,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <istream>
+#include <mutex>
 #include <string_view>
 #include <unordered_set>
 
@@ -461,6 +464,8 @@ private:
 // the current thread while createTopologyRefiner runs and print otherwise,
 // as OpenSubdiv's defaults do. Throwing from the callback would unwind
 // through OpenSubdiv and leak the half-built refiner, so we collect instead.
+// They are installed once (Far's setters write a global unguarded, so
+// installing them on every call raced between threads).
 thread_local std::vector<std::string>* activeCapture = nullptr;
 
 void onFarError(OpenSubdiv::Far::ErrorType, const char* message) {
@@ -482,8 +487,11 @@ void onFarWarning(const char* message) {
 class FarMessageCapture {
 public:
     FarMessageCapture() : previous_(activeCapture) {
-        OpenSubdiv::Far::SetErrorCallback(onFarError);
-        OpenSubdiv::Far::SetWarningCallback(onFarWarning);
+        static std::once_flag installed;
+        std::call_once(installed, [] {
+            OpenSubdiv::Far::SetErrorCallback(onFarError);
+            OpenSubdiv::Far::SetWarningCallback(onFarWarning);
+        });
         activeCapture = &messages;
     }
     ~FarMessageCapture() { activeCapture = previous_; }
@@ -510,6 +518,17 @@ std::string oneLine(std::string text) {
 Mesh readObj(const std::string& path) {
     std::ifstream file(path, std::ios::binary);
     if (!file) throw InputError(path + ": cannot open file");
+    // The cage takes up to about twice the text's size (doubles and ints for
+    // digits, vectors grown by doubling).
+    std::error_code error;
+    const std::uintmax_t size = std::filesystem::file_size(path, error);
+    if (!error) {
+        try {
+            requireMemory(2 * static_cast<std::uint64_t>(size), "reading " + std::to_string(size) + " bytes of OBJ", "");
+        } catch (const LimitError& limit) {
+            throw InputError(path + ": " + limit.what());
+        }
+    }
     return parseObj(file, path);
 }
 

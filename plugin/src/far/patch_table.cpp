@@ -4,6 +4,7 @@
 // The construction itself is PatchTableBuilder's (patch_table_builder.h).
 #include "osdg2/far/patch_table.h"
 
+#include "osdg2/far/resource_limits.h"
 #include "osdg2/stencil/bernstein.h"
 #include "patch_table_builder.h"
 
@@ -85,18 +86,22 @@ std::unique_ptr<PatchTable> PatchTableFactory::Create(const Far::TopologyRefiner
         options.secondaryLevel < 0 || options.secondaryLevel > Options::kMaxIsolationLevel)
         throw std::invalid_argument("isolation levels lie in 0 (automatic).." +
                                     std::to_string(Options::kMaxIsolationLevel));
+    // Every attempt is checked against the limits before it refines anything.
+    auto build = [&](int isolation, int secondary) {
+        requireTableResources(tableFootprint(refiner, isolation, secondary));
+        return PatchTableBuilder::build(refiner, isolation, secondary, options);
+    };
     if (options.isolationLevel > 0) {
         const int secondary =
             options.secondaryLevel > 0 ? std::min(options.secondaryLevel, options.isolationLevel) : options.isolationLevel;
-        return PatchTableBuilder::build(refiner, options.isolationLevel, secondary, options).table;
+        return build(options.isolationLevel, secondary).table;
     }
     const int decayLevel = std::min(semiSharpDecayLevel(refiner), static_cast<int>(Options::kMaxIsolationLevel));
     auto depthsFor = [&](int secondary) { return std::max(secondary, decayLevel); };
-    if (options.secondaryLevel > 0)
-        return PatchTableBuilder::build(refiner, depthsFor(options.secondaryLevel), options.secondaryLevel, options).table;
+    if (options.secondaryLevel > 0) return build(depthsFor(options.secondaryLevel), options.secondaryLevel).table;
     Attempt best;
     for (int secondary = 2; secondary <= Options::kMaxAutomaticLevel; ++secondary) {
-        best = PatchTableBuilder::build(refiner, depthsFor(secondary), secondary, options);
+        best = build(depthsFor(secondary), secondary);
         if (best.depthFixable == 0 || !options.g2EndCaps) break;
     }
     return std::move(best.table);

@@ -63,8 +63,10 @@ struct Mesh {
 // when only some have, the channel is dropped with a warning naming the
 // first face without. Throws InputError naming file and line for unreadable
 // files, malformed lines, out-of-range indices, non-finite coordinates,
-// faces with fewer than 3 vertices or a repeated vertex, and files without
-// faces.
+// faces with fewer than 3 vertices or a repeated vertex, files without
+// faces, and (readObj, before reading) files of more than half the memory
+// available (far::availableMemory).
+// Thread safety: both are reentrant (no shared state).
 // Tag indices are 0-based (vertices for crease/corner, faces for hole), as in
 // OpenSubdiv's shapes; `name` prefixes every message of parseObj.
 Mesh readObj(const std::string& path);
@@ -74,6 +76,9 @@ Mesh parseObj(std::istream& in, const std::string& name);
 // face-varying channel 0 when the mesh has them. Throws InputError (naming the mesh) for
 // topology OpenSubdiv cannot represent or that osdg2 rejects (see the
 // implementation's contract comment for non-manifold cases).
+// Thread safety: safe from many threads at once. Far reports problems through
+// process-wide callbacks: the first call installs osdg2's (which print, as
+// Far's defaults do, outside createTopologyRefiner), once.
 std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> createTopologyRefiner(const Mesh& mesh);
 
 // The mesh refined uniformly `levels` times (Far, positions through

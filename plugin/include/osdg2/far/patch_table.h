@@ -183,7 +183,13 @@ public:
     // Refines a copy of `refiner`'s base level adaptively and builds the
     // table; the table does not refer to `refiner` afterwards.
     // Throws std::invalid_argument for the Proxy variant, std::runtime_error
-    // when OpenSubdiv cannot build a patch table.
+    // when OpenSubdiv cannot build a patch table, far::LimitError (before
+    // refining) for a valence above kMaxVertexValence or a table larger than
+    // the memory available (resource_limits.h).
+    // Thread safety: safe to call from many threads at once, on the same or
+    // different refiners (the refiner is only read; the per-valence stencil
+    // caches are shared and locked). A PatchTable is immutable once built:
+    // any number of threads may read and evaluate one.
     static std::unique_ptr<PatchTable> Create(const Far::TopologyRefiner& refiner, Options options = Options());
 };
 

@@ -16,6 +16,8 @@ namespace osdg2::osd {
 
 namespace Osd = OpenSubdiv::Osd;
 
+// Thread safety: stateless. Any number of threads may evaluate the same or
+// different tables at once, each into its own output buffers.
 class CpuEvaluator {
 public:
     // Control points from the base cage: dst[s] = sum of the stencil's weights

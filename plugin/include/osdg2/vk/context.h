@@ -3,6 +3,9 @@
 // failed start), one instance, one physical device, one compute queue, and
 // the storage buffers and compute pipelines the evaluator dispatches.
 // Synchronous: every dispatch is submitted and waited for.
+// Thread safety: none within a context. A Context and the VkEvaluators on it
+// share one queue and command pool: use them from one thread at a time (or
+// lock around them); separate contexts are independent.
 #pragma once
 
 #define VK_NO_PROTOTYPES
