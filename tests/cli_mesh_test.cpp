@@ -1,10 +1,12 @@
 // The mesh commands of `osdg2` (info, eval, export): what they print, and
 // bad input everywhere: one line and exit 2 for bad arguments, 1 for bad
 // input files, never a crash or a half-written output.
+#include "built.h"
+#include "run_tool.h"
+
 #include "osdg2/far/mesh.h"
 #include "osdg2/osd/cpu_evaluator.h"
 #include "osdg2/osd/tessellation.h"
-#include "run_tool.h"
 
 #include <gtest/gtest.h>
 
@@ -28,22 +30,11 @@ using namespace osdg2;
 using osdg2::test::ToolRun;
 using osdg2::test::runTool;
 
-std::string meshPath(const std::string& shape) { return std::string(OSDG2_MESH_DIR) + "/" + shape + ".obj"; }
+using test::expectOneLineError;
+using test::lineCount;
+using test::meshPath;
 
-std::string writeTemp(const std::string& name, const std::string& text) {
-    const std::string path = ::testing::TempDir() + name;
-    std::ofstream(path) << text;
-    return path;
-}
-
-int lineCount(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
-
-// One line, ending in a newline, exit `code`.
-void expectOneLineError(const ToolRun& run, int code, const std::string& contains) {
-    EXPECT_EQ(run.exitCode, code) << run.output;
-    EXPECT_EQ(lineCount(run.output), 1) << run.output;
-    EXPECT_NE(run.output.find(contains), std::string::npos) << "expected '" << contains << "' in: " << run.output;
-}
+std::string writeTemp(const std::string& name, const std::string& text) { return test::writeTempFile(name, text); }
 
 int countAfter(const std::string& text, const std::string& label) {
     std::smatch match;
@@ -157,11 +148,44 @@ TEST(EvalCommand, BadPointsNameFileAndLineAndWriteNothing) {
     }
 }
 
-TEST(EvalCommand, UnwritableOutputFailsCleanly) {
-    const std::string points = writeTemp("good.txt", "0 0.5 0.5\n");
-    expectOneLineError(
-        runTool("eval " + meshPath("catmark_cube") + " --points " + points + " --out /nonexistent/dir/out.txt"), 1,
-        "/nonexistent/dir/out.txt");
+// Every writer of the tool, failing three ways: a read-only folder, a full
+// disk (an 8 KiB tmpfs: each output is larger), and a folder where the
+// output's name is taken (the rename fails). Each exits 1 with one line
+// naming the output and leaves no file and no temporary behind.
+TEST(Writers, FailCleanlyAndLeaveNoFile) {
+    std::ostringstream points;
+    for (int p = 0; p < 200; ++p) points << p % 6 << " 0.25 0.75\n";
+    const std::string pointsPath = writeTemp("writer_points.txt", points.str());
+    const std::string cube = meshPath("catmark_cube");
+    const std::pair<std::string, std::string> writers[] = {
+        {"eval " + cube + " --points " + pointsPath + " --out {out}", "points.txt"},
+        {"export " + cube + " --bezier {out}", "bezier.json"},
+        {"export " + cube + " --stencils {out}", "stencils.json"},
+        {"export " + cube + " --stencils {out}", "stencils.bin"},
+        {"tessellate " + cube + " --level 8 --out {out}", "surface.obj"},
+        {"tessellate " + cube + " --level 8 --out {out}", "surface.ply"},
+        {"tessellate " + cube + " --level 8 --out {out}", "surface.glb"},
+        {"tessellate " + cube + " --level 8 --out {out}", "surface.gltf"},
+    };
+    for (const auto& [command, file] : writers)
+        for (const test::FailingFolder kind :
+             {test::FailingFolder::ReadOnly, test::FailingFolder::Full, test::FailingFolder::Occupied}) {
+            const test::FailedWrite write = test::runWithFailingFolder(kind, std::string(OSDG2_BINARY) + " " + command, file);
+            test::expectCleanFailure(write, kind, command + " (" + file + ", folder kind " + std::to_string(static_cast<int>(kind)) + ")");
+        }
+    // The control: into an ordinary folder, each writes its file and nothing else.
+    for (const auto& [command, file] : writers) {
+        const std::string folder = ::testing::TempDir() + "writers_ok_" + std::to_string(::getpid());
+        std::filesystem::remove_all(folder);
+        std::filesystem::create_directories(folder);
+        std::string line = command;
+        line.replace(line.find("{out}"), 5, folder + "/" + file);
+        EXPECT_EQ(test::runTool(line).exitCode, 0) << line;
+        std::vector<std::string> names;
+        for (const auto& entry : std::filesystem::directory_iterator(folder)) names.push_back(entry.path().filename());
+        EXPECT_EQ(names, std::vector<std::string>{file}) << line;
+        EXPECT_GT(std::filesystem::file_size(folder + "/" + file), 8192u) << line << ": the full disk must cut it short";
+    }
 }
 
 // Every CPU back end against the library: cpu in double at the given (u, v);

@@ -173,10 +173,23 @@ TEST(StencilCommand, BadArgumentsExitTwoWithOneLine) {
     }
 }
 
+// A failed write leaves no file: a read-only folder, a full disk and an
+// occupied name (the rename fails) each give one line naming the output,
+// exit 1 and nothing in the folder; the control writes the file.
 TEST(StencilCommand, FailedWriteLeavesNoFile) {
-    const ToolRun run = runTool("stencil --valence 5 --out /nonexistent-dir/table.json");
-    EXPECT_NE(run.exitCode, 0);
-    EXPECT_NE(run.output.find("/nonexistent-dir/table.json"), std::string::npos) << run.output;
+    const std::string command = std::string(OSDG2_BINARY) + " stencil --valence 5 --out {out}";
+    for (const osdg2::test::FailingFolder kind : {osdg2::test::FailingFolder::ReadOnly,
+                                                  osdg2::test::FailingFolder::Full,
+                                                  osdg2::test::FailingFolder::Occupied})
+        osdg2::test::expectCleanFailure(osdg2::test::runWithFailingFolder(kind, command, "table.json"), kind,
+                                        "stencil --out, folder kind " + std::to_string(static_cast<int>(kind)));
+    const std::string path = ::testing::TempDir() + "stencil_written.json";
+    std::remove(path.c_str());
+    ASSERT_EQ(runTool("stencil --valence 5 --out " + path).exitCode, 0);
+    EXPECT_GT(readFile(path).size(), 8192u);  // larger than the full disk's 8 KiB
+    const ToolRun missing = runTool("stencil --valence 5 --out /nonexistent-dir/table.json");
+    EXPECT_EQ(missing.exitCode, 1);
+    EXPECT_NE(missing.output.find("/nonexistent-dir/table.json"), std::string::npos) << missing.output;
 }
 
 }  // namespace

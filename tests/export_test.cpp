@@ -39,7 +39,7 @@ namespace {
 using namespace osdg2;
 using test::runTool;
 
-std::string meshPath(const std::string& shape) { return std::string(OSDG2_MESH_DIR) + "/" + shape + ".obj"; }
+using test::meshPath;
 
 std::string readFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -249,21 +249,49 @@ TEST(ExportCommand, GregoryDerivativesAreTheTrueOnes) {
     EXPECT_GT(worstApproximate, 1e-3);
 }
 
+// The reader's patch map finds, for every point, the patch whose ptex
+// sub-range holds it, and the same square as OpenSubdiv's Far::PatchMap on
+// the table exported. The negative control: the same checks reject the
+// neighbouring patch index, so a map that is off by one fails them.
 TEST(ExportReader, PatchMapFindsEveryPatch) {
     const osdg2_export::Table table = exportAndRead("catmark_nonquads", "", ".bin");
+    const Reference reference("catmark_nonquads");
+    const far::PatchMap farMap(reference.table());
+    const int count = static_cast<int>(table.patches.size());
+    ASSERT_EQ(count, reference.table().GetNumPatches());
+    const auto holds = [&](int q, int face, double u, double v) {
+        if (q < 0 || q >= count) return false;
+        const osdg2_export::Patch& patch = table.patches[q];
+        return patch.face == face && u >= patch.u0() && u <= patch.u0() + patch.size() && v >= patch.v0() &&
+               v <= patch.v0() + patch.size();
+    };
+    const auto sameSquareAsFar = [&](int q, int face, double u, double v) {
+        const int farPatch = farMap.FindPatch(face, u, v);
+        if (q < 0 || q >= count || farPatch < 0) return false;
+        const far::PtexRange range = far::ptexRange(reference.table().GetPatch(farPatch).param);
+        const osdg2_export::Patch& patch = table.patches[q];
+        return patch.face == face && patch.u0() == range.u0 && patch.v0() == range.v0 && patch.size() == range.size;
+    };
     std::mt19937 random(3);
     std::uniform_real_distribution<double> unit(0.001, 0.999);
-    for (int p = 0; p < static_cast<int>(table.patches.size()); ++p) {
+    int wrongAccepted = 0, corners = 0;
+    for (int p = 0; p < count; ++p) {
         const osdg2_export::Patch& patch = table.patches[p];
         for (int sample = 0; sample < 4; ++sample) {
             const double u = patch.u0() + unit(random) * patch.size(), v = patch.v0() + unit(random) * patch.size();
-            ASSERT_EQ(table.findPatch(patch.face, u, v), p) << "face " << patch.face << " (" << u << ", " << v << ")";
+            const int found = table.findPatch(patch.face, u, v);
+            ASSERT_EQ(found, p) << "face " << patch.face << " (" << u << ", " << v << ")";
+            EXPECT_TRUE(holds(found, patch.face, u, v));
+            EXPECT_TRUE(sameSquareAsFar(found, patch.face, u, v)) << p;
+            wrongAccepted += holds((p + 1) % count, patch.face, u, v) || sameSquareAsFar((p + 1) % count, patch.face, u, v);
         }
-        // Corners belong to this patch or a neighbour on the same face.
+        // A corner belongs to one of the patches that meet there.
         const int corner = table.findPatch(patch.face, patch.u0(), patch.v0());
-        ASSERT_GE(corner, 0);
-        EXPECT_EQ(table.patches[corner].face, patch.face);
+        EXPECT_TRUE(holds(corner, patch.face, patch.u0(), patch.v0())) << p << " -> " << corner;
+        corners += holds(corner, patch.face, patch.u0(), patch.v0());
     }
+    EXPECT_EQ(corners, count);
+    EXPECT_EQ(wrongAccepted, 0);
     EXPECT_EQ(table.findPatch(-1, 0.5, 0.5), -1);
     EXPECT_EQ(table.findPatch(static_cast<int>(table.ptexFaces.size()), 0.5, 0.5), -1);
     EXPECT_EQ(table.findPatch(0, 1.5, 0.5), -1);

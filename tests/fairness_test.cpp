@@ -1,13 +1,17 @@
 // Issue 6: fair-limit caps sit closer to the Catmull-Clark limit surface and
 // vary less in curvature than the paper's degree rules (loop04), measured on
 // OpenSubdiv's shapes against OpenSubdiv's deeply isolated limit surface.
+#include "built.h"
+
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
 #include "osdg2/osd/fairness.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <map>
 
 using namespace osdg2;
 
@@ -18,7 +22,7 @@ struct Comparison {
 };
 
 Comparison compare(const std::string& name) {
-    const far::Mesh mesh = far::readObj(std::string(OSDG2_MESH_DIR) + "/" + name + ".obj");
+    const far::Mesh mesh = test::shape(name);
     const auto refiner = far::createTopologyRefiner(mesh);
     far::PatchTableOptions options;
     options.variant = stencil::Variant::FairLimit;
@@ -64,10 +68,43 @@ TEST(Fairness, FairLimitBeatsLoop04OnDistanceAndCurvatureVariation) {
     }
 }
 
-TEST(Fairness, HighValenceIsReportedNotAsserted) {
-    for (const char* name : {"catmark_pole8", "catmark_pole64"}) {
-        const Comparison c = compare(name);
-        EXPECT_FALSE(c.fairLimit.rows.empty()) << name;
+// The high-valence vertex (8, 64) gets its own row, counted as the table
+// covers it, and its caps lie on the limit surface (to 1e-5 of the diagonal;
+// measured 7e-7 and 1.3e-6) with the limit point as their common point.
+// Negative control: the same caps on a cage whose pole moved by 1e-3 of the
+// diagonal, measured against the unmoved limit, fail it.
+TEST(Fairness, HighValenceCapsAreMeasuredOnTheLimitSurface) {
+    const auto onTheLimit = [](const osd::FairnessRow& row) {
+        return row.vertices == 1 && row.maxDistance <= 1e-5 && row.rmsDistance <= row.maxDistance &&
+               row.pointOffset <= 1e-12 && std::isfinite(row.gradientRatio) && std::isfinite(row.gaussianOvershoot);
+    };
+    for (const auto& [name, valence] : {std::pair{"catmark_pole8", 8}, std::pair{"catmark_pole64", 64}}) {
+        SCOPED_TRACE(name);
+        const far::Mesh mesh = test::shape(name);
+        const auto refiner = far::createTopologyRefiner(mesh);
+        const auto table = far::PatchTableFactory::Create(*refiner, test::keepTopology());
+        std::map<int, int> covered;
+        for (const far::VertexCoverage& c : table->GetCoverage()) covered[c.valence] += c.covered;
+        const osd::LimitReference reference(*refiner, mesh.positions);
+        const osd::FairnessReport report = osd::measureFairness(*table, *table, mesh.positions, reference, "fair-limit");
+        std::map<int, int> reported;
+        for (const osd::FairnessRow& row : report.rows) reported[row.valence] = row.vertices;
+        EXPECT_EQ(reported, covered);
+        ASSERT_EQ(report.rows.back().valence, valence);
+        const osd::FairnessRow& pole = report.rows.back();
+        std::printf("[ %s n=%d ] max distance %.2e, rms %.2e, point offset %.1e\n", name, valence, pole.maxDistance,
+                    pole.rmsDistance, pole.pointOffset);
+        EXPECT_TRUE(onTheLimit(pole));
+
+        std::vector<Eigen::Vector3d> moved = mesh.positions;
+        int poleVertex = 0;
+        while (refiner->GetLevel(0).GetVertexEdges(poleVertex).size() != valence) ++poleVertex;
+        moved[poleVertex] += 1e-3 * test::diagonalOf(mesh.positions) * Eigen::Vector3d(0.6, 0.0, 0.8);
+        const osd::FairnessReport perturbed = osd::measureFairness(*table, *table, moved, reference, "moved pole");
+        ASSERT_EQ(perturbed.rows.back().valence, valence);
+        std::printf("[ %s n=%d, pole moved ] max distance %.2e, point offset %.1e\n", name, valence,
+                    perturbed.rows.back().maxDistance, perturbed.rows.back().pointOffset);
+        EXPECT_FALSE(onTheLimit(perturbed.rows.back()));
     }
 }
 

@@ -25,7 +25,7 @@ namespace {
 
 using namespace osdg2;
 
-std::string meshPath(const std::string& shape) { return std::string(OSDG2_MESH_DIR) + "/" + shape + ".obj"; }
+using test::meshPath;
 
 // Khronos's validator, installed on first use; empty with the reason when it cannot run.
 struct Validator {

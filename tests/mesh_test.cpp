@@ -1,5 +1,7 @@
 // Tests of the OBJ reader and the TopologyRefiner bridge against OpenSubdiv's
 // regression shapes (OSDG2_MESH_DIR) and small hand-written inputs.
+#include "built.h"
+
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
 #include "osdg2/osd/cpu_evaluator.h"
@@ -25,7 +27,7 @@ using osdg2::far::Mesh;
 using OpenSubdiv::Far::TopologyLevel;
 using OpenSubdiv::Far::TopologyRefiner;
 
-std::string meshPath(const std::string& shape) { return std::string(OSDG2_MESH_DIR) + "/" + shape + ".obj"; }
+using osdg2::test::meshPath;
 
 Mesh parse(const std::string& text, const std::string& name = "bad.obj") {
     std::istringstream in(text);
@@ -63,6 +65,37 @@ const std::set<std::string> expectedToThrow = {
     "catmark_nonman_quadpole360",
 };
 
+// Every patch of `table` at two points, where it is regular, against
+// OpenSubdiv's own evaluation of the same cage (relative to the diagonal),
+// and the same points on the next ptex face (the negative control).
+struct Surfaces {
+    int compared = 0;
+    double worst = 0, worstOnWrongFace = 0;
+    bool finite = true;
+};
+
+Surfaces compareRegularPatches(const osdg2::far::PatchTable& table, const std::vector<Eigen::Vector3d>& points,
+                               const osdg2::test::FarReference& reference, double diagonal) {
+    Surfaces result;
+    for (int p = 0; p < table.GetNumPatches(); ++p) {
+        for (const auto& [s, t] : {std::pair{0.5, 0.5}, std::pair{0.2, 0.7}}) {
+            double u = s, v = t;
+            table.GetPatch(p).param.Unnormalize(u, v);
+            const auto sample = osdg2::osd::evaluate(table, points, p, u, v);
+            result.finite = result.finite && sample.position.allFinite() && sample.du.allFinite() && sample.dvv.allFinite();
+            if (table.GetPatch(p).kind != osdg2::far::PatchKind::Regular) continue;
+            const int face = table.GetPatch(p).param.GetFaceId();
+            osdg2::test::FarReference::Sample expected, other;
+            if (!reference.evaluateRegular(face, u, v, expected)) continue;
+            result.worst = std::max(result.worst, (sample.position - expected.position).norm() / diagonal);
+            ++result.compared;
+            if (reference.evaluateRegular((face + 1) % table.GetNumPtexFaces(), u, v, other))
+                result.worstOnWrongFace = std::max(result.worstOnWrongFace, (sample.position - other.position).norm() / diagonal);
+        }
+    }
+    return result;
+}
+
 TEST(MeshShapes, EveryShapeRefinesOrThrowsNamingTheFile) {
     std::vector<std::filesystem::path> files;
     for (const auto& entry : std::filesystem::directory_iterator(OSDG2_MESH_DIR))
@@ -71,6 +104,7 @@ TEST(MeshShapes, EveryShapeRefinesOrThrowsNamingTheFile) {
     ASSERT_EQ(files.size(), 87u);  // the 87 catmark_* regression shapes
 
     std::set<std::string> thrown;
+    int compared = 0;
     for (const auto& file : files) {
         const std::string path = file.string();
         SCOPED_TRACE(path);
@@ -83,16 +117,21 @@ TEST(MeshShapes, EveryShapeRefinesOrThrowsNamingTheFile) {
             EXPECT_EQ(refiner->GetNumLevels(), 3);
             EXPECT_GT(refiner->GetLevel(2).GetNumFaces(), refiner->GetLevel(0).GetNumFaces());
             // The G2 patch table builds on every shape that reads (fallbacks
-            // where the caps do not apply) and evaluates to finite points.
-            const auto table = osdg2::far::PatchTableFactory::Create(*osdg2::far::createTopologyRefiner(mesh));
+            // where the caps do not apply; one isolation level, 2, as this is
+            // about reading) and its regular patches are OpenSubdiv's surface.
+            const auto table = osdg2::far::PatchTableFactory::Create(*osdg2::far::createTopologyRefiner(mesh),
+                                                                     osdg2::test::atLevel(2));
             ASSERT_GT(table->GetNumPatches(), 0);
             const auto points = osdg2::osd::controlPoints(*table, mesh.positions);
-            for (int p = 0; p < table->GetNumPatches(); p += std::max(1, table->GetNumPatches() / 50)) {
-                double u = 0.5, v = 0.5;
-                table->GetPatch(p).param.Unnormalize(u, v);
-                const auto sample = osdg2::osd::evaluate(*table, points, p, u, v);
-                EXPECT_TRUE(sample.position.allFinite() && sample.du.allFinite() && sample.dvv.allFinite()) << p;
-            }
+            const osdg2::test::FarReference reference(mesh, mesh.positions, 2, 2);
+            const double diagonal = osdg2::test::diagonalOf(mesh.positions);
+            const Surfaces surfaces = compareRegularPatches(*table, points, reference, diagonal);
+            EXPECT_GT(surfaces.compared, 0);
+            EXPECT_LE(surfaces.worst, 1e-12);
+            EXPECT_TRUE(surfaces.finite);
+            // Negative control: the neighbouring ptex face's surface is not it.
+            if (table->GetNumPtexFaces() > 1) EXPECT_GT(surfaces.worstOnWrongFace, 1e-6) << surfaces.compared;
+            ++compared;
         } catch (const InputError& error) {
             const std::string message = error.what();
             EXPECT_EQ(message.rfind(path + ":", 0), 0u) << message;
@@ -102,6 +141,7 @@ TEST(MeshShapes, EveryShapeRefinesOrThrowsNamingTheFile) {
         }
     }
     EXPECT_EQ(thrown, expectedToThrow);
+    EXPECT_EQ(compared + static_cast<int>(thrown.size()), 87);
 }
 
 TEST(MeshShapes, CubeHasEightValenceThreeVertices) {

@@ -3,6 +3,8 @@
 // Gregory table as the negative control; the regular patches equal
 // OpenSubdiv's; closed meshes are watertight; the stencil table feeds
 // Osd::CpuEvaluator unchanged.
+#include "built.h"
+
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
 #include "osdg2/osd/cpu_evaluator.h"
@@ -26,37 +28,15 @@ namespace Far = OpenSubdiv::Far;
 
 namespace {
 
-far::Mesh shape(const std::string& name) { return far::readObj(std::string(OSDG2_MESH_DIR) + "/" + name + ".obj"); }
-
-struct Built {
-    far::Mesh mesh;
-    std::unique_ptr<Far::TopologyRefiner> refiner;
-    std::unique_ptr<far::PatchTable> table;
-};
+using test::Built;
+using test::shape;
 
 // With its topology, for the continuity measurements.
-Built build(far::Mesh mesh, far::PatchTableOptions options = {}) {
-    options.keepTopology = true;
-    Built built;
-    built.mesh = std::move(mesh);
-    built.refiner = far::createTopologyRefiner(built.mesh);
-    built.table = far::PatchTableFactory::Create(*built.refiner, options);
-    return built;
+Built buildWithTopology(far::Mesh mesh, far::PatchTableOptions options = {}) {
+    return test::build(std::move(mesh), test::keepTopology(options));
 }
 
-far::Mesh jittered(far::Mesh mesh, unsigned seed, double amount) {
-    std::mt19937 generator(seed);
-    std::uniform_real_distribution<double> uniform(-amount, amount);
-    for (Eigen::Vector3d& p : mesh.positions) p += Eigen::Vector3d(uniform(generator), uniform(generator), uniform(generator));
-    mesh.name += " (jittered)";
-    return mesh;
-}
-
-int count(const far::PatchTable& table, far::PatchKind kind) {
-    int total = 0;
-    for (int p = 0; p < table.GetNumPatches(); ++p) total += table.GetPatch(p).kind == kind;
-    return total;
-}
+int count(const far::PatchTable& table, far::PatchKind kind) { return test::countPatches(table, kind); }
 
 // === G2 across every edge touching a biseptic patch
 
@@ -67,14 +47,14 @@ class G2OnShapes : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(G2OnShapes, BisepticEdgesAreG2AndGregoryEdgesAreNot) {
     const char* name = GetParam();
-    const Built g2 = build(shape(name));
+    const Built g2 = buildWithTopology(shape(name));
     ASSERT_GT(count(*g2.table, far::PatchKind::Biseptic), 0);
     const osd::EdgeGap gap = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic);
     far::PatchTableOptions gregoryOptions;
     gregoryOptions.g2EndCaps = false;
     gregoryOptions.isolationLevel = g2.table->GetIsolationLevel();
     gregoryOptions.secondaryLevel = g2.table->GetSecondaryLevel();
-    const Built gregory = build(shape(name), gregoryOptions);
+    const Built gregory = buildWithTopology(shape(name), gregoryOptions);
     ASSERT_EQ(count(*gregory.table, far::PatchKind::Biseptic), 0);
     const osd::EdgeGap baseline =
         osd::measureEdgeContinuity(*gregory.table, gregory.mesh.positions, far::PatchKind::Gregory);
@@ -103,7 +83,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, G2OnShapes,
 TEST(G2OnJitteredMeshes, RandomCagesStayG2) {
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_xord_interior", "catmark_nonquads"})
         for (unsigned seed = 1; seed <= 2; ++seed) {
-            const Built g2 = build(jittered(shape(name), seed, 0.05));
+            const Built g2 = buildWithTopology(test::jittered(shape(name), seed, 0.05));
             const osd::EdgeGap gap = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic);
             SCOPED_TRACE(std::string(name) + " seed " + std::to_string(seed));
             std::printf("[ %-22s ] jittered, seed %u: %d biseptic edges, curvature gap %.2e\n", name, seed, gap.edges,
@@ -118,7 +98,7 @@ TEST(G2OnJitteredMeshes, RandomCagesStayG2) {
 // the surface of a cage far from the origin is the moved surface.
 TEST(PatchTable, EveryStencilRowSumsToOne) {
     for (const char* name : {"catmark_cube", "catmark_car", "catmark_bishop", "catmark_pole64", "catmark_nonquads"}) {
-        const Built g2 = build(shape(name));
+        const Built g2 = test::build(shape(name));
         const far::StencilTable& stencils = g2.table->GetControlPointStencilTable();
         double worst = 0.0;
         for (int s = 0; s < stencils.GetNumStencils(); ++s) {
@@ -131,47 +111,53 @@ TEST(PatchTable, EveryStencilRowSumsToOne) {
     }
 }
 
+// Every cap variant is G2 across every biseptic edge, and the measurement
+// reaches them all: as many edges as the same table's Gregory end caps have.
+// Negative controls: with the caps disabled there is no biseptic edge to
+// measure, and the Gregory edges themselves fail the bound.
 TEST(G2OnShapes, EveryVariantIsG2) {
+    const auto isG2 = [](const osd::EdgeGap& gap, int edges) {
+        return gap.edges > 0 && gap.edges == edges && gap.curvature <= 1e-9 && gap.normalAngle <= 1e-9;
+    };
+    far::PatchTableOptions disabled;
+    disabled.g2EndCaps = false;
+    const Built gregory = buildWithTopology(shape("catmark_toroidal_tet"), disabled);
+    const osd::EdgeGap gregoryEdges =
+        osd::measureEdgeContinuity(*gregory.table, gregory.mesh.positions, far::PatchKind::Gregory);
+    ASSERT_GT(gregoryEdges.edges, 0);
+    std::set<std::vector<double>> tables;  // the variant reaches the table: three different ones
     for (auto variant : {stencil::Variant::Loop04, stencil::Variant::Fair, stencil::Variant::FairLimit}) {
         far::PatchTableOptions options;
         options.variant = variant;
-        const Built g2 = build(shape("catmark_toroidal_tet"), options);
+        options.isolationLevel = gregory.table->GetIsolationLevel();
+        options.secondaryLevel = gregory.table->GetSecondaryLevel();
+        const Built g2 = buildWithTopology(shape("catmark_toroidal_tet"), options);
         const osd::EdgeGap gap = osd::measureEdgeContinuity(*g2.table, g2.mesh.positions, far::PatchKind::Biseptic);
-        EXPECT_LE(gap.curvature, 1e-9) << stencil::variantName(variant);
+        std::printf("[ %-10s ] %d biseptic edges (Gregory table: %d), curvature gap %.2e, normal %.2e\n",
+                    stencil::variantName(variant), gap.edges, gregoryEdges.edges, gap.curvature, gap.normalAngle);
+        EXPECT_TRUE(isG2(gap, gregoryEdges.edges)) << stencil::variantName(variant);
+        tables.insert(g2.table->GetControlPointStencilTable().weights);
     }
+    EXPECT_EQ(tables.size(), 3u);
+    const osd::EdgeGap none = osd::measureEdgeContinuity(*gregory.table, gregory.mesh.positions, far::PatchKind::Biseptic);
+    EXPECT_EQ(none.edges, 0);
+    EXPECT_FALSE(isG2(none, gregoryEdges.edges));
+    EXPECT_FALSE(isG2(gregoryEdges, gregoryEdges.edges));
 }
 
 // === Away from extraordinary vertices the surface is OpenSubdiv's
 
 TEST(PatchTable, RegularPatchesEqualOpenSubdiv) {
     for (const char* name : {"catmark_cube", "catmark_car", "catmark_pole8", "catmark_nonquads"}) {
-        const Built g2 = build(shape(name));
+        const Built g2 = test::build(shape(name), std::string(name) == "catmark_car" ? test::atLevel(2) : far::PatchTableOptions{});
         // OpenSubdiv on its own: same isolation, its stencils, its evaluation.
-        std::unique_ptr<Far::TopologyRefiner> refiner = far::createTopologyRefiner(g2.mesh);
-        Far::PatchTableFactory::Options options(g2.table->GetIsolationLevel());
-        options.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
-        options.SetPatchPrecision<double>();
-        refiner->RefineAdaptive(options.GetRefineAdaptiveOptions());
-        std::unique_ptr<const Far::PatchTable> osdTable(Far::PatchTableFactory::Create(*refiner, options));
-        Far::StencilTableFactoryReal<double>::Options stencilOptions;
-        stencilOptions.generateIntermediateLevels = true;
-        std::unique_ptr<const Far::StencilTableReal<double>> stencils(
-            Far::StencilTableFactoryReal<double>::Create(*refiner, stencilOptions));
-        const int numBase = refiner->GetLevel(0).GetNumVertices();
-        std::vector<Eigen::Vector3d> vertices(numBase + stencils->GetNumStencils());
-        for (int v = 0; v < numBase; ++v) vertices[v] = g2.mesh.positions[v];
-        for (int s = 0; s < stencils->GetNumStencils(); ++s) {
-            vertices[numBase + s].setZero();
-            for (int e = stencils->GetOffsets()[s]; e < stencils->GetOffsets()[s] + stencils->GetSizes()[s]; ++e)
-                vertices[numBase + s] += stencils->GetWeights()[e] * g2.mesh.positions[stencils->GetControlIndices()[e]];
-        }
-        Far::PatchMap osdMap(*osdTable);
+        const test::FarReference reference(g2.mesh, g2.mesh.positions, g2.table->GetIsolationLevel(),
+                                           g2.table->GetSecondaryLevel());
         const std::vector<Eigen::Vector3d> points = osd::controlPoints(*g2.table, g2.mesh.positions);
         const far::PatchMap map(*g2.table);
         std::mt19937 generator(3);
         std::uniform_real_distribution<double> uniform(0.0, 1.0);
-        Eigen::AlignedBox3d box;
-        for (const auto& p : g2.mesh.positions) box.extend(p);
+        const double diagonal = test::diagonalOf(g2.mesh.positions);
         double worst = 0.0;
         int compared = 0;
         for (int sample = 0; sample < 4000; ++sample) {
@@ -179,19 +165,11 @@ TEST(PatchTable, RegularPatchesEqualOpenSubdiv) {
             const double u = uniform(generator), v = uniform(generator);
             const int patch = map.FindPatch(face, u, v);
             if (patch < 0 || g2.table->GetPatch(patch).kind != far::PatchKind::Regular) continue;
-            const Far::PatchTable::PatchHandle* handle = osdMap.FindPatch(face, u, v);
-            ASSERT_NE(handle, nullptr);
-            double w[16], du[16], dv[16];
-            osdTable->EvaluateBasis(*handle, u, v, w, du, dv);
-            const Far::ConstIndexArray cvs = osdTable->GetPatchVertices(*handle);
-            Eigen::Vector3d expected = Eigen::Vector3d::Zero(), expectedDu = Eigen::Vector3d::Zero();
-            for (int k = 0; k < 16; ++k) {
-                expected += w[k] * vertices[cvs[k]];
-                expectedDu += du[k] * vertices[cvs[k]];
-            }
+            test::FarReference::Sample expected;
+            ASSERT_TRUE(reference.evaluateRegular(face, u, v, expected));
             const osd::LimitSample got = osd::evaluate(*g2.table, points, patch, u, v);
-            worst = std::max({worst, (got.position - expected).norm() / box.diagonal().norm(),
-                              (got.du - expectedDu).norm() / std::max(1.0, expectedDu.norm())});
+            worst = std::max({worst, (got.position - expected.position).norm() / diagonal,
+                              (got.du - expected.du).norm() / std::max(1.0, expected.du.norm())});
             ++compared;
         }
         std::printf("[ %s ] %d regular samples, worst difference from OpenSubdiv %.2e\n", name, compared, worst);
@@ -212,7 +190,7 @@ TEST(PatchTable, ClosedMeshesAreWatertight) {
         far::PatchTableOptions options;
         if (std::string(name) == "catmark_car") options.isolationLevel = 2;
         if (std::string(name) == "catmark_bishop") options.isolationLevel = 3;
-        const Built g2 = build(shape(name), options);
+        const Built g2 = test::build(shape(name), options);
         const std::vector<Eigen::Vector3d> points = osd::controlPoints(*g2.table, g2.mesh.positions);
         Eigen::AlignedBox3d box;
         for (const auto& p : g2.mesh.positions) box.extend(p);
@@ -272,20 +250,20 @@ TEST(PatchTable, ClosedMeshesAreWatertight) {
 // === Coverage, stencils, options
 
 TEST(PatchTable, ReportsCoverageAndFallbackReasons) {
-    const Built cube = build(shape("catmark_cube"));
+    const Built cube = test::build(shape("catmark_cube"));
     EXPECT_EQ(cube.table->GetIsolationLevel(), 2);
     EXPECT_EQ(count(*cube.table, far::PatchKind::Biseptic), 24);
     EXPECT_EQ(count(*cube.table, far::PatchKind::Gregory), 0);
     for (const auto& c : cube.table->GetCoverage()) EXPECT_TRUE(c.covered) << c.reason;
 
-    const Built nonquads = build(shape("catmark_nonquads"));
+    const Built nonquads = test::build(shape("catmark_nonquads"));
     EXPECT_EQ(nonquads.table->GetIsolationLevel(), 3);  // face centres sit two diagonals away at level 2
 
     // One isolation level for every feature (2): the car's creases (sharpness
     // 6) are still sharp there, and their vertices fall back with the reason.
     far::PatchTableOptions shallow;
     shallow.isolationLevel = 2;
-    const Built car = build(shape("catmark_car"), shallow);
+    const Built car = test::build(shape("catmark_car"), shallow);
     EXPECT_EQ(car.table->GetSecondaryLevel(), 2);
     int covered = 0, creases = 0;
     for (const auto& c : car.table->GetCoverage()) {
@@ -308,7 +286,7 @@ TEST(PatchTable, SemiSharpCreasesAreIsolatedUntilTheyDecay) {
         int isolation, secondary;
     };
     for (const Case& c : {Case{"catmark_car", 6, 2}, Case{"catmark_bishop", 6, 3}, Case{"catmark_rook", 8, 3}}) {
-        const Built built = build(shape(c.name));
+        const Built built = test::build(shape(c.name));
         EXPECT_EQ(built.table->GetIsolationLevel(), c.isolation) << c.name;
         EXPECT_EQ(built.table->GetSecondaryLevel(), c.secondary) << c.name;
         int deep = 0;
@@ -324,7 +302,7 @@ TEST(PatchTable, SemiSharpCreasesAreIsolatedUntilTheyDecay) {
     far::PatchTableOptions shortOfDecay;
     shortOfDecay.isolationLevel = 5;
     shortOfDecay.secondaryLevel = 2;
-    const Built car = build(shape("catmark_car"), shortOfDecay);
+    const Built car = test::build(shape("catmark_car"), shortOfDecay);
     EXPECT_GT(count(*car.table, far::PatchKind::Gregory), 0);
 }
 
@@ -332,7 +310,7 @@ TEST(PatchTable, SemiSharpCreasesAreIsolatedUntilTheyDecay) {
 // centre), so a valence-n cap has 56n + 1 distinct points instead of 64n.
 TEST(PatchTable, CapsShareTheirCommonBoundaryPoints) {
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_lefthanded"}) {
-        const Built built = build(shape(name));
+        const Built built = test::build(shape(name));
         const far::PatchTable& table = *built.table;
         std::set<int> points;
         int expected = 0;
@@ -360,7 +338,7 @@ TEST(PatchTable, TablesOnlyWithoutTopologyAreTheSame) {
         const auto refiner = far::createTopologyRefiner(mesh);
         table = far::PatchTableFactory::Create(*refiner, lean);
     }  // the caller's refiner is gone; the table must not refer to it
-    const Built full = build(mesh);
+    const Built full = buildWithTopology(mesh);
     const far::StencilTable& a = table->GetControlPointStencilTable();
     const far::StencilTable& b = full.table->GetControlPointStencilTable();
     EXPECT_EQ(a.indices, b.indices);
@@ -384,7 +362,7 @@ TEST(PatchTable, TablesOnlyWithoutTopologyAreTheSame) {
 }
 
 TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
-    const Built car = build(shape("catmark_pole8"));
+    const Built car = test::build(shape("catmark_pole8"));
     const far::StencilTable& stencils = car.table->GetControlPointStencilTable();
     std::vector<float> base;
     for (const auto& p : car.mesh.positions)
@@ -435,7 +413,7 @@ TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
 // composed stage, and the local points really are read from the first stage.
 TEST(PatchTable, TwoStagesEqualTheBaseCageStencils) {
     for (const char* name : {"catmark_cube", "catmark_car", "catmark_pole64", "catmark_nonquads", "catmark_helmet"}) {
-        const Built built = build(shape(name));
+        const Built built = test::build(shape(name));
         const far::StencilTable& stencils = built.table->GetControlPointStencilTable();
         ASSERT_GT(stencils.numLocalPoints, 0) << name;
         const far::StencilTable single = far::baseCageStencils(stencils);
@@ -467,7 +445,7 @@ TEST(PatchTable, TwoStagesEqualTheBaseCageStencils) {
 }
 
 TEST(PatchTable, EvalPatchesFloatMatchesDouble) {
-    const Built built = build(shape("catmark_cube"));
+    const Built built = test::build(shape("catmark_cube"));
     const std::vector<Eigen::Vector3d> points = osd::controlPoints(*built.table, built.mesh.positions);
     std::vector<double> src;
     for (const auto& p : points)
@@ -510,7 +488,7 @@ TEST(PatchTable, EvalPatchesFloatMatchesDouble) {
 TEST(PatchTable, RejectsTheProxyVariant) {
     far::PatchTableOptions options;
     options.variant = stencil::Variant::Proxy;
-    EXPECT_THROW(build(shape("catmark_cube"), options), std::invalid_argument);
+    EXPECT_THROW(test::build(shape("catmark_cube"), options), std::invalid_argument);
 }
 
 }  // namespace

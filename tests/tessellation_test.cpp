@@ -25,10 +25,6 @@ namespace {
 using test::Built;
 using test::diagonalOf;
 
-Built build(const std::string& name, far::PatchTableOptions options = {}) {
-    return test::build(test::shape(name), options);
-}
-
 int transitionEdges(const far::PatchTable& table) {
     int edges = 0;
     for (int p = 0; p < table.GetNumPatches(); ++p)
@@ -58,7 +54,7 @@ const char* const kClosedShapes[] = {"catmark_pyramid", "catmark_toroidal_tet", 
 
 TEST(TessellationPattern, WatertightAtTransitionEdgesOnClosedShapes) {
     for (const char* name : kClosedShapes) {
-        const Built built = build(name);
+        const Built built = test::build(test::shape(name));
         const far::PatchTable& table = *built.table;
         ASSERT_GT(transitionEdges(table), 0) << name << " has no T-junctions to test";
         for (const int samples : {2, 3, 5}) {
@@ -81,7 +77,7 @@ TEST(TessellationPattern, WatertightAtTransitionEdgesOnClosedShapes) {
 }
 
 TEST(TessellationPattern, LayoutAndOrientation) {
-    const Built built = build("catmark_pyramid");
+    const Built built = test::build(test::shape("catmark_pyramid"));
     const far::PatchTable& table = *built.table;
     constexpr int kSamples = 4;
     const osd::TessellationPattern pattern = osd::tessellationPattern(table, kSamples);
@@ -123,7 +119,7 @@ TEST(TessellationPattern, LayoutAndOrientation) {
 }
 
 TEST(TessellationPattern, SamplesAreTheEvaluatorsLimitPoints) {
-    const Built built = build("catmark_toroidal_tet");
+    const Built built = test::build(test::shape("catmark_toroidal_tet"));
     const far::PatchTable& table = *built.table;
     const osd::CpuTessellation tessellation = osd::tessellate(table, built.mesh.positions, 3);
     const std::vector<Eigen::Vector3d> points = osd::controlPoints(table, built.mesh.positions);

@@ -2,6 +2,8 @@
 // modes differ, split view), golden images, and the window path under
 // xvfb-run. Regenerate the golden images with
 //   OSDG2_UPDATE_GOLDEN=1 build/bin/viewer_test --gtest_filter='*Golden*'
+#include "run_tool.h"
+
 #include <gtest/gtest.h>
 
 #define STB_IMAGE_IMPLEMENTATION
@@ -22,14 +24,11 @@ const std::string kMeshDir = OSDG2_MESH_DIR;
 // and its creases' full depth (level 6) takes eight times the patches.
 const std::string kGoldenDir = OSDG2_GOLDEN_DIR;
 
-struct Result {
-    int status = -1;
-    std::string output;
-};
+using osdg2::test::ToolRun;
 
 // Runs a shell command with lavapipe selected (unless the caller chose a
 // driver), stderr folded into the output.
-Result run(const std::string& command) {
+ToolRun run(const std::string& command) {
     if (!std::getenv("VK_ICD_FILENAMES") && !std::getenv("VK_DRIVER_FILES"))
         setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
     // In the ASan build the viewer would report the allocations of the Vulkan
@@ -42,15 +41,7 @@ Result run(const std::string& command) {
         return true;
     }();
     (void)leakCheckOff;
-    const std::string environment = "ASAN_OPTIONS=\"$OSDG2_VIEWER_ASAN_OPTIONS\" ";
-    Result result;
-    FILE* pipe = popen((environment + command + " 2>&1").c_str(), "r");
-    if (!pipe) return result;
-    char buffer[4096];
-    while (std::fgets(buffer, sizeof(buffer), pipe)) result.output += buffer;
-    const int status = pclose(pipe);
-    result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return result;
+    return osdg2::test::runCommand("ASAN_OPTIONS=\"$OSDG2_VIEWER_ASAN_OPTIONS\" " + command);
 }
 
 struct Image {
@@ -73,15 +64,38 @@ std::string temporaryPath(const std::string& name) {
     return (std::filesystem::temp_directory_path() / ("osdg2_viewer_test_" + std::to_string(::getpid()) + "_" + name)).string();
 }
 
-// Renders `args` into a PNG of the given size and reads it back.
-Image screenshot(const std::string& args, const std::string& name, int width = 160, int height = 120) {
+// Renders `args` into a PNG of the given size and reads it back; the
+// viewer's output in `log` when asked, `environment` before the command.
+Image screenshot(const std::string& args, const std::string& name, int width = 160, int height = 120,
+                 std::string* log = nullptr, const std::string& environment = "") {
     const std::string path = temporaryPath(name + ".png");
-    const Result result = run(kViewer + " " + args + " --screenshot " + path + " --size " + std::to_string(width) + "x" +
-                              std::to_string(height));
-    EXPECT_EQ(result.status, 0) << result.output;
+    const ToolRun result = run(environment + kViewer + " " + args + " --screenshot " + path + " --size " +
+                               std::to_string(width) + "x" + std::to_string(height));
+    EXPECT_EQ(result.exitCode, 0) << result.output;
+    if (log) *log = result.output;
     Image image = readPng(path);
     std::filesystem::remove(path);
     return image;
+}
+
+// At most this share of the pixels may be off by more than 16/255 (golden
+// images, and pictures that should be the same).
+constexpr double kGoldenTolerance = 0.01;
+
+// The golden-image measure: the share of pixels whose largest channel
+// differs by more than 16/255, comparing a(x, y) with b(x + dx, y + dy) where
+// both exist (dx, dy: the one-pixel-shift negative control).
+double shareOfPixelsOff(const Image& a, const Image& b, int dx = 0, int dy = 0) {
+    if (a.width != b.width || a.height != b.height || a.rgb.empty()) return 1.0;
+    std::size_t off = 0, compared = 0;
+    for (int y = std::max(0, -dy); y < a.height - std::max(0, dy); ++y)
+        for (int x = std::max(0, -dx); x < a.width - std::max(0, dx); ++x) {
+            int largest = 0;
+            for (int c = 0; c < 3; ++c) largest = std::max(largest, std::abs(int(a.at(x, y)[c]) - int(b.at(x + dx, y + dy)[c])));
+            off += largest > 16;
+            ++compared;
+        }
+    return static_cast<double>(off) / static_cast<double>(compared);
 }
 
 // Mean absolute difference per channel (0..255) over a region of columns.
@@ -160,21 +174,56 @@ TEST(ViewerScreenshot, OverlaysAndFocusChangeTheImage) {
     EXPECT_GT(coverage(focused), 0.5);  // close up: the surface fills most of the view
 }
 
+// The viewer says which tessellator drew the picture; "vulkan" only when the
+// compute context opened (otherwise it notes the fallback and draws with the CPU).
+bool tessellatedOnVulkan(const std::string& log) {
+    return log.find("tessellator vulkan on ") != std::string::npos &&
+           log.find("tessellating on the CPU") == std::string::npos;
+}
+
 TEST(ViewerScreenshot, CpuAndVulkanTessellatorsAgree) {
     // One tessellation pattern (watertight at the bishop's T-junctions),
-    // evaluated by osd::tessellate or the compute shaders: the same picture.
+    // evaluated by osd::tessellate or the compute shaders: the same picture,
+    // and the Vulkan one really from the compute shaders.
     const std::string args = kMeshDir + "/catmark_bishop.obj --level 3 --up z --shading mean --range 8 --tess 6";
-    const Image cpu = screenshot(args + " --tessellator cpu", "tessellator_cpu");
-    const Image vulkan = screenshot(args + " --tessellator vulkan", "tessellator_vulkan");
+    std::string cpuLog, vulkanLog, fallbackLog;
+    const Image cpu = screenshot(args + " --tessellator cpu", "tessellator_cpu", 160, 120, &cpuLog);
+    const Image vulkan = screenshot(args + " --tessellator vulkan", "tessellator_vulkan", 160, 120, &vulkanLog);
     EXPECT_GT(coverage(cpu), 0.08);
-    EXPECT_LT(meanAbsDifference(cpu, vulkan), 0.5);
+    EXPECT_TRUE(tessellatedOnVulkan(vulkanLog)) << vulkanLog;
+    EXPECT_FALSE(tessellatedOnVulkan(cpuLog)) << cpuLog;
+    EXPECT_LE(shareOfPixelsOff(cpu, vulkan), kGoldenTolerance);
+    // Negative control: a compute device that does not exist forces the CPU
+    // fallback, which the check above must catch (the picture is the same).
+    const Image fallback = screenshot(args + " --tessellator vulkan", "tessellator_fallback", 160, 120, &fallbackLog,
+                                      "OSDG2_VK_DEVICE=no-such-device ");
+    EXPECT_NE(fallbackLog.find("tessellating on the CPU"), std::string::npos) << fallbackLog;
+    EXPECT_FALSE(tessellatedOnVulkan(fallbackLog)) << fallbackLog;
+    EXPECT_LE(shareOfPixelsOff(cpu, fallback), kGoldenTolerance);
+}
+
+// The screenshot is written whole or not at all: a read-only folder, a full
+// disk, an occupied name each give one line naming the PNG and exit 1, and
+// leave nothing behind.
+TEST(ViewerScreenshot, FailedWriteLeavesNoFile) {
+    if (!std::getenv("VK_ICD_FILENAMES") && !std::getenv("VK_DRIVER_FILES"))
+        setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+    const std::string command = "ASAN_OPTIONS=detect_leaks=0 " + kViewer + " --shading zebra --size 320x240 --screenshot {out}";
+    for (const osdg2::test::FailingFolder kind :
+         {osdg2::test::FailingFolder::ReadOnly, osdg2::test::FailingFolder::Full, osdg2::test::FailingFolder::Occupied})
+        osdg2::test::expectCleanFailure(osdg2::test::runWithFailingFolder(kind, command, "shot.png"), kind,
+                                        "screenshot, folder kind " + std::to_string(static_cast<int>(kind)));
+    const std::string path = temporaryPath("written.png");
+    EXPECT_EQ(run(kViewer + " --shading zebra --size 320x240 --screenshot " + path).exitCode, 0);
+    EXPECT_GT(std::filesystem::file_size(path), 8192u);  // larger than the full disk
+    std::filesystem::remove(path);
 }
 
 TEST(ViewerScreenshot, BadArgumentsExit2) {
-    EXPECT_EQ(run(kViewer + " --shading nope --screenshot /dev/null").status, 2);
-    EXPECT_EQ(run(kViewer + " --size 10 --screenshot /dev/null").status, 2);
-    EXPECT_EQ(run(kViewer + " --camera 1,2 --screenshot /dev/null").status, 2);
-    EXPECT_EQ(run(kViewer + " /nonexistent.obj --screenshot /tmp/x.png").status, 1);
+    EXPECT_EQ(run(kViewer + " --shading nope --screenshot /dev/null").exitCode, 2);
+    EXPECT_EQ(run(kViewer + " --size 10 --screenshot /dev/null").exitCode, 2);
+    EXPECT_EQ(run(kViewer + " --camera 1,2 --screenshot /dev/null").exitCode, 2);
+    EXPECT_EQ(run(kViewer + " /nonexistent.obj --screenshot /tmp/x.png").exitCode, 1);
 }
 
 // === Golden images (160x120, tests/golden)
@@ -195,17 +244,23 @@ TEST(ViewerGolden, MatchWithinTolerance) {
     for (const Golden& golden : goldens) {
         const std::string path = kGoldenDir + "/" + golden.name + ".png";
         if (update) {
-            const Result result = run(kViewer + " " + golden.args + " --screenshot " + path + " --size 160x120");
-            EXPECT_EQ(result.status, 0) << result.output;
+            const ToolRun result = run(kViewer + " " + golden.args + " --screenshot " + path + " --size 160x120");
+            EXPECT_EQ(result.exitCode, 0) << result.output;
             std::printf("updated %s\n", path.c_str());
             continue;
         }
         const Image expected = readPng(path);
         ASSERT_FALSE(expected.rgb.empty()) << "missing " << path << " (OSDG2_UPDATE_GOLDEN=1 regenerates it)";
         const Image actual = screenshot(golden.args, golden.name);
-        // Tolerance: rasterization details (driver, LLVM version) move edge
-        // pixels; a change of shading or camera moves far more.
-        EXPECT_LT(meanAbsDifference(expected, actual), 3.0) << golden.name;
+        // Rasterization details (driver, LLVM version) move a few edge
+        // pixels; a camera moved by one pixel moves every edge and stripe.
+        const double share = shareOfPixelsOff(expected, actual);
+        const double shifted[4] = {shareOfPixelsOff(expected, actual, 1, 0), shareOfPixelsOff(expected, actual, -1, 0),
+                                   shareOfPixelsOff(expected, actual, 0, 1), shareOfPixelsOff(expected, actual, 0, -1)};
+        std::printf("[ %-24s ] pixels off by more than 16/255: %.4f; shifted by one pixel: %.4f %.4f %.4f %.4f\n",
+                    golden.name, share, shifted[0], shifted[1], shifted[2], shifted[3]);
+        EXPECT_LE(share, kGoldenTolerance) << golden.name;
+        for (double control : shifted) EXPECT_GT(control, kGoldenTolerance) << golden.name << ": one pixel shift";
     }
 }
 
@@ -213,36 +268,36 @@ TEST(ViewerGolden, MatchWithinTolerance) {
 
 TEST(ViewerWindow, OpensRendersAndClosesUnderXvfb) {
     const bool ci = std::getenv("CI") && std::string(std::getenv("CI")) == "true";
-    if (run("command -v xvfb-run").status != 0) {
+    if (run("command -v xvfb-run").exitCode != 0) {
         if (ci) FAIL() << "xvfb-run is missing and CI=true";
         GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb xauth)";
     }
-    const Result result =
+    const ToolRun result =
         run("xvfb-run -a -s '-screen 0 1280x1024x24' " + kViewer + " --frames 8 --size 640x480 --shading zebra --compare gregory");
-    EXPECT_EQ(result.status, 0) << result.output;
+    EXPECT_EQ(result.exitCode, 0) << result.output;
     EXPECT_NE(result.output.find("average frame time"), std::string::npos) << result.output;
-    const Result animated = run("xvfb-run -a -s '-screen 0 1280x1024x24' " + kViewer + " --frames 4 --animate --tess 4");
-    EXPECT_EQ(animated.status, 0) << animated.output;
+    const ToolRun animated = run("xvfb-run -a -s '-screen 0 1280x1024x24' " + kViewer + " --frames 4 --animate --tess 4");
+    EXPECT_EQ(animated.exitCode, 0) << animated.output;
 }
 
 // Both paths under VK_LAYER_KHRONOS_validation: exit 4 and an
 // "osdg2-viewer: validation:" line on any validation message.
 TEST(ViewerValidation, NoValidationErrorsOffscreenAndInAWindow) {
     const bool ci = std::getenv("CI") && std::string(std::getenv("CI")) == "true";
-    const Result offscreen = run(kViewer + " --validate --shading zebra --compare gregory --cage --markers"
+    const ToolRun offscreen = run(kViewer + " --validate --shading zebra --compare gregory --cage --markers"
                                  " --size 320x200 --screenshot " + ::testing::TempDir() + "validated.png");
     if (offscreen.output.find("is not installed") != std::string::npos) {
         if (ci) FAIL() << "VK_LAYER_KHRONOS_validation is missing and CI=true: " << offscreen.output;
         GTEST_SKIP() << "VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers)";
     }
-    EXPECT_EQ(offscreen.status, 0) << offscreen.output;
+    EXPECT_EQ(offscreen.exitCode, 0) << offscreen.output;
     EXPECT_EQ(offscreen.output.find("validation:"), std::string::npos) << offscreen.output;
-    if (run("command -v xvfb-run").status != 0) {
+    if (run("command -v xvfb-run").exitCode != 0) {
         if (ci) FAIL() << "xvfb-run is missing and CI=true";
         GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb xauth)";
     }
-    const Result window = run("xvfb-run -a -s '-screen 0 1280x1024x24' " + kViewer + " --validate --frames 4 --size 640x480");
-    EXPECT_EQ(window.status, 0) << window.output;
+    const ToolRun window = run("xvfb-run -a -s '-screen 0 1280x1024x24' " + kViewer + " --validate --frames 4 --size 640x480");
+    EXPECT_EQ(window.exitCode, 0) << window.output;
     EXPECT_EQ(window.output.find("validation:"), std::string::npos) << window.output;
 }
 

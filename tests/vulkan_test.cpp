@@ -4,6 +4,7 @@
 // set by CTest); without a device the tests skip and say why, except under
 // CI=true, where they fail.
 #include "built.h"
+#include "run_tool.h"
 #include "osdg2/far/export_table.h"
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
@@ -75,12 +76,6 @@ std::shared_ptr<vk::Context> context(std::string& why) {
 
 using test::Built;
 using test::diagonalOf;
-
-// With its topology, for the continuity test (osd::sharedEdges).
-Built build(const std::string& name, far::PatchTableOptions options = {}) {
-    options.keepTopology = true;
-    return test::build(test::shape(name), options);
-}
 
 Eigen::Vector3d vec(const float v[3]) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
@@ -246,7 +241,7 @@ TEST_P(VulkanEval, MatchesCpuPerPatchKind) {
     // says nothing about the shaders.
     far::PatchTableOptions options;
     if (std::string(GetParam()) == "catmark_bishop") options.isolationLevel = 3;
-    const Built built = build(GetParam(), options);
+    const Built built = test::build(test::shape(GetParam()), test::keepTopology(options));
     std::array<int, kNumCategories> counts;
     const std::array<Errors, kNumCategories> errors =
         deviceErrors(ctx, built, vk::Precision::Automatic, testCoords(*built.table, 20000), GetParam(), counts);
@@ -275,7 +270,7 @@ TEST(VulkanEval, GregoryPatchesMatchCpu) {
     far::PatchTableOptions options;
     options.g2EndCaps = false;
     for (const char* name : {"catmark_cube", "catmark_pole8"}) {
-        const Built built = build(name, options);
+        const Built built = test::build(test::shape(name), test::keepTopology(options));
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
         vk::VkEvaluator evaluator(ctx, table);
@@ -311,7 +306,7 @@ TEST(VulkanEval, GregoryPatchesMatchCpu) {
 TEST(VulkanEval, StencilsFollowTheCage) {
     // A moved cage gives the CPU's surface of the moved cage (EvalStencils is per frame).
     REQUIRE_VULKAN(ctx);
-    Built built = build("catmark_pole8");
+    Built built = test::build(test::shape("catmark_pole8"), test::keepTopology());
     const far::PatchTable& table = *built.table;
     vk::VkEvaluator evaluator(ctx, table);
     evaluator.EvalStencils(built.mesh.positions);
@@ -340,7 +335,7 @@ TEST(VulkanEval, FloatPrecisionPath) {
     REQUIRE_VULKAN(ctx);
     Errors all;
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop", "catmark_helmet"}) {
-        const Built built = build(name);
+        const Built built = test::build(test::shape(name), test::keepTopology());
         std::array<int, kNumCategories> counts;
         const std::array<Errors, kNumCategories> errors =
             deviceErrors(ctx, built, vk::Precision::Float, testCoords(*built.table, 5000), name, counts);
@@ -418,13 +413,13 @@ struct DeviceGaps {
 };
 DeviceGaps deviceGaps(const std::shared_ptr<vk::Context>& ctx, const char* name, vk::Precision precision) {
     DeviceGaps gaps;
-    const Built g2 = build(name);
+    const Built g2 = test::build(test::shape(name), test::keepTopology());
     gaps.gap = vulkanCurvatureGap(ctx, g2, far::PatchKind::Biseptic, precision, &gaps.edges);
     far::PatchTableOptions options;
     options.g2EndCaps = false;
     options.isolationLevel = g2.table->GetIsolationLevel();
     options.secondaryLevel = g2.table->GetSecondaryLevel();
-    const Built gregory = build(name, options);
+    const Built gregory = test::build(test::shape(name), test::keepTopology(options));
     gaps.gregory = vulkanCurvatureGap(ctx, gregory, far::PatchKind::Gregory, precision, &gaps.gregoryEdges);
     std::printf("[ %-14s ] vulkan %s shaders: %d biseptic edges, curvature gap %.2e | Gregory: %d edges, gap %.3f\n",
                 name, vk::precisionName(precision), gaps.edges, gaps.gap, gaps.gregoryEdges, gaps.gregory);
@@ -472,7 +467,7 @@ TEST(VulkanTessellation, MatchesCpuAndIsWatertight) {
         // (double, float) would dominate the suite.
         far::PatchTableOptions options;
         if (std::string(name) == "catmark_car") options.isolationLevel = 2;
-        const Built built = build(name, options);
+        const Built built = test::build(test::shape(name), test::keepTopology(options));
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
         const bool closed = std::string(name) != "catmark_car";
@@ -523,7 +518,7 @@ TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
     // More records than one storage buffer binding holds on lavapipe (128 MiB
     // = 1.2 M records): the dispatches are split; every chunk must land in place.
     REQUIRE_VULKAN(ctx);
-    const Built built = build("catmark_cube");
+    const Built built = test::build(test::shape("catmark_cube"), test::keepTopology());
     const far::PatchTable& table = *built.table;
     constexpr int kSamples = 120;  // 96 patches x 14400 samples = 1.38 M
     vk::VkEvaluator evaluator(ctx, table);
@@ -556,15 +551,6 @@ TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
 
 // === Command line
 
-std::string run(const std::string& command, int* status) {
-    std::string output;
-    FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-    char buffer[4096];
-    while (pipe && fgets(buffer, sizeof buffer, pipe)) output += buffer;
-    const int code = pipe ? pclose(pipe) : -1;
-    *status = WIFEXITED(code) ? WEXITSTATUS(code) : -1;
-    return output;
-}
 
 TEST(VulkanCli, EvalBackendVulkanMatchesCpu) {
     REQUIRE_VULKAN(ctx);
@@ -576,12 +562,11 @@ TEST(VulkanCli, EvalBackendVulkanMatchesCpu) {
         std::fclose(file);
     }
     const std::string mesh = std::string(OSDG2_MESH_DIR) + "/catmark_cube.obj";
-    int cpuStatus = 0, vkStatus = 0;
-    const std::string cpu = run(std::string(OSDG2_BINARY) + " eval " + mesh + " --points " + points, &cpuStatus);
-    const std::string gpu =
-        run(std::string(OSDG2_BINARY) + " eval " + mesh + " --points " + points + " --backend vulkan", &vkStatus);
-    ASSERT_EQ(cpuStatus, 0) << cpu;
-    ASSERT_EQ(vkStatus, 0) << gpu;
+    const test::ToolRun cpuRun = test::runTool("eval " + mesh + " --points " + points);
+    const test::ToolRun vkRun = test::runTool("eval " + mesh + " --points " + points + " --backend vulkan");
+    const std::string &cpu = cpuRun.output, &gpu = vkRun.output;
+    ASSERT_EQ(cpuRun.exitCode, 0) << cpu;
+    ASSERT_EQ(vkRun.exitCode, 0) << gpu;
     std::istringstream a(cpu), b(gpu);
     std::string lineA, lineB;
     int lines = 0;
@@ -607,11 +592,9 @@ TEST(VulkanCli, TessellatePlyAndObj) {
     for (const char* backend : {"cpu", "vulkan"})
         for (const char* extension : {"ply", "obj"}) {
             const std::string out = ::testing::TempDir() + "tess_" + backend + "." + extension;
-            int status = 0;
-            const std::string log = run(std::string(OSDG2_BINARY) + " tessellate " + mesh + " --level 4 --out " + out +
-                                            " --backend " + backend,
-                                        &status);
-            ASSERT_EQ(status, 0) << log;
+            const test::ToolRun log =
+                test::runTool("tessellate " + mesh + " --level 4 --out " + out + " --backend " + backend);
+            ASSERT_EQ(log.exitCode, 0) << log.output;
             std::FILE* file = std::fopen(out.c_str(), "rb");
             ASSERT_TRUE(file) << out;
             std::string bytes;
@@ -622,7 +605,7 @@ TEST(VulkanCli, TessellatePlyAndObj) {
         }
     // The pattern's counts: 224 patches x 16 grid vertices and 18 triangles,
     // plus 3 vertices and 3 triangles per transition edge.
-    const Built built = build("catmark_pole8");
+    const Built built = test::build(test::shape("catmark_pole8"), test::keepTopology());
     const osd::TessellationPattern pattern = osd::tessellationPattern(*built.table, 4);
     const std::size_t numVertices = pattern.vertices.size(), numFaces = pattern.indices.size() / 3;
     EXPECT_GT(numVertices, 224u * 16u);
@@ -656,12 +639,12 @@ TEST(VulkanCli, NoDeviceExits3WithOneLine) {
         std::fprintf(file, "0 0.5 0.5\n");
         std::fclose(file);
     }
-    int status = 0;
-    const std::string output =
-        run("VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRIVER_FILES=/nonexistent/icd.json " + std::string(OSDG2_BINARY) +
-                " eval " + OSDG2_MESH_DIR + "/catmark_cube.obj --points " + points + " --backend vulkan",
-            &status);
-    EXPECT_EQ(status, 3) << output;
+    const test::ToolRun run =
+        test::runCommand("VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRIVER_FILES=/nonexistent/icd.json " +
+                         std::string(OSDG2_BINARY) + " eval " + OSDG2_MESH_DIR + "/catmark_cube.obj --points " + points +
+                         " --backend vulkan");
+    const std::string& output = run.output;
+    EXPECT_EQ(run.exitCode, 3) << output;
     EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
     EXPECT_NE(output.find("osdg2 eval: vulkan:"), std::string::npos) << output;
 }
