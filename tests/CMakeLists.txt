@@ -54,6 +54,21 @@ target_link_libraries(evaluator_test PRIVATE osdg2_far)
 osdg2_add_test(cage_update_test cage_update_test.cpp)
 target_link_libraries(cage_update_test PRIVATE osdg2_far)
 
+# Resource limits: every refused input, one line with the limit.
+osdg2_add_test(limits_test limits_test.cpp)
+target_link_libraries(limits_test PRIVATE osdg2_far)
+add_dependencies(limits_test osdg2)
+
+# Thread safety: eight threads building and evaluating tables at once. In
+# every build; label tsan for the ThreadSanitizer build (tools/test.sh
+# --thread, build-tsan/), where a report halts the process.
+add_executable(thread_safety_test thread_safety_test.cpp)
+target_link_libraries(thread_safety_test PRIVATE osdg2_far GTest::gtest GTest::gtest_main)
+target_include_directories(thread_safety_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(thread_safety_test PRIVATE OSDG2_MESH_DIR="${OSDG2_MESH_DIR}")
+gtest_discover_tests(thread_safety_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS tsan
+                     ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1")
+
 osdg2_add_test(malformed_corpus_test malformed_corpus_test.cpp)
 target_compile_definitions(malformed_corpus_test PRIVATE OSDG2_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(malformed_corpus_test osdg2)

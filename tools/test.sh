@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
-# Builds osdg2 and runs every test with CTest. Usage: tools/test.sh [--sanitize]
+# Builds osdg2 and runs its tests with CTest. Usage: tools/test.sh [--sanitize | --thread]
+#   (none):      every test, Release build (build/)
+#   --sanitize:  every test, ASan + UBSan build (build-asan/)
+#   --thread:    the tests labelled tsan, ThreadSanitizer build (build-tsan/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=$(bash tools/build.sh "$@" | tail -n 1)
 cd "$build_dir"
-ctest --output-on-failure -j 2
+labels=()
+[ "${1:-}" = "--thread" ] && labels=(-L tsan)
+ctest --output-on-failure -j 2 "${labels[@]}"
