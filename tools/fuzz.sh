@@ -2,9 +2,10 @@
 # Builds the libFuzzer targets of tests/fuzz (clang, -fsanitize=fuzzer,
 # address,undefined) in build-fuzz/ and runs each: first its regression
 # inputs (tests/fuzz/regressions/TARGET/), then fuzzing for the given time
-# from its seed corpus (tests/fuzz/corpus/TARGET/, with TARGET.dict when
-# present). A crash stops with a non-zero exit and leaves the input in
-# build-fuzz/crashes/TARGET/; copy it into regressions/TARGET/ once fixed.
+# from its seed corpus (tests/fuzz/corpus/TARGET/, and for obj OpenSubdiv's
+# shapes and tests/data/malformed, for points tests/data/malformed), with
+# TARGET.dict when present. A crash stops with a non-zero exit and leaves
+# the input in build-fuzz/crashes/TARGET/; copy it into regressions/TARGET/.
 # Usage: tools/fuzz.sh [--seconds N] [TARGET...]   (default 60 s, every target)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,7 +28,9 @@ if [ ${#targets[@]} -eq 0 ]; then
 fi
 
 bash tools/install-deps.sh
-cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DOSDG2_FUZZ=ON -DOSDG2_BUILD_TESTS=OFF -DOSDG2_BUILD_VIEWER=OFF >/dev/null
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ "${launcher[@]}" -DOSDG2_FUZZ=ON -DOSDG2_BUILD_TESTS=OFF -DOSDG2_BUILD_VIEWER=OFF >/dev/null
 ninja -C build-fuzz "${targets[@]/%/_fuzzer}"
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
@@ -44,11 +47,17 @@ for target in "${targets[@]}"; do
   fi
   dictionary=()
   [ -f "tests/fuzz/$target.dict" ] && dictionary=(-dict="tests/fuzz/$target.dict")
+  seeds=()
+  case "$target" in
+    obj) seeds=(third_party/opensubdiv-shapes tests/data/malformed) ;;
+    points) seeds=(tests/data/malformed) ;;
+  esac
+  [ -d "tests/fuzz/corpus/$target" ] && seeds+=("tests/fuzz/corpus/$target")
   echo "fuzz: $target for $seconds s" >&2
   log=build-fuzz/$target.log
   status=0
   "$fuzzer" "${dictionary[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$crashes/" "$corpus" "tests/fuzz/corpus/$target" >"$log" 2>&1 || status=$?
+    -artifact_prefix="$crashes/" "$corpus" "${seeds[@]}" >"$log" 2>&1 || status=$?
   if [ "$status" -ne 0 ]; then
     tail -n 60 "$log" >&2
     echo "fuzz: $target failed (exit $status); the input is in $crashes/, the log in $log" >&2

@@ -9,3 +9,12 @@ function(osdg2_add_fuzzer target)
 endfunction()
 
 osdg2_add_fuzzer(export_reader)  # header-only: no library
+
+# The OBJ reader, topology validation and the patch table.
+osdg2_add_fuzzer(obj osdg2_far)
+
+# The points file of `osdg2 eval` (the CLI's parser, compiled in).
+osdg2_add_fuzzer(points osdg2_far)
+target_sources(points_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/plugin/cli/points_file.cpp)
+target_include_directories(points_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/plugin/cli)
+target_compile_definitions(points_fuzzer PRIVATE OSDG2_FUZZ_CUBE="${OSDG2_SHAPES_DIR}/catmark_cube.obj")
