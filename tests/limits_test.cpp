@@ -103,7 +103,7 @@ TEST(Limits, IsolationLevelStopsAtFarsTen) {
     // The automatic depth follows a semi-sharp crease until it decays, up to
     // Far's 10: sharpness 9.5 takes the cube there (and the caps cover its
     // vertices at that depth). 1e30 (>= 10) is infinitely sharp: no decay,
-    // the crease vertices keep Gregory end caps with the reason, the depth
+    // the crease ends are darts on Gregory end caps with the reason, the depth
     // stays at the smooth vertices' 2.
     const auto started = std::chrono::steady_clock::now();
     std::istringstream semiSharpText(creasedCube("9.5"));
@@ -115,7 +115,7 @@ TEST(Limits, IsolationLevelStopsAtFarsTen) {
     EXPECT_EQ(infinite.table->GetIsolationLevel(), 2);
     int creaseVertices = 0;
     for (const far::VertexCoverage& c : infinite.table->GetCoverage())
-        creaseVertices += c.reason == "infinitely sharp crease at the vertex";
+        creaseVertices += c.reason == "dart (one infinitely sharp edge ends at the vertex)";
     EXPECT_EQ(creaseVertices, 2);
     std::istringstream tenText(creasedCube("10"));
     const test::Built sharp = test::build(far::parseObj(tenText, "10.obj"));

@@ -176,7 +176,7 @@ TessellationGap gapOf(const far::PatchTable& table, const osd::CpuTessellation& 
 // by 1e-9 of the model size must show at these tolerances.
 TEST(TessellationPattern, TensorProductGridsEqualPerPointEvaluation) {
     for (const char* name : {"catmark_val2_interior", "catmark_pyramid", "catmark_xord_boundary"}) {
-        const Built built = build(name);
+        const Built built = test::build(test::shape(name));
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
         for (const int samples : {2, 4}) {
@@ -238,7 +238,7 @@ TEST(TessellationPattern, TensorProductGridsEqualPerPointEvaluation) {
 // A pattern over a range of patches: the others get no vertices, and the
 // range's vertices equal those of the whole pattern.
 TEST(TessellationPattern, PatchRanges) {
-    const Built built = build("catmark_pyramid");
+    const Built built = test::build(test::shape("catmark_pyramid"));
     const far::PatchTable& table = *built.table;
     const osd::TessellationPattern whole = osd::tessellationPattern(table, 4);
     const int first = 10, end = 50;
