@@ -10,6 +10,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <regex>
 #include <thread>
 
 using namespace osdg2::stencil;
@@ -184,7 +186,23 @@ TEST(CapStencil, RotatingTheRingLabelsRotatesThePatches) {
     }
 }
 
+// A mode's system determines its solution. Loop04: the kept rows have full
+// column rank. Fair variants: the rows leave a null space (rank + dof =
+// unknowns, the constraint set ending "min E4 over K dof") on which the
+// energy is positive definite (a finite, bounded condition number), so the
+// minimizer is unique. Consistent: the constraints hold at the solution.
+bool determined(const ModeDiagnostics& mode, Variant variant) {
+    if (!(mode.residual <= 1e-11 && std::isfinite(mode.conditionNumber) && mode.conditionNumber <= 1e5)) return false;
+    if (mode.rank <= 0 || mode.rank > mode.rows) return false;
+    if (variant == Variant::Loop04) return mode.rank == mode.unknowns;
+    std::smatch match;
+    static const std::regex dof("min E4 over ([0-9]+) dof$");
+    if (!std::regex_search(mode.constraintSet, match, dof)) return false;
+    return mode.rank + std::stoi(match[1]) == mode.unknowns;
+}
+
 TEST(CapStencil, EveryModeSystemIsFullRankAndConsistent) {
+    int modes = 0, controlsCaught = 0;
     for (Variant variant : {Variant::Loop04, Variant::Fair, Variant::FairLimit}) {
         for (int n = kMinValence; n <= 64; ++n) {
             const CapStencil& table = *capStencil(n, variant);
@@ -192,15 +210,22 @@ TEST(CapStencil, EveryModeSystemIsFullRankAndConsistent) {
             for (const ModeDiagnostics& mode : table.modes) {
                 SCOPED_TRACE(std::string(variantName(variant)) + " n=" + std::to_string(n) +
                              " l=" + std::to_string(mode.mode) + " " + mode.constraintSet);
-                if (variant == Variant::Loop04) {
-                    EXPECT_EQ(mode.rank, mode.unknowns);
-                }
-                EXPECT_LE(mode.residual, 1e-11);
-                EXPECT_TRUE(std::isfinite(mode.conditionNumber));
-                EXPECT_LE(mode.conditionNumber, 1e5);
+                EXPECT_TRUE(determined(mode, variant)) << "rank " << mode.rank << " of " << mode.rows << " rows, "
+                                                       << mode.unknowns << " unknowns, residual " << mode.residual
+                                                       << ", condition " << mode.conditionNumber;
+                ++modes;
+                // Negative controls: one dependent row (rank one short), an
+                // inconsistent system, a singular energy.
+                ModeDiagnostics deficient = mode, inconsistent = mode, singular = mode;
+                --deficient.rank;
+                inconsistent.residual = 1e-6;
+                singular.conditionNumber = std::numeric_limits<double>::infinity();
+                controlsCaught += !determined(deficient, variant) && !determined(inconsistent, variant) &&
+                                  !determined(singular, variant);
             }
         }
     }
+    EXPECT_EQ(controlsCaught, modes);
 }
 
 TEST(CapStencil, RejectsValencesOutsideTheRange) {
