@@ -86,6 +86,7 @@ public:
         Far::PatchTableFactory::Options options(isolationLevel);
         options.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
         options.SetPatchPrecision<double>();
+        options.useInfSharpPatch = true;  // as far::PatchTableFactory: infinitely sharp creases as boundaries
         Far::TopologyRefiner::AdaptiveOptions adaptive = options.GetRefineAdaptiveOptions();
         adaptive.SetSecondaryLevel(secondaryLevel);
         refiner_->RefineAdaptive(adaptive);
