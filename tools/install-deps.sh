@@ -15,8 +15,8 @@ packages=(
   vulkan-validationlayers
   # glTF output of `osdg2 tessellate`
   libtinygltf-dev libmeshoptimizer-dev
-  # the libFuzzer targets (tools/fuzz.sh)
-  clang libclang-rt-14-dev
+  # the libFuzzer targets (tools/fuzz.sh; clang builds the OpenMP evaluator with libomp)
+  clang libclang-rt-14-dev libomp-14-dev
 )
 
 missing=()
