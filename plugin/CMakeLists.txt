@@ -66,7 +66,7 @@ target_link_libraries(osdg2_far PUBLIC osdg2_stencil OpenSubdiv::osdCPU)
 target_link_libraries(osdg2 PRIVATE osdg2_far)
 
 # CPU tessellation (the reference for the Vulkan one).
-target_sources(osdg2_far PRIVATE src/osd/tessellation.cpp)
+target_sources(osdg2_far PRIVATE src/osd/tessellation.cpp src/osd/adaptive_tessellation.cpp)
 
 # Batched (vectorized) and threaded CPU evaluators: OpenMP (GCC's libgomp)
 # and oneTBB. Link-only for the library's users.
@@ -92,24 +92,29 @@ if(OSDG2_VULKAN)
   set(OSDG2_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
   set(OSDG2_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders)
   set(OSDG2_SPIRV_HEADERS)
-  # Each shader in float (_f32) and double (_f64, -DOSDG2_DOUBLE).
-  foreach(shader stencils local_points eval_patches tessellate)
-    foreach(precision f32 f64)
-      set(defines)
-      if(precision STREQUAL "f64")
-        set(defines -DOSDG2_DOUBLE)
-      endif()
-      set(header ${OSDG2_SPIRV_DIR}/${shader}_${precision}.spv.h)
-      add_custom_command(
-        OUTPUT ${header}
-        COMMAND ${CMAKE_COMMAND} -E make_directory ${OSDG2_SPIRV_DIR}
-        COMMAND ${OSDG2_GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${defines} -I${OSDG2_SHADER_DIR}
-                --vn osdg2_spv_${shader}_${precision} -o ${header} ${OSDG2_SHADER_DIR}/${shader}.comp
-        DEPENDS ${OSDG2_SHADER_DIR}/${shader}.comp ${OSDG2_SHADER_DIR}/patch_eval.glsl
-        COMMENT "glslangValidator ${shader}.comp (${precision})"
-        VERBATIM)
-      list(APPEND OSDG2_SPIRV_HEADERS ${header})
-    endforeach()
+  # Each shader in float (_f32) and double (_f64, -DOSDG2_DOUBLE); the
+  # stencils also with float pairs summed in double (_f32d).
+  foreach(variant stencils:f32 stencils:f64 stencils:f32d eval_patches:f32 eval_patches:f64 tessellate:f32
+                  tessellate:f64)
+    string(REPLACE ":" ";" parts ${variant})
+    list(GET parts 0 shader)
+    list(GET parts 1 precision)
+    set(defines)
+    if(precision STREQUAL "f64")
+      set(defines -DOSDG2_DOUBLE)
+    elseif(precision STREQUAL "f32d")
+      set(defines -DOSDG2_ACCUMULATE_DOUBLE)
+    endif()
+    set(header ${OSDG2_SPIRV_DIR}/${shader}_${precision}.spv.h)
+    add_custom_command(
+      OUTPUT ${header}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${OSDG2_SPIRV_DIR}
+      COMMAND ${OSDG2_GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${defines} -I${OSDG2_SHADER_DIR}
+              --vn osdg2_spv_${shader}_${precision} -o ${header} ${OSDG2_SHADER_DIR}/${shader}.comp
+      DEPENDS ${OSDG2_SHADER_DIR}/${shader}.comp ${OSDG2_SHADER_DIR}/patch_eval.glsl
+      COMMENT "glslangValidator ${shader}.comp (${precision})"
+      VERBATIM)
+    list(APPEND OSDG2_SPIRV_HEADERS ${header})
   endforeach()
   add_custom_target(osdg2_vk_shaders DEPENDS ${OSDG2_SPIRV_HEADERS})
   osdg2_library(vk src/vk/context.cpp src/vk/evaluator.cpp)

@@ -4,6 +4,12 @@
 // rule, biseptic Bezier patches (64 points) and OpenSubdiv's Gregory basis
 // patches (20 points); first and second derivatives, unit normal, curvature.
 //
+// A tensor-product patch is evaluated in two steps: the column at t (for
+// every control index along s, the sums over the control indices along t
+// with the t basis), then the combination of the column with the s basis.
+// A point is one column and one combination; tessellate.comp takes one
+// column per grid column and combines it with every grid row (B_u C B_v^T).
+//
 // Bernstein values use a power table and binomial coefficients, never an
 // in-place de Casteljau loop: lavapipe silently miscompiled two such loops
 // (Mesa 22.3). Every path is tested against the CPU evaluator
@@ -20,14 +26,24 @@
 // normal components of nearly tangential second derivatives keep their
 // digits. The output records are float either way.
 //
-// Tables (flat):
-//   patches[4p..4p+3]       kind (0 regular, 1 biseptic, 2 Gregory), first entry of the patch in
-//                           controlPointIndices, boundary mask (Far::PatchParam::GetBoundary()), unused
-//   patchRanges[4p..4p+3]   ptex u0, v0, size, derivative scale 2^depth (d/du = scale d/ds)
-//   controlPointIndices     far::PatchTable::GetPatchControlPoints()
-//   controlPoints           EvalStencils output, [2c] = (hi xyz, 0), [2c+1] = (lo xyz, 0) (x = hi + lo)
+// Tables, read as texel buffers (llvmpipe fetches texels several times
+// faster than it loads storage buffers, one lane at a time):
+//   patchInfo[2p]       kind (0 regular, 1 biseptic, 2 Gregory), first texel of the patch's control point
+//                       indices (4 per texel), boundary mask (Far::PatchParam::GetBoundary()), transition mask
+//   patchInfo[2p+1]     float bits: ptex u0, v0, size, derivative scale 2^depth (d/du = scale d/ds)
+//   controlPointIndices far::PatchTable::GetPatchControlPoints(), 4 per texel, each patch from a texel of its own
+//   controlPoints       EvalStencils output, float: [2c] = (hi xyz, 0), [2c+1] = (lo xyz, 0); double: 6 doubles
+//                       hi xyz, lo xyz in 3 texels of 4 words (x = hi + lo)
+//
+// Specialization constants: 1, kOrder, the highest derivative computed (0,
+// 1, 2; the shaders' outputs decide it, the compiler drops the rest); 4,
+// kKind, the one patch kind a pipeline evaluates (0 regular, 1 biseptic, 2
+// Gregory). llvmpipe runs both sides of a branch that is not uniform at
+// compile time, so a shader with all three kinds cost every point the three
+// evaluations; the evaluator sorts points and grids by kind instead.
 
 #ifdef OSDG2_DOUBLE
+#extension GL_ARB_gpu_shader_fp64 : require
 #define REAL double
 #define VEC3 dvec3
 #define VEC4 dvec4
@@ -37,20 +53,54 @@
 #define VEC4 vec4
 #endif
 
-layout(std430, binding = 0) readonly buffer Patches { int patches[]; };
-layout(std430, binding = 1) readonly buffer PatchRanges { float patchRanges[]; };
-layout(std430, binding = 2) readonly buffer ControlPointIndices { int controlPointIndices[]; };
-// 4-vectors: llvmpipe loads one per lane about twice as fast as 3 scalars.
-layout(std430, binding = 3) readonly buffer ControlPoints { VEC4 controlPoints[]; };
+layout(constant_id = 1) const int kOrder = 2;
+layout(constant_id = 4) const int kKind = 0;
+
+layout(binding = 0) uniform usamplerBuffer patchInfo;
+layout(binding = 1) uniform isamplerBuffer controlPointIndices;
+#ifdef OSDG2_DOUBLE
+layout(binding = 2) uniform usamplerBuffer controlPoints;
+#else
+layout(binding = 2) uniform samplerBuffer controlPoints;
+#endif
 
 // One output record per sample (kRecordVectors vec4, 28 floats): position,
 // du, dv, duu, duv, dvv, normal (3 each), H, K, k1, k2, and the second
 // fundamental form L, M, N (normal . duu, duv, dvv). Must match vk::PointRecord.
 const int kRecordVectors = 7;
+// The viewer's vertex (vk::DrawVertex, 3 vec4): position, normal, H, K,
+// kMax, patch kind, (s, t).
+const int kDrawVectors = 3;
 
 struct Sample {
     VEC3 position, du, dv, duu, duv, dvv;
 };
+
+struct PatchInfo {
+    int kind, firstIndexTexel, boundary, transition;
+    vec4 range;  // u0, v0, size, derivative scale
+};
+
+PatchInfo patchInfoOf(int p) {
+    const uvec4 words = texelFetch(patchInfo, 2 * p);
+    return PatchInfo(int(words.x), int(words.y), int(words.z), int(words.w),
+                     uintBitsToFloat(texelFetch(patchInfo, 2 * p + 1)));
+}
+
+#ifdef OSDG2_DOUBLE
+double wordsToDouble(uvec2 words) { return packDouble2x32(words); }
+void loadPoint(int c, out VEC3 hi, out VEC3 lo) {
+    const uvec4 a = texelFetch(controlPoints, 3 * c), b = texelFetch(controlPoints, 3 * c + 1),
+                d = texelFetch(controlPoints, 3 * c + 2);
+    hi = dvec3(wordsToDouble(a.xy), wordsToDouble(a.zw), wordsToDouble(b.xy));
+    lo = dvec3(wordsToDouble(b.zw), wordsToDouble(d.xy), wordsToDouble(d.zw));
+}
+#else
+void loadPoint(int c, out VEC3 hi, out VEC3 lo) {
+    hi = texelFetch(controlPoints, 2 * c).xyz;
+    lo = texelFetch(controlPoints, 2 * c + 1).xyz;
+}
+#endif
 
 // C(n, i) for n, i < 8, row n at 8n.
 const float kBinomial[64] = float[64](
@@ -87,77 +137,6 @@ const float kBinomial[64] = float[64](
 OSDG2_BERNSTEIN(bernstein3, 3)
 OSDG2_BERNSTEIN(bernstein7, 7)
 
-VEC3 pointHi(int c) { return controlPoints[2 * c].xyz; }
-VEC3 pointLo(int c) { return controlPoints[2 * c + 1].xyz; }
-
-// A patch's K control points as pairs H[k] + L[k], from controlPointIndices[first..].
-#define OSDG2_LOAD(H, L, first, K)                          \
-    VEC3 H[K], L[K];                                        \
-    [[unroll]] for (int k = 0; k < K; ++k) {                \
-        const int c = controlPointIndices[(first) + k];     \
-        H[k] = pointHi(c);                                  \
-        L[k] = pointLo(c);                                  \
-    }
-
-// Differences of pairs, hi and lo parts apart, rounded once: P_b - P_a,
-// P_c - 2 P_b + P_a, and P_d - P_c - P_b + P_a. Derivatives are sums of
-// these with positive weights (difference form), so that their rounding is
-// at the scale of the differences (of the derivatives themselves), not of
-// the points: the normal components of nearly tangential second
-// derivatives keep their digits in float.
-#define OSDG2_D1(H, L, a, b) ((H[b] - H[a]) + (L[b] - L[a]))
-#define OSDG2_D2(H, L, a, b, c) (((H[c] - H[b]) - (H[b] - H[a])) + ((L[c] - L[b]) - (L[b] - L[a])))
-#define OSDG2_DX(H, L, a, b, c, d) (((H[d] - H[c]) - (H[b] - H[a])) + ((L[d] - L[c]) - (L[b] - L[a])))
-
-// Tensor-product Bezier patch of bidegree (N, N) on pairs H, L, point
-// i*(N+1)+j with i the s index; bs, bs1, bs2 the Bernstein values of degree
-// N, N-1, N-2 at s, bt... at t. Position relative to point 0; derivatives
-// in (s, t).
-#define OSDG2_BEZIER(H, L, N, bs, bs1, bs2, bt, bt1, bt2, r)                                      \
-    r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0));                              \
-    [[unroll]] for (int i = 0; i <= N; ++i) {                                                     \
-        VEC3 row = VEC3(0), rowT = VEC3(0), rowTT = VEC3(0);                                       \
-        [[unroll]] for (int j = 0; j <= N; ++j) row += bt[j] * OSDG2_D1(H, L, 0, i * (N + 1) + j); \
-        [[unroll]] for (int j = 0; j < N; ++j)                                                    \
-            rowT += bt1[j] * OSDG2_D1(H, L, i * (N + 1) + j, i * (N + 1) + j + 1);                \
-        [[unroll]] for (int j = 0; j < N - 1; ++j)                                                \
-            rowTT += bt2[j] * OSDG2_D2(H, L, i * (N + 1) + j, i * (N + 1) + j + 1, i * (N + 1) + j + 2); \
-        r.position += bs[i] * row;                                                                \
-        r.dv += bs[i] * rowT;                                                                     \
-        r.dvv += bs[i] * rowTT;                                                                   \
-    }                                                                                             \
-    [[unroll]] for (int i = 0; i < N; ++i) {                                                      \
-        VEC3 rowS = VEC3(0), rowST = VEC3(0);                                                     \
-        [[unroll]] for (int j = 0; j <= N; ++j)                                                   \
-            rowS += bt[j] * OSDG2_D1(H, L, i * (N + 1) + j, (i + 1) * (N + 1) + j);               \
-        [[unroll]] for (int j = 0; j < N; ++j)                                                    \
-            rowST += bt1[j] * OSDG2_DX(H, L, i * (N + 1) + j, i * (N + 1) + j + 1, (i + 1) * (N + 1) + j, \
-                                       (i + 1) * (N + 1) + j + 1);                                 \
-        r.du += bs1[i] * rowS;                                                                    \
-        r.duv += bs1[i] * rowST;                                                                  \
-    }                                                                                             \
-    [[unroll]] for (int i = 0; i < N - 1; ++i) {                                                  \
-        VEC3 rowSS = VEC3(0);                                                                     \
-        [[unroll]] for (int j = 0; j <= N; ++j)                                                   \
-            rowSS += bt[j] * OSDG2_D2(H, L, i * (N + 1) + j, (i + 1) * (N + 1) + j, (i + 2) * (N + 1) + j); \
-        r.duu += bs2[i] * rowSS;                                                                  \
-    }                                                                                             \
-    r.du *= REAL(N);                                                                              \
-    r.dv *= REAL(N);                                                                              \
-    r.duu *= REAL(N * (N - 1));                                                                   \
-    r.duv *= REAL(N * N);                                                                         \
-    r.dvv *= REAL(N * (N - 1));
-
-Sample evalBiseptic(int first, REAL s, REAL t) {
-    OSDG2_LOAD(H, L, first, 64)
-    REAL bs[8], bs1[7], bs2[6], bt[8], bt1[7], bt2[6];
-    bernstein7(s, bs, bs1, bs2);
-    bernstein7(t, bt, bt1, bt2);
-    Sample r;
-    OSDG2_BEZIER(H, L, 7, bs, bs1, bs2, bt, bt1, bt2, r)
-    return r;
-}
-
 // The uniform cubic B-spline basis at x as Far::PatchTable::EvaluateBasis
 // has it (values), and in difference form: first derivative = sum of
 // first[k] (P_k+1 - P_k) (the quadratic B-spline basis), second = sum of
@@ -166,6 +145,7 @@ Sample evalBiseptic(int first, REAL s, REAL t) {
 // 2 P1 - P2; low: index 0 is missing, high: index 3) folds into them: the
 // value weights as Far folds them, the difference next to the missing point
 // equals its neighbour, the second difference there vanishes.
+// osd::deviceBasisTable computes the same on the CPU for tessellate.comp.
 void bspline(REAL x, bool low, bool high, out REAL value[4], out REAL first[3], out REAL second[2]) {
     const REAL x2 = x * x, x3 = x2 * x;
     value[0] = (1.0 - 3.0 * (x - x2) - x3) / 6.0;
@@ -195,37 +175,133 @@ void bspline(REAL x, bool low, bool high, out REAL value[4], out REAL first[3], 
     }
 }
 
-// Regular patch: 16 B-spline control points 4i+j, j along s, i along t (Far's
-// order), boundary mask bits 1: t = 0, 2: s = 1, 4: t = 1, 8: s = 0.
-Sample evalRegular(int first, int boundary, REAL s, REAL t) {
-    OSDG2_LOAD(H, L, first, 16)
+// Differences of pairs, hi and lo parts apart, rounded once: P_b - P_a,
+// P_c - 2 P_b + P_a, and P_d - P_c - P_b + P_a. Derivatives are sums of
+// these with positive weights (difference form), so that their rounding is
+// at the scale of the differences (of the derivatives themselves), not of
+// the points: the normal components of nearly tangential second
+// derivatives keep their digits in float.
+#define OSDG2_D1(H, L, a, b) ((H[b] - H[a]) + (L[b] - L[a]))
+#define OSDG2_D2(H, L, a, b, c) (((H[c] - H[b]) - (H[b] - H[a])) + ((L[c] - L[b]) - (L[b] - L[a])))
+#define OSDG2_DX(H, L, a, b, c, d) (((H[d] - H[c]) - (H[b] - H[a])) + ((L[d] - L[c]) - (L[b] - L[a])))
+
+// A patch's K control points as pairs H[k] + L[k], from the index texels
+// at firstTexel (4 indices each).
+#define OSDG2_LOAD(H, L, firstTexel, K)                                   \
+    VEC3 H[K], L[K];                                                      \
+    [[unroll]] for (int q = 0; q < K / 4; ++q) {                          \
+        const ivec4 c = texelFetch(controlPointIndices, (firstTexel) + q); \
+        loadPoint(c.x, H[4 * q], L[4 * q]);                               \
+        loadPoint(c.y, H[4 * q + 1], L[4 * q + 1]);                       \
+        loadPoint(c.z, H[4 * q + 2], L[4 * q + 2]);                       \
+        loadPoint(c.w, H[4 * q + 3], L[4 * q + 3]);                       \
+    }
+
+// The column of a tensor-product patch of degree D at one t: for each
+// control index i along s, with IDX(i, j) the point of s index i and t
+// index j and (bt, bt1, bt2) the t basis (value, first and second
+// difference weights):
+//   row[i]   = sum_j bt[j] (P(i,j) - P(0,0))       -> position (with bs)
+//   rowT[i]  = sum_j bt1[j] D1 along t             -> dv (with bs)
+//   rowTT[i] = sum_j bt2[j] D2 along t             -> dvv (with bs)
+//   rowS[i]  = sum_j bt[j] D1 along s, i < D       -> du (with bs1)
+//   rowST[i] = sum_j bt1[j] DX, i < D              -> duv (with bs1)
+//   rowSS[i] = sum_j bt[j] D2 along s, i < D - 1   -> duu (with bs2)
+// Terms of orders above kOrder are skipped (and dropped by the compiler).
+#define OSDG2_COLUMN_TYPE(NAME, D)                                                     \
+    struct NAME {                                                                      \
+        VEC3 row[D + 1], rowT[D + 1], rowTT[D + 1], rowS[D], rowST[D], rowSS[D - 1];    \
+    };
+OSDG2_COLUMN_TYPE(Column3, 3)
+OSDG2_COLUMN_TYPE(Column7, 7)
+
+#define OSDG2_COLUMN(COL, H, L, D, IDX, bt, bt1, bt2)                                                          \
+    [[unroll]] for (int i = 0; i <= D; ++i) {                                                                  \
+        COL.row[i] = VEC3(0);                                                                                  \
+        COL.rowT[i] = VEC3(0);                                                                                 \
+        COL.rowTT[i] = VEC3(0);                                                                                \
+        [[unroll]] for (int j = 0; j <= D; ++j) COL.row[i] += bt[j] * OSDG2_D1(H, L, 0, IDX(i, j));             \
+        if (kOrder >= 1)                                                                                       \
+            [[unroll]] for (int j = 0; j < D; ++j) COL.rowT[i] += bt1[j] * OSDG2_D1(H, L, IDX(i, j), IDX(i, j + 1)); \
+        if (kOrder >= 2)                                                                                       \
+            [[unroll]] for (int j = 0; j < D - 1; ++j)                                                         \
+                COL.rowTT[i] += bt2[j] * OSDG2_D2(H, L, IDX(i, j), IDX(i, j + 1), IDX(i, j + 2));               \
+    }                                                                                                          \
+    [[unroll]] for (int i = 0; i < D; ++i) {                                                                   \
+        COL.rowS[i] = VEC3(0);                                                                                 \
+        COL.rowST[i] = VEC3(0);                                                                                \
+        if (kOrder >= 1)                                                                                       \
+            [[unroll]] for (int j = 0; j <= D; ++j) COL.rowS[i] += bt[j] * OSDG2_D1(H, L, IDX(i, j), IDX(i + 1, j)); \
+        if (kOrder >= 2)                                                                                       \
+            [[unroll]] for (int j = 0; j < D; ++j)                                                             \
+                COL.rowST[i] += bt1[j] * OSDG2_DX(H, L, IDX(i, j), IDX(i, j + 1), IDX(i + 1, j), IDX(i + 1, j + 1)); \
+    }                                                                                                          \
+    [[unroll]] for (int i = 0; i < D - 1; ++i) {                                                               \
+        COL.rowSS[i] = VEC3(0);                                                                                \
+        if (kOrder >= 2)                                                                                       \
+            [[unroll]] for (int j = 0; j <= D; ++j)                                                            \
+                COL.rowSS[i] += bt[j] * OSDG2_D2(H, L, IDX(i, j), IDX(i + 1, j), IDX(i + 2, j));                \
+    }
+
+// The column combined with the s basis (bs, bs1, bs2); derivatives scaled by
+// SCALE1 (first), SCALE2 (second along one direction), SCALEX (mixed): the
+// Bernstein difference weights need D, D (D - 1) and D^2, the B-spline ones 1.
+#define OSDG2_COMBINE(r, COL, D, bs, bs1, bs2, SCALE1, SCALE2, SCALEX)                    \
+    r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0));                      \
+    [[unroll]] for (int i = 0; i <= D; ++i) {                                             \
+        r.position += bs[i] * COL.row[i];                                                 \
+        if (kOrder >= 1) r.dv += bs[i] * COL.rowT[i];                                     \
+        if (kOrder >= 2) r.dvv += bs[i] * COL.rowTT[i];                                   \
+    }                                                                                     \
+    [[unroll]] for (int i = 0; i < D; ++i) {                                              \
+        if (kOrder >= 1) r.du += bs1[i] * COL.rowS[i];                                    \
+        if (kOrder >= 2) r.duv += bs1[i] * COL.rowST[i];                                  \
+    }                                                                                     \
+    [[unroll]] for (int i = 0; i < D - 1; ++i)                                            \
+        if (kOrder >= 2) r.duu += bs2[i] * COL.rowSS[i];                                  \
+    r.du *= REAL(SCALE1);                                                                 \
+    r.dv *= REAL(SCALE1);                                                                 \
+    r.duu *= REAL(SCALE2);                                                                \
+    r.duv *= REAL(SCALEX);                                                                \
+    r.dvv *= REAL(SCALE2);
+
+// Bezier nets: point i*(D+1)+j, i the s index. Regular patches: Far's
+// order 4j+i, i along s (j along t).
+#define OSDG2_BEZIER3_INDEX(i, j) ((i) * 4 + (j))
+#define OSDG2_BEZIER7_INDEX(i, j) ((i) * 8 + (j))
+#define OSDG2_REGULAR_INDEX(i, j) ((j) * 4 + (i))
+
+// The regular patch's B-spline basis variant of one direction: bit 0 the
+// point before the low end missing, bit 1 beyond the high end. Far's
+// boundary mask: 1: t = 0, 2: s = 1, 4: t = 1, 8: s = 0.
+int variantS(int boundary) { return ((boundary & 8) != 0 ? 1 : 0) | ((boundary & 2) != 0 ? 2 : 0); }
+int variantT(int boundary) { return ((boundary & 1) != 0 ? 1 : 0) | ((boundary & 4) != 0 ? 2 : 0); }
+
+Sample evalBiseptic(int firstTexel, REAL s, REAL t) {
+    OSDG2_LOAD(H, L, firstTexel, 64)
+    REAL bs[8], bs1[7], bs2[6], bt[8], bt1[7], bt2[6];
+    bernstein7(s, bs, bs1, bs2);
+    bernstein7(t, bt, bt1, bt2);
+    Column7 column;
+    OSDG2_COLUMN(column, H, L, 7, OSDG2_BEZIER7_INDEX, bt, bt1, bt2)
+    Sample r;
+    OSDG2_COMBINE(r, column, 7, bs, bs1, bs2, 7, 42, 49)
+    r.position = H[0] + (L[0] + r.position);
+    return r;
+}
+
+// Regular patch: 16 B-spline control points 4j+i, i along s, j along t (Far's
+// order), with the boundary rule of Far's mask.
+Sample evalRegular(int firstTexel, int boundary, REAL s, REAL t) {
+    OSDG2_LOAD(H, L, firstTexel, 16)
     REAL ws[4], qs[3], ls[2], wt[4], qt[3], lt[2];
     bspline(s, (boundary & 8) != 0, (boundary & 2) != 0, ws, qs, ls);
     bspline(t, (boundary & 1) != 0, (boundary & 4) != 0, wt, qt, lt);
-    Sample r = Sample(VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0), VEC3(0));
-    [[unroll]] for (int i = 0; i < 4; ++i) {
-        VEC3 row = VEC3(0), rowS = VEC3(0), rowSS = VEC3(0);
-        [[unroll]] for (int j = 0; j < 4; ++j) row += ws[j] * OSDG2_D1(H, L, 0, 4 * i + j);
-        [[unroll]] for (int j = 0; j < 3; ++j) rowS += qs[j] * OSDG2_D1(H, L, 4 * i + j, 4 * i + j + 1);
-        [[unroll]] for (int j = 0; j < 2; ++j) rowSS += ls[j] * OSDG2_D2(H, L, 4 * i + j, 4 * i + j + 1, 4 * i + j + 2);
-        r.position += wt[i] * row;
-        r.du += wt[i] * rowS;
-        r.duu += wt[i] * rowSS;
-    }
-    [[unroll]] for (int i = 0; i < 3; ++i) {
-        VEC3 rowT = VEC3(0), rowST = VEC3(0);
-        [[unroll]] for (int j = 0; j < 4; ++j) rowT += ws[j] * OSDG2_D1(H, L, 4 * i + j, 4 * (i + 1) + j);
-        [[unroll]] for (int j = 0; j < 3; ++j)
-            rowST += qs[j] * OSDG2_DX(H, L, 4 * i + j, 4 * i + j + 1, 4 * (i + 1) + j, 4 * (i + 1) + j + 1);
-        r.dv += qt[i] * rowT;
-        r.duv += qt[i] * rowST;
-    }
-    [[unroll]] for (int i = 0; i < 2; ++i) {
-        VEC3 rowTT = VEC3(0);
-        [[unroll]] for (int j = 0; j < 4; ++j)
-            rowTT += ws[j] * OSDG2_D2(H, L, 4 * i + j, 4 * (i + 1) + j, 4 * (i + 2) + j);
-        r.dvv += lt[i] * rowTT;
-    }
+    Column3 column;
+    OSDG2_COLUMN(column, H, L, 3, OSDG2_REGULAR_INDEX, wt, qt, lt)
+    Sample r;
+    OSDG2_COMBINE(r, column, 3, ws, qs, ls, 1, 1, 1)
+    r.position = H[0] + (L[0] + r.position);
     return r;
 }
 
@@ -233,8 +309,8 @@ Sample evalRegular(int first, int boundary, REAL s, REAL t) {
 // Bezier patch whose interior points are the rational blends of the face
 // points at (s, t). Derivatives as Far::PatchTable::EvaluateBasis computes
 // them: the blends held fixed, only the Bernstein factors differentiated.
-Sample evalGregory(int first, REAL s, REAL t) {
-    OSDG2_LOAD(G, GL, first, 20)
+Sample evalGregory(int firstTexel, REAL s, REAL t) {
+    OSDG2_LOAD(G, GL, firstTexel, 20)
     // Gregory point of each Bezier point b[i][j] at 4i+j (i the s index);
     // the interior ones are blended below.
     VEC3 H[16], L[16];
@@ -264,27 +340,20 @@ Sample evalGregory(int first, REAL s, REAL t) {
     REAL bs[4], bs1[3], bs2[2], bt[4], bt1[3], bt2[2];
     bernstein3(s, bs, bs1, bs2);
     bernstein3(t, bt, bt1, bt2);
+    Column3 column;
+    OSDG2_COLUMN(column, H, L, 3, OSDG2_BEZIER3_INDEX, bt, bt1, bt2)
     Sample r;
-    OSDG2_BEZIER(H, L, 3, bs, bs1, bs2, bt, bt1, bt2, r)
+    OSDG2_COMBINE(r, column, 3, bs, bs1, bs2, 3, 6, 9)
+    r.position = H[0] + (L[0] + r.position);
     return r;
 }
 
-// Patch p at its own (s, t) in [0,1]^2; position in space, derivatives with
-// respect to the ptex face's (u, v): the (s, t) ones times the patch's
-// derivative scale (2^depth, as Far::PatchTable::EvaluateBasis for every kind).
-Sample evalPatchLocal(int p, REAL s, REAL t) {
-    const int kind = patches[4 * p], first = patches[4 * p + 1], boundary = patches[4 * p + 2];
-    Sample r;
-    if (kind == 2)
-        r = evalGregory(first, s, t);
-    else if (kind == 1)
-        r = evalBiseptic(first, s, t);
-    else
-        r = evalRegular(first, boundary, s, t);
-    // Position: relative to the first control point, added in pair form.
-    const int origin = controlPointIndices[first];
-    r.position = pointHi(origin) + (pointLo(origin) + r.position);
-    const REAL scale = REAL(patchRanges[4 * p + 3]);
+// The derivatives with respect to the ptex face's (u, v): the (s, t) ones
+// times the patch's derivative scale (2^depth, as
+// Far::PatchTable::EvaluateBasis for every kind). (The eval functions add
+// the first control point to the position, in pair form.)
+Sample finishSample(Sample r, PatchInfo info) {
+    const REAL scale = REAL(info.range.w);
     r.du *= scale;
     r.dv *= scale;
     r.duu *= scale * scale;
@@ -293,42 +362,83 @@ Sample evalPatchLocal(int p, REAL s, REAL t) {
     return r;
 }
 
-// Patch p at ptex (u, v) of its face (exact: size is a power of two).
-Sample evalPatchPtex(int p, float u, float v) {
-    const REAL size = REAL(patchRanges[4 * p + 2]);
-    return evalPatchLocal(p, (REAL(u) - REAL(patchRanges[4 * p])) / size, (REAL(v) - REAL(patchRanges[4 * p + 1])) / size);
+// Patch p (of kind kKind) at its own (s, t) in [0,1]^2.
+Sample evalPatchLocal(int p, PatchInfo info, REAL s, REAL t) {
+    Sample r;
+    if (kKind == 2)
+        r = evalGregory(info.firstIndexTexel, s, t);
+    else if (kKind == 1)
+        r = evalBiseptic(info.firstIndexTexel, s, t);
+    else
+        r = evalRegular(info.firstIndexTexel, info.boundary, s, t);
+    return finishSample(r, info);
 }
 
-// Writes the record of sample r at out[base..]: the normal is du x dv
+// Patch p at ptex (u, v) of its face (exact: size is a power of two).
+Sample evalPatchPtex(int p, float u, float v) {
+    const PatchInfo info = patchInfoOf(p);
+    const REAL size = REAL(info.range.z);
+    return evalPatchLocal(p, info, (REAL(u) - REAL(info.range.x)) / size, (REAL(v) - REAL(info.range.y)) / size);
+}
+
+// The record of sample r (vk::PointRecord) as 7 vec4: the normal is du x dv
 // normalized, the curvatures those of osd::curvatureOf (H, K with respect to
-// that normal, k1 >= k2). The shape operator is taken in the orthonormal frame
-// (du/|du|, normal x du/|du|), where it is symmetric, so that k1 - k2 comes
-// from a hypot instead of sqrt(H^2 - K), which loses half the float digits at
-// umbilics.
-#define OSDG2_WRITE_RECORD(out, base, r)                                                      \
-    {                                                                                         \
-        const VEC3 normal = normalize(cross(r.du, r.dv));                                     \
-        const REAL duLength = length(r.du);                                                   \
-        const VEC3 t1 = r.du / duLength, t2 = cross(normal, t1);                              \
-        const REAL a11 = duLength, a12 = dot(r.dv, t1), a22 = dot(r.dv, t2);                  \
-        const REAL l = dot(normal, r.duu), m = dot(normal, r.duv), n = dot(normal, r.dvv);    \
-        /* M = A^-T II A^-1 with A = [a11 a12; 0 a22] (du, dv in the frame). */               \
-        const REAL i11 = 1.0 / a11, i12 = -a12 / (a11 * a22), i22 = 1.0 / a22;                \
-        const REAL m00 = i11 * i11 * l;                                                       \
-        const REAL m01 = i11 * (i12 * l + i22 * m);                                           \
-        const REAL m11 = i12 * i12 * l + 2.0 * i12 * i22 * m + i22 * i22 * n;                 \
-        const REAL mean = 0.5 * (m00 + m11);                                                  \
-        const REAL halfGap = 0.5 * (m00 - m11);                                               \
-        const REAL radius = sqrt(halfGap * halfGap + m01 * m01);                              \
-        const REAL kMax = mean + radius, kMin = mean - radius;                                \
-        const vec3 p = vec3(r.position), du = vec3(r.du), dv = vec3(r.dv);                    \
-        const vec3 duu = vec3(r.duu), duv = vec3(r.duv), dvv = vec3(r.dvv), nn = vec3(normal); \
-        /* 7 vec4 stores: llvmpipe writes a vector per lane far faster than 4 scalars */      \
-        out[base] = vec4(p, du.x);                                                            \
-        out[base + 1] = vec4(du.yz, dv.xy);                                                   \
-        out[base + 2] = vec4(dv.z, duu);                                                      \
-        out[base + 3] = vec4(duv, dvv.x);                                                     \
-        out[base + 4] = vec4(dvv.yz, nn.xy);                                                  \
-        out[base + 5] = vec4(nn.z, float(mean), float(kMax * kMin), float(kMax));             \
-        out[base + 6] = vec4(float(kMin), float(l), float(m), float(n));                      \
+// that normal, k1 >= k2). The shape operator is taken in the orthonormal
+// frame (du/|du|, normal x du/|du|), where it is symmetric, so that k1 - k2
+// comes from a hypot instead of sqrt(H^2 - K), which loses half the float
+// digits at umbilics.
+struct Geometry {
+    VEC3 normal;
+    REAL mean, kMax, kMin, l, m, n;
+};
+Geometry geometryOf(Sample r) {
+    Geometry g;
+    g.normal = normalize(cross(r.du, r.dv));
+    const REAL duLength = length(r.du);
+    const VEC3 t1 = r.du / duLength, t2 = cross(g.normal, t1);
+    const REAL a11 = duLength, a12 = dot(r.dv, t1), a22 = dot(r.dv, t2);
+    g.l = dot(g.normal, r.duu);
+    g.m = dot(g.normal, r.duv);
+    g.n = dot(g.normal, r.dvv);
+    // M = A^-T II A^-1 with A = [a11 a12; 0 a22] (du, dv in the frame).
+    const REAL i11 = 1.0 / a11, i12 = -a12 / (a11 * a22), i22 = 1.0 / a22;
+    const REAL m00 = i11 * i11 * g.l;
+    const REAL m01 = i11 * (i12 * g.l + i22 * g.m);
+    const REAL m11 = i12 * i12 * g.l + 2.0 * i12 * i22 * g.m + i22 * i22 * g.n;
+    g.mean = 0.5 * (m00 + m11);
+    const REAL halfGap = 0.5 * (m00 - m11);
+    const REAL radius = sqrt(halfGap * halfGap + m01 * m01);
+    g.kMax = g.mean + radius;
+    g.kMin = g.mean - radius;
+    return g;
+}
+
+// Vector stores: llvmpipe writes a vec4 per lane far faster than 4 scalars.
+#define OSDG2_WRITE_RECORD(out, base, r)                                                            \
+    {                                                                                               \
+        const Geometry g = geometryOf(r);                                                           \
+        const vec3 p = vec3(r.position), du = vec3(r.du), dv = vec3(r.dv);                          \
+        const vec3 duu = vec3(r.duu), duv = vec3(r.duv), dvv = vec3(r.dvv), nn = vec3(g.normal);     \
+        out[base] = vec4(p, du.x);                                                                  \
+        out[base + 1] = vec4(du.yz, dv.xy);                                                         \
+        out[base + 2] = vec4(dv.z, duu);                                                            \
+        out[base + 3] = vec4(duv, dvv.x);                                                           \
+        out[base + 4] = vec4(dvv.yz, nn.xy);                                                        \
+        out[base + 5] = vec4(nn.z, float(g.mean), float(g.kMax * g.kMin), float(g.kMax));           \
+        out[base + 6] = vec4(float(g.kMin), float(g.l), float(g.m), float(g.n));                    \
+    }
+
+float finiteOrZero(float x) { return isnan(x) || isinf(x) ? 0.0 : x; }
+
+// vk::DrawVertex: (position, normal.x), (normal.yz, H, K), (kMax, kind, s, t);
+// non-finite curvature (degenerate normals) is written as 0.
+#define OSDG2_WRITE_DRAW_VERTEX(out, base, r, kind, s, t)                                            \
+    {                                                                                               \
+        const Geometry g = geometryOf(r);                                                           \
+        const vec3 nn = vec3(g.normal);                                                             \
+        const vec3 curvature = vec3(finiteOrZero(float(g.mean)), finiteOrZero(float(g.kMax * g.kMin)),   \
+                                    finiteOrZero(float(g.kMax)));                                   \
+        out[base] = vec4(vec3(r.position), nn.x);                                                   \
+        out[base + 1] = vec4(nn.yz, curvature.xy);                                                  \
+        out[base + 2] = vec4(curvature.z, float(kind), float(s), float(t));                         \
     }

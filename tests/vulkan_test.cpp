@@ -249,7 +249,7 @@ TEST_P(VulkanEval, MatchesCpuPerPatchKind) {
     const Built built = build(GetParam(), options);
     std::array<int, kNumCategories> counts;
     const std::array<Errors, kNumCategories> errors =
-        deviceErrors(ctx, built, vk::Precision::Automatic, testCoords(*built.table, 20000), GetParam(), counts);
+        deviceErrors(ctx, built, vk::Precision::Double, testCoords(*built.table, 20000), GetParam(), counts);
     for (int c = 0; c < kNumCategories; ++c)
         for (int a = 0; a < Errors::kCount; ++a)
             EXPECT_LE(errors[c].value[a], kTolerance) << categoryName(c) << " " << Errors::name(a);
@@ -278,7 +278,7 @@ TEST(VulkanEval, GregoryPatchesMatchCpu) {
         const Built built = build(name, options);
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
-        vk::VkEvaluator evaluator(ctx, table);
+        vk::VkEvaluator evaluator(ctx, table, vk::Precision::Double);
         evaluator.EvalStencils(built.mesh.positions);
         Reference reference(table, built.mesh.positions);
         std::mt19937 generator(5);
@@ -313,7 +313,7 @@ TEST(VulkanEval, StencilsFollowTheCage) {
     REQUIRE_VULKAN(ctx);
     Built built = build("catmark_pole8");
     const far::PatchTable& table = *built.table;
-    vk::VkEvaluator evaluator(ctx, table);
+    vk::VkEvaluator evaluator(ctx, table, vk::Precision::Double);
     evaluator.EvalStencils(built.mesh.positions);
     for (Eigen::Vector3d& p : built.mesh.positions) p = 2.0 * p + Eigen::Vector3d(10, -3, 1);
     evaluator.EvalStencils(built.mesh.positions);
@@ -432,10 +432,10 @@ DeviceGaps deviceGaps(const std::shared_ptr<vk::Context>& ctx, const char* name,
 }
 
 TEST(VulkanContinuity, BisepticEdgesStayG2InFloat) {
-    // Float records from the default shaders (double on lavapipe).
+    // Float records from the double shaders.
     REQUIRE_VULKAN(ctx);
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop"}) {
-        const DeviceGaps gaps = deviceGaps(ctx, name, vk::Precision::Automatic);
+        const DeviceGaps gaps = deviceGaps(ctx, name, vk::Precision::Double);
         EXPECT_GT(gaps.edges, 0) << name;
         EXPECT_LE(gaps.gap, 1e-4) << name;
         EXPECT_GT(gaps.gregoryEdges, 0) << name;
@@ -476,7 +476,7 @@ TEST(VulkanTessellation, MatchesCpuAndIsWatertight) {
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
         const bool closed = std::string(name) != "catmark_car";
-        for (const vk::Precision precision : {vk::Precision::Automatic, vk::Precision::Float}) {
+        for (const vk::Precision precision : {vk::Precision::Double, vk::Precision::Float}) {
             constexpr int kSamples = 5;
             vk::VkEvaluator evaluator(ctx, table, precision);
             evaluator.EvalStencils(built.mesh.positions);
@@ -526,7 +526,7 @@ TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
     const Built built = build("catmark_cube");
     const far::PatchTable& table = *built.table;
     constexpr int kSamples = 120;  // 96 patches x 14400 samples = 1.38 M
-    vk::VkEvaluator evaluator(ctx, table);
+    vk::VkEvaluator evaluator(ctx, table, vk::Precision::Double);
     evaluator.EvalStencils(built.mesh.positions);
     vk::Tessellation gpu;
     evaluator.Tessellate(kSamples, gpu);

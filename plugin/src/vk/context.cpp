@@ -19,6 +19,7 @@ namespace osdg2::vk {
     X(vkGetPhysicalDeviceQueueFamilyProperties)  \
     X(vkGetPhysicalDeviceMemoryProperties)       \
     X(vkGetPhysicalDeviceFeatures)               \
+    X(vkGetPhysicalDeviceProperties2)            \
     X(vkCreateDevice)                            \
     X(vkGetDeviceProcAddr)
 
@@ -27,6 +28,8 @@ namespace osdg2::vk {
     X(vkGetDeviceQueue)              \
     X(vkCreateBuffer)                \
     X(vkDestroyBuffer)               \
+    X(vkCreateBufferView)            \
+    X(vkDestroyBufferView)           \
     X(vkGetBufferMemoryRequirements) \
     X(vkAllocateMemory)              \
     X(vkFreeMemory)                  \
@@ -43,6 +46,7 @@ namespace osdg2::vk {
     X(vkDestroyPipeline)             \
     X(vkCreateDescriptorPool)        \
     X(vkDestroyDescriptorPool)       \
+    X(vkResetDescriptorPool)         \
     X(vkAllocateDescriptorSets)      \
     X(vkUpdateDescriptorSets)        \
     X(vkCreateCommandPool)           \
@@ -123,6 +127,31 @@ int computeQueueFamily(const Functions& vk, VkPhysicalDevice device) {
 
 }  // namespace
 
+// === Device selection
+
+int selectDevice(const std::vector<DeviceCandidate>& devices, const char* what) {
+    const char* wanted = std::getenv("OSDG2_VK_DEVICE");
+    if (wanted && *wanted) {
+        const std::string text = wanted;
+        const bool isIndex = std::all_of(text.begin(), text.end(), [](unsigned char ch) { return std::isdigit(ch); });
+        for (std::size_t d = 0; d < devices.size(); ++d) {
+            const bool match = isIndex ? std::to_string(d) == text
+                                       : lower(devices[d].name).find(lower(text)) != std::string::npos;
+            if (match && devices[d].usable) return static_cast<int>(d);
+        }
+        throw Unavailable("vulkan: OSDG2_VK_DEVICE=" + text + " matches no device with a " + what + " queue (" +
+                          std::to_string(devices.size()) + " devices)");
+    }
+    int chosen = -1, bestRank = 1 << 30;
+    for (std::size_t d = 0; d < devices.size(); ++d)
+        if (devices[d].usable && typeRank(devices[d].type) < bestRank) {
+            bestRank = typeRank(devices[d].type);
+            chosen = static_cast<int>(d);
+        }
+    if (chosen < 0) throw Unavailable(std::string("vulkan: no Vulkan device with a ") + what + " queue");
+    return chosen;
+}
+
 // === Context
 
 std::shared_ptr<Context> Context::create() {
@@ -182,41 +211,15 @@ std::shared_ptr<Context> Context::create() {
     if (count) vk.vkEnumeratePhysicalDevices(c.instance_, &count, devices.data());
     devices.resize(count);
     if (devices.empty()) throw Unavailable("vulkan: no Vulkan device found (no driver reports a physical device)");
-
-    int chosen = -1;
-    const char* wanted = std::getenv("OSDG2_VK_DEVICE");
-    if (wanted && *wanted) {
-        const std::string text = wanted;
-        const bool isIndex = std::all_of(text.begin(), text.end(), [](unsigned char ch) { return std::isdigit(ch); });
-        for (std::size_t d = 0; d < devices.size() && chosen < 0; ++d) {
-            VkPhysicalDeviceProperties properties;
-            vk.vkGetPhysicalDeviceProperties(devices[d], &properties);
-            const bool match = isIndex ? std::to_string(d) == text
-                                       : lower(properties.deviceName).find(lower(text)) != std::string::npos;
-            if (match && computeQueueFamily(vk, devices[d]) >= 0) chosen = static_cast<int>(d);
-        }
-        if (chosen < 0)
-            throw Unavailable("vulkan: OSDG2_VK_DEVICE=" + text + " matches no device with a compute queue (" +
-                              std::to_string(devices.size()) + " devices)");
-    } else {
-        int bestRank = 1 << 30;
-        for (std::size_t d = 0; d < devices.size(); ++d) {
-            if (computeQueueFamily(vk, devices[d]) < 0) continue;
-            VkPhysicalDeviceProperties properties;
-            vk.vkGetPhysicalDeviceProperties(devices[d], &properties);
-            if (typeRank(properties.deviceType) < bestRank) {
-                bestRank = typeRank(properties.deviceType);
-                chosen = static_cast<int>(d);
-            }
-        }
-        if (chosen < 0) throw Unavailable("vulkan: no Vulkan device with a compute queue");
+    std::vector<DeviceCandidate> candidates(devices.size());
+    for (std::size_t d = 0; d < devices.size(); ++d) {
+        VkPhysicalDeviceProperties properties;
+        vk.vkGetPhysicalDeviceProperties(devices[d], &properties);
+        candidates[d] = {properties.deviceName, properties.deviceType, computeQueueFamily(vk, devices[d]) >= 0};
     }
-    c.physical_ = devices[chosen];
-    vk.vkGetPhysicalDeviceProperties(c.physical_, &c.properties_);
-    vk.vkGetPhysicalDeviceMemoryProperties(c.physical_, &c.memory_);
-    c.deviceName_ = c.properties_.deviceName;
-    c.maxStorageBufferRange_ = c.properties_.limits.maxStorageBufferRange;
+    c.physical_ = devices[selectDevice(candidates, "compute")];
     c.queueFamily_ = static_cast<std::uint32_t>(computeQueueFamily(vk, c.physical_));
+    c.readProperties();
 
     const float priority = 1.0f;
     VkDeviceQueueCreateInfo queueInfo{};
@@ -234,39 +237,99 @@ std::shared_ptr<Context> Context::create() {
     deviceInfo.queueCreateInfoCount = 1;
     deviceInfo.pQueueCreateInfos = &queueInfo;
     check(vk.vkCreateDevice(c.physical_, &deviceInfo, nullptr, &c.device_), "vkCreateDevice");
+    c.loadDeviceFunctions();
+    vk.vkGetDeviceQueue(c.device_, c.queueFamily_, 0, &c.queue_);
+    c.createCommandObjects();
+    return context;
+}
+
+std::shared_ptr<Context> Context::adopt(const ExternalDevice& device) {
+    if (!device.getInstanceProcAddr || !device.instance || !device.physicalDevice || !device.device || !device.queue)
+        throw Error("vulkan: Context::adopt needs the loader entry point, instance, physical device, device and queue");
+    std::shared_ptr<Context> context(new Context());
+    Context& c = *context;
+    c.owned_ = false;
+    c.functions_ = std::make_unique<Functions>();
+    Functions& vk = *c.functions_;
+    vk.vkGetInstanceProcAddr = device.getInstanceProcAddr;
+    c.instance_ = device.instance;
+#define OSDG2_VK_LOAD_INSTANCE(name)                                                                   \
+    vk.name = reinterpret_cast<PFN_##name>(vk.vkGetInstanceProcAddr(c.instance_, #name));               \
+    if (!vk.name) throw Error("vulkan: entry point " #name " missing");
+    OSDG2_VK_INSTANCE_FUNCTIONS(OSDG2_VK_LOAD_INSTANCE)
+#undef OSDG2_VK_LOAD_INSTANCE
+    c.physical_ = device.physicalDevice;
+    c.device_ = device.device;
+    c.queue_ = device.queue;
+    c.queueFamily_ = device.queueFamily;
+    c.float64_ = device.float64Enabled;
+    c.readProperties();
+    c.loadDeviceFunctions();
+    c.createCommandObjects();
+    return context;
+}
+
+void Context::loadDeviceFunctions() {
+    Functions& vk = *functions_;
 #define OSDG2_VK_LOAD_DEVICE(name)                                                   \
-    vk.name = reinterpret_cast<PFN_##name>(vk.vkGetDeviceProcAddr(c.device_, #name)); \
+    vk.name = reinterpret_cast<PFN_##name>(vk.vkGetDeviceProcAddr(device_, #name)); \
     if (!vk.name) throw Error("vulkan: entry point " #name " missing");
     OSDG2_VK_DEVICE_FUNCTIONS(OSDG2_VK_LOAD_DEVICE)
 #undef OSDG2_VK_LOAD_DEVICE
-    vk.vkGetDeviceQueue(c.device_, c.queueFamily_, 0, &c.queue_);
+}
 
+void Context::readProperties() {
+    const Functions& vk = *functions_;
+    VkPhysicalDeviceSubgroupProperties subgroup{};
+    subgroup.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES;
+    VkPhysicalDeviceProperties2 properties{};
+    properties.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2;
+    properties.pNext = &subgroup;
+    vk.vkGetPhysicalDeviceProperties2(physical_, &properties);
+    properties_ = properties.properties;
+    vk.vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    deviceName_ = properties_.deviceName;
+    maxStorageBufferRange_ = properties_.limits.maxStorageBufferRange;
+    subgroupSize_ = std::max<int>(1, static_cast<int>(subgroup.subgroupSize));
+}
+
+void Context::createCommandObjects() {
+    const Functions& vk = *functions_;
     VkCommandPoolCreateInfo poolInfo{};
     poolInfo.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
     poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    poolInfo.queueFamilyIndex = c.queueFamily_;
-    check(vk.vkCreateCommandPool(c.device_, &poolInfo, nullptr, &c.commandPool_), "vkCreateCommandPool");
+    poolInfo.queueFamilyIndex = queueFamily_;
+    check(vk.vkCreateCommandPool(device_, &poolInfo, nullptr, &commandPool_), "vkCreateCommandPool");
     VkCommandBufferAllocateInfo allocateInfo{};
     allocateInfo.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-    allocateInfo.commandPool = c.commandPool_;
+    allocateInfo.commandPool = commandPool_;
     allocateInfo.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     allocateInfo.commandBufferCount = 1;
-    check(vk.vkAllocateCommandBuffers(c.device_, &allocateInfo, &c.commandBuffer_), "vkAllocateCommandBuffers");
+    check(vk.vkAllocateCommandBuffers(device_, &allocateInfo, &commandBuffer_), "vkAllocateCommandBuffers");
     VkFenceCreateInfo fenceInfo{};
     fenceInfo.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-    check(vk.vkCreateFence(c.device_, &fenceInfo, nullptr, &c.fence_), "vkCreateFence");
-    return context;
+    check(vk.vkCreateFence(device_, &fenceInfo, nullptr, &fence_), "vkCreateFence");
+    // The descriptor sets of one batch, reset when the next begins.
+    const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 8 * kMaxBatchDispatches},
+                                          {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 16 * kMaxBatchDispatches}};
+    VkDescriptorPoolCreateInfo descriptorInfo{};
+    descriptorInfo.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
+    descriptorInfo.maxSets = kMaxBatchDispatches;
+    descriptorInfo.poolSizeCount = 2;
+    descriptorInfo.pPoolSizes = sizes;
+    check(vk.vkCreateDescriptorPool(device_, &descriptorInfo, nullptr, &descriptorPool_), "vkCreateDescriptorPool");
 }
 
 Context::~Context() {
     if (functions_) {
         const Functions& vk = *functions_;
         if (device_) {
+            if (descriptorPool_) vk.vkDestroyDescriptorPool(device_, descriptorPool_, nullptr);
             if (fence_) vk.vkDestroyFence(device_, fence_, nullptr);
             if (commandPool_) vk.vkDestroyCommandPool(device_, commandPool_, nullptr);
-            vk.vkDestroyDevice(device_, nullptr);
+            if (owned_) vk.vkDestroyDevice(device_, nullptr);
         }
-        if (instance_ && vk.vkDestroyInstance) vk.vkDestroyInstance(instance_, nullptr);
+        if (owned_ && instance_ && vk.vkDestroyInstance) vk.vkDestroyInstance(instance_, nullptr);
     }
     if (library_) dlclose(library_);
 }
@@ -285,7 +348,8 @@ std::string Context::describe() const {
     const std::uint32_t v = properties_.apiVersion;
     return deviceName_ + " (" + deviceType() + ", Vulkan " + std::to_string(VK_API_VERSION_MAJOR(v)) + "." +
            std::to_string(VK_API_VERSION_MINOR(v)) + "." + std::to_string(VK_API_VERSION_PATCH(v)) +
-           (float64_ ? ", shaderFloat64" : "") + (validation_ ? ", validation on)" : ")");
+           ", subgroup " + std::to_string(subgroupSize_) + (float64_ ? ", shaderFloat64" : "") +
+           (validation_ ? ", validation on)" : ")");
 }
 
 std::uint32_t Context::memoryTypeFor(std::uint32_t typeBits) const {
@@ -299,16 +363,13 @@ std::uint32_t Context::memoryTypeFor(std::uint32_t typeBits) const {
 
 // === Buffer
 
-Buffer::Buffer(std::shared_ptr<Context> context, std::size_t bytes)
+Buffer::Buffer(std::shared_ptr<Context> context, std::size_t bytes, VkBufferUsageFlags extraUsage)
     : context_(std::move(context)), bytes_(std::max<std::size_t>(bytes, 16)) {
     const Functions& vk = *context_->functions_;
-    if (bytes_ > context_->maxStorageBufferRange_)
-        throw Error("vulkan: a buffer of " + std::to_string(bytes_) + " bytes exceeds the device's storage buffer range (" +
-                    std::to_string(context_->maxStorageBufferRange_) + " bytes)");
     VkBufferCreateInfo info{};
     info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
     info.size = bytes_;
-    info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | extraUsage;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     check(vk.vkCreateBuffer(context_->device_, &info, nullptr, &buffer_), "vkCreateBuffer");
     VkMemoryRequirements requirements;
@@ -320,6 +381,7 @@ Buffer::Buffer(std::shared_ptr<Context> context, std::size_t bytes)
     const VkResult allocated = vk.vkAllocateMemory(context_->device_, &allocate, nullptr, &memory_);
     if (allocated != VK_SUCCESS) {
         vk.vkDestroyBuffer(context_->device_, buffer_, nullptr);
+        buffer_ = VK_NULL_HANDLE;
         check(allocated, "vkAllocateMemory");
     }
     check(vk.vkBindBufferMemory(context_->device_, buffer_, memory_, 0), "vkBindBufferMemory");
@@ -328,6 +390,7 @@ Buffer::Buffer(std::shared_ptr<Context> context, std::size_t bytes)
 
 Buffer::~Buffer() {
     const Functions& vk = *context_->functions_;
+    for (const auto& [format, view] : views_) vk.vkDestroyBufferView(context_->device_, view, nullptr);
     if (mapped_) vk.vkUnmapMemory(context_->device_, memory_);
     if (buffer_) vk.vkDestroyBuffer(context_->device_, buffer_, nullptr);
     if (memory_) vk.vkFreeMemory(context_->device_, memory_, nullptr);
@@ -343,11 +406,41 @@ void Buffer::download(void* target, std::size_t bytes) const {
     if (bytes) std::memcpy(target, mapped_, bytes);
 }
 
+VkBufferView Buffer::view(VkFormat format) const {
+    const auto found = views_.find(format);
+    if (found != views_.end()) return found->second;
+    std::size_t texelBytes = 16;
+    switch (format) {
+        case VK_FORMAT_R32_SFLOAT:
+        case VK_FORMAT_R32_SINT:
+        case VK_FORMAT_R32_UINT: texelBytes = 4; break;
+        case VK_FORMAT_R32G32_SFLOAT:
+        case VK_FORMAT_R32G32_SINT:
+        case VK_FORMAT_R32G32_UINT: texelBytes = 8; break;
+        default: break;
+    }
+    const std::size_t texels = bytes_ / texelBytes;
+    if (texels > context_->maxTexelBufferElements())
+        throw Error("vulkan: a table of " + std::to_string(texels) + " texels exceeds the device's maxTexelBufferElements (" +
+                    std::to_string(context_->maxTexelBufferElements()) + ")");
+    const Functions& vk = *context_->functions_;
+    VkBufferViewCreateInfo info{};
+    info.sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO;
+    info.buffer = buffer_;
+    info.format = format;
+    info.offset = 0;
+    info.range = texels * texelBytes;
+    VkBufferView view = VK_NULL_HANDLE;
+    check(vk.vkCreateBufferView(context_->device_, &info, nullptr, &view), "vkCreateBufferView");
+    views_.emplace(format, view);
+    return view;
+}
+
 // === Pipeline
 
 Pipeline::Pipeline(std::shared_ptr<Context> context, const std::uint32_t* spirv, std::size_t spirvBytes,
-                   int numBindings)
-    : context_(std::move(context)), numBindings_(numBindings) {
+                   std::vector<Kind> bindings, std::vector<std::int32_t> specialization)
+    : context_(std::move(context)), kinds_(std::move(bindings)) {
     const Functions& vk = *context_->functions_;
     const VkDevice device = context_->device_;
     VkShaderModuleCreateInfo moduleInfo{};
@@ -356,23 +449,24 @@ Pipeline::Pipeline(std::shared_ptr<Context> context, const std::uint32_t* spirv,
     moduleInfo.pCode = spirv;
     check(vk.vkCreateShaderModule(device, &moduleInfo, nullptr, &module_), "vkCreateShaderModule");
 
-    std::vector<VkDescriptorSetLayoutBinding> bindings(numBindings);
-    for (int b = 0; b < numBindings; ++b) {
-        bindings[b] = {};
-        bindings[b].binding = static_cast<std::uint32_t>(b);
-        bindings[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        bindings[b].descriptorCount = 1;
-        bindings[b].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    std::vector<VkDescriptorSetLayoutBinding> layoutBindings(kinds_.size());
+    for (std::size_t b = 0; b < kinds_.size(); ++b) {
+        layoutBindings[b] = {};
+        layoutBindings[b].binding = static_cast<std::uint32_t>(b);
+        layoutBindings[b].descriptorType =
+            kinds_[b] == Kind::Storage ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+        layoutBindings[b].descriptorCount = 1;
+        layoutBindings[b].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
     }
     VkDescriptorSetLayoutCreateInfo setInfo{};
     setInfo.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO;
-    setInfo.bindingCount = static_cast<std::uint32_t>(numBindings);
-    setInfo.pBindings = bindings.data();
+    setInfo.bindingCount = static_cast<std::uint32_t>(layoutBindings.size());
+    setInfo.pBindings = layoutBindings.data();
     check(vk.vkCreateDescriptorSetLayout(device, &setInfo, nullptr, &setLayout_), "vkCreateDescriptorSetLayout");
 
     VkPushConstantRange push{};
     push.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-    push.size = 32;
+    push.size = 4 * kMaxPushWords;
     VkPipelineLayoutCreateInfo layoutInfo{};
     layoutInfo.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
     layoutInfo.setLayoutCount = 1;
@@ -381,97 +475,181 @@ Pipeline::Pipeline(std::shared_ptr<Context> context, const std::uint32_t* spirv,
     layoutInfo.pPushConstantRanges = &push;
     check(vk.vkCreatePipelineLayout(device, &layoutInfo, nullptr, &layout_), "vkCreatePipelineLayout");
 
+    std::vector<VkSpecializationMapEntry> entries(specialization.size());
+    for (std::size_t k = 0; k < specialization.size(); ++k)
+        entries[k] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(4 * k), 4};
+    VkSpecializationInfo specializationInfo{};
+    specializationInfo.mapEntryCount = static_cast<std::uint32_t>(entries.size());
+    specializationInfo.pMapEntries = entries.data();
+    specializationInfo.dataSize = 4 * specialization.size();
+    specializationInfo.pData = specialization.data();
     VkComputePipelineCreateInfo pipelineInfo{};
     pipelineInfo.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;
     pipelineInfo.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
     pipelineInfo.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     pipelineInfo.stage.module = module_;
     pipelineInfo.stage.pName = "main";
+    pipelineInfo.stage.pSpecializationInfo = specialization.empty() ? nullptr : &specializationInfo;
     pipelineInfo.layout = layout_;
     check(vk.vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &pipelineInfo, nullptr, &pipeline_),
           "vkCreateComputePipelines");
+}
 
-    VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, static_cast<std::uint32_t>(numBindings)};
-    VkDescriptorPoolCreateInfo poolInfo{};
-    poolInfo.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
-    poolInfo.maxSets = 1;
-    poolInfo.poolSizeCount = 1;
-    poolInfo.pPoolSizes = &poolSize;
-    check(vk.vkCreateDescriptorPool(device, &poolInfo, nullptr, &pool_), "vkCreateDescriptorPool");
-    VkDescriptorSetAllocateInfo allocateInfo{};
-    allocateInfo.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
-    allocateInfo.descriptorPool = pool_;
-    allocateInfo.descriptorSetCount = 1;
-    allocateInfo.pSetLayouts = &setLayout_;
-    check(vk.vkAllocateDescriptorSets(device, &allocateInfo, &set_), "vkAllocateDescriptorSets");
+namespace {
+std::vector<Pipeline::Kind> storageBindings(int count) {
+    if (count < 0) throw Error("vulkan: a pipeline with a negative number of bindings");
+    return std::vector<Pipeline::Kind>(static_cast<std::size_t>(count), Pipeline::Kind::Storage);
+}
+}  // namespace
+
+Pipeline::Pipeline(std::shared_ptr<Context> context, const std::uint32_t* spirv, std::size_t spirvBytes, int numBindings)
+    : Pipeline(std::move(context), spirv, spirvBytes, storageBindings(numBindings)) {}
+
+double Pipeline::dispatch(const std::vector<const Buffer*>& buffers, int count, const std::vector<std::int32_t>& extra) {
+    if (buffers.size() != kinds_.size()) throw Error("vulkan: dispatch with the wrong number of buffers");
+    if (count <= 0) return 0.0;
+    if (extra.size() + 2 > static_cast<std::size_t>(kMaxPushWords)) throw Error("vulkan: too many push constants");
+    std::vector<Binding> bindings;
+    for (const Buffer* buffer : buffers) {
+        if (!buffer) throw Error("vulkan: dispatch with a null buffer");
+        bindings.push_back(Binding::storage(*buffer));
+    }
+    constexpr std::int64_t kLocalSize = 64, kMaxGroupsPerRow = 65535;
+    const std::int64_t groups = (count + kLocalSize - 1) / kLocalSize;
+    const std::int64_t rows = (groups + kMaxGroupsPerRow - 1) / kMaxGroupsPerRow;
+    const std::int64_t groupsX = (groups + rows - 1) / rows;
+    std::int32_t words[kMaxPushWords] = {};
+    words[0] = count;
+    words[1] = static_cast<std::int32_t>(groupsX * kLocalSize);
+    for (std::size_t e = 0; e < extra.size(); ++e) words[2 + e] = extra[e];
+    Batch batch(*context_);
+    batch.record(*this, bindings, groupsX, rows, words);
+    return batch.submit();
 }
 
 Pipeline::~Pipeline() {
     const Functions& vk = *context_->functions_;
     const VkDevice device = context_->device_;
-    if (pool_) vk.vkDestroyDescriptorPool(device, pool_, nullptr);
     if (pipeline_) vk.vkDestroyPipeline(device, pipeline_, nullptr);
     if (layout_) vk.vkDestroyPipelineLayout(device, layout_, nullptr);
     if (setLayout_) vk.vkDestroyDescriptorSetLayout(device, setLayout_, nullptr);
     if (module_) vk.vkDestroyShaderModule(device, module_, nullptr);
 }
 
-double Pipeline::dispatch(const std::vector<const Buffer*>& buffers, int count, const std::vector<std::int32_t>& extra) {
-    if (static_cast<int>(buffers.size()) != numBindings_) throw Error("vulkan: dispatch with the wrong number of buffers");
-    if (count <= 0) return 0.0;
-    if (extra.size() > 6) throw Error("vulkan: too many push constants");
-    const Functions& vk = *context_->functions_;
-    const VkDevice device = context_->device_;
-    std::vector<VkDescriptorBufferInfo> infos(buffers.size());
-    std::vector<VkWriteDescriptorSet> writes(buffers.size());
-    for (std::size_t b = 0; b < buffers.size(); ++b) {
-        infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
+// === Batch
+
+Batch::Batch(Context& context) : context_(context) {}
+
+Batch::~Batch() {
+    // An exception between dispatch and submit: leave the command buffer
+    // ready for the next batch.
+    if (recording_) {
+        const Functions& vk = *context_.functions_;
+        vk.vkEndCommandBuffer(context_.commandBuffer_);
+        vk.vkResetCommandBuffer(context_.commandBuffer_, 0);
+    }
+}
+
+void Batch::dispatch(const Pipeline& pipeline, const std::vector<Binding>& bindings, std::int64_t groups,
+                     const std::vector<std::int32_t>& push) {
+    if (push.size() + 1 > static_cast<std::size_t>(kMaxPushWords)) throw Error("vulkan: too many push constants");
+    if (groups <= 0) return;
+    // Rows of at most 65535 workgroups, as even as possible: a last row of
+    // idle workgroups costs about as much on llvmpipe as working ones.
+    constexpr std::int64_t kMaxGroupsPerRow = 65535;
+    const std::int64_t rows = (groups + kMaxGroupsPerRow - 1) / kMaxGroupsPerRow;
+    const std::int64_t groupsX = (groups + rows - 1) / rows;
+    std::int32_t words[kMaxPushWords] = {};
+    words[0] = static_cast<std::int32_t>(groups);
+    for (std::size_t e = 0; e < push.size(); ++e) words[1 + e] = push[e];
+    record(pipeline, bindings, groupsX, rows, words);
+}
+
+void Batch::record(const Pipeline& pipeline, const std::vector<Binding>& bindings, std::int64_t groupsX,
+                   std::int64_t rows, const std::int32_t (&words)[kMaxPushWords]) {
+    if (bindings.size() != pipeline.kinds_.size()) throw Error("vulkan: dispatch with the wrong number of buffers");
+    if (rows > 65535) throw Error("vulkan: dispatch too large");
+    if (sets_ >= kMaxBatchDispatches) throw Error("vulkan: too many dispatches in one batch");
+    const Functions& vk = *context_.functions_;
+    const VkDevice device = context_.device_;
+    const VkCommandBuffer commands = context_.commandBuffer_;
+    if (!recording_) {
+        check(vk.vkResetDescriptorPool(device, context_.descriptorPool_, 0), "vkResetDescriptorPool");
+        check(vk.vkResetCommandBuffer(commands, 0), "vkResetCommandBuffer");
+        VkCommandBufferBeginInfo begin{};
+        begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+        begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+        check(vk.vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
+        recording_ = true;
+    }
+    VkDescriptorSetAllocateInfo allocateInfo{};
+    allocateInfo.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
+    allocateInfo.descriptorPool = context_.descriptorPool_;
+    allocateInfo.descriptorSetCount = 1;
+    allocateInfo.pSetLayouts = &pipeline.setLayout_;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    check(vk.vkAllocateDescriptorSets(device, &allocateInfo, &set), "vkAllocateDescriptorSets");
+    ++sets_;
+    std::vector<VkDescriptorBufferInfo> infos(bindings.size());
+    std::vector<VkBufferView> views(bindings.size());
+    std::vector<VkWriteDescriptorSet> writes(bindings.size());
+    for (std::size_t b = 0; b < bindings.size(); ++b) {
+        const bool texel = pipeline.kinds_[b] == Pipeline::Kind::Texel;
+        if (!bindings[b].buffer || texel != (bindings[b].texelFormat != VK_FORMAT_UNDEFINED))
+            throw Error("vulkan: binding " + std::to_string(b) + " does not match the pipeline");
         writes[b] = {};
         writes[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-        writes[b].dstSet = set_;
+        writes[b].dstSet = set;
         writes[b].dstBinding = static_cast<std::uint32_t>(b);
         writes[b].descriptorCount = 1;
-        writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        writes[b].pBufferInfo = &infos[b];
+        if (texel) {
+            views[b] = bindings[b].buffer->view(bindings[b].texelFormat);
+            writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+            writes[b].pTexelBufferView = &views[b];
+        } else {
+            if (bindings[b].buffer->size() > context_.maxStorageBufferRange_)
+                throw Error("vulkan: a storage buffer of " + std::to_string(bindings[b].buffer->size()) +
+                            " bytes exceeds the device's storage buffer range (" +
+                            std::to_string(context_.maxStorageBufferRange_) + " bytes)");
+            infos[b] = {bindings[b].buffer->handle(), 0, VK_WHOLE_SIZE};
+            writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+            writes[b].pBufferInfo = &infos[b];
+        }
     }
     vk.vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
-
-    constexpr std::int64_t kLocalSize = 64, kMaxGroupsPerRow = 65535;
-    const std::int64_t groups = (count + kLocalSize - 1) / kLocalSize;
-    const std::int64_t groupsX = std::min(groups, kMaxGroupsPerRow);
-    const std::int64_t groupsY = (groups + groupsX - 1) / groupsX;
-    std::int32_t push[8] = {count, static_cast<std::int32_t>(groupsX * kLocalSize), 0, 0, 0, 0, 0, 0};
-    for (std::size_t e = 0; e < extra.size(); ++e) push[2 + e] = extra[e];
-
-    const VkCommandBuffer commands = context_->commandBuffer_;
-    check(vk.vkResetCommandBuffer(commands, 0), "vkResetCommandBuffer");
-    VkCommandBufferBeginInfo begin{};
-    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    check(vk.vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
-    vk.vkCmdBindPipeline(commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
-    vk.vkCmdBindDescriptorSets(commands, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_, 0, nullptr);
-    vk.vkCmdPushConstants(commands, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push, push);
-    vk.vkCmdDispatch(commands, static_cast<std::uint32_t>(groupsX), static_cast<std::uint32_t>(groupsY), 1);
-    // Shader writes visible to the host reads that follow the fence (and to the next dispatch).
+    vk.vkCmdBindPipeline(commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.pipeline_);
+    vk.vkCmdBindDescriptorSets(commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout_, 0, 1, &set, 0, nullptr);
+    vk.vkCmdPushConstants(commands, pipeline.layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof words, words);
+    vk.vkCmdDispatch(commands, static_cast<std::uint32_t>(groupsX), static_cast<std::uint32_t>(rows), 1);
+    // Shader writes visible to the next dispatch and to the host reads that
+    // follow the fence (and, on an adopted device, to vertex input).
     VkMemoryBarrier barrier{};
     barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
     barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-    barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
+    barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT;
     vk.vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                            VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier, 0,
-                            nullptr, 0, nullptr);
-    check(vk.vkEndCommandBuffer(commands), "vkEndCommandBuffer");
+                            VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
+                                VK_PIPELINE_STAGE_VERTEX_INPUT_BIT,
+                            0, 1, &barrier, 0, nullptr, 0, nullptr);
+}
 
+double Batch::submit() {
+    if (!recording_) return 0.0;
+    const Functions& vk = *context_.functions_;
+    const VkDevice device = context_.device_;
+    const VkCommandBuffer commands = context_.commandBuffer_;
+    recording_ = false;
+    sets_ = 0;
+    check(vk.vkEndCommandBuffer(commands), "vkEndCommandBuffer");
     VkSubmitInfo submit{};
     submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
     submit.commandBufferCount = 1;
     submit.pCommandBuffers = &commands;
     const auto start = std::chrono::steady_clock::now();
-    check(vk.vkQueueSubmit(context_->queue_, 1, &submit, context_->fence_), "vkQueueSubmit");
-    check(vk.vkWaitForFences(device, 1, &context_->fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+    check(vk.vkQueueSubmit(context_.queue_, 1, &submit, context_.fence_), "vkQueueSubmit");
+    check(vk.vkWaitForFences(device, 1, &context_.fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
     const auto stop = std::chrono::steady_clock::now();
-    check(vk.vkResetFences(device, 1, &context_->fence_), "vkResetFences");
+    check(vk.vkResetFences(device, 1, &context_.fence_), "vkResetFences");
     return std::chrono::duration<double>(stop - start).count();
 }
 

@@ -1,15 +1,14 @@
-// The Vulkan evaluator: far::PatchTable's flat tables in storage buffers, one
-// compute pipeline per shader (shaders/*.comp, embedded as SPIR-V at build
-// time).
+// The Vulkan evaluator: far::PatchTable's flat tables in texel buffers, one
+// compute pipeline per shader variant (shaders/*.comp, embedded as SPIR-V at
+// build time, specialized at pipeline creation).
 #include "osdg2/vk/evaluator.h"
 
 #include "osdg2/far/export_table.h"
 
 #include "eval_patches_f32.spv.h"
 #include "eval_patches_f64.spv.h"
-#include "local_points_f32.spv.h"
-#include "local_points_f64.spv.h"
 #include "stencils_f32.spv.h"
+#include "stencils_f32d.spv.h"
 #include "stencils_f64.spv.h"
 #include "tessellate_f32.spv.h"
 #include "tessellate_f64.spv.h"
@@ -17,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <stdexcept>
 
 namespace osdg2::vk {
@@ -25,76 +25,29 @@ namespace Far = OpenSubdiv::Far;
 
 namespace {
 
+using Kind = Pipeline::Kind;
+
+// Invocations per workgroup of the point kernels (eval_patches, the
+// stencils, tessellate's points).
+constexpr int kLocalSize = 64;
+
+// Most points or samples per dispatch, also where the device's limits would
+// allow more (GPUs: up to 4 GiB), to keep the host-visible scratch buffers
+// at a few hundred MB.
+constexpr std::size_t kMaxChunk = std::size_t{1} << 22;
+
 template <class T>
-std::unique_ptr<Buffer> upload(const std::shared_ptr<Context>& context, const T* values, std::size_t count,
-                               const char* what) {
-    const std::size_t bytes = count * sizeof(T);
-    if (bytes > context->maxStorageBufferRange())
-        throw Error("vulkan: the " + std::string(what) + " table needs " + std::to_string(bytes) +
-                    " bytes, over the device's storage buffer range of " +
-                    std::to_string(context->maxStorageBufferRange()) + " bytes");
-    auto buffer = std::make_unique<Buffer>(context, bytes);
-    buffer->upload(values, bytes);
+std::unique_ptr<Buffer> upload(const std::shared_ptr<Context>& context, const std::vector<T>& values) {
+    auto buffer = std::make_unique<Buffer>(context, std::max<std::size_t>(values.size() * sizeof(T), 16));
+    buffer->upload(values.data(), values.size() * sizeof(T));
     return buffer;
 }
 
-template <class T>
-std::unique_ptr<Buffer> upload(const std::shared_ptr<Context>& context, const std::vector<T>& values, const char* what) {
-    return upload(context, values.data(), values.size(), what);
+std::uint32_t floatBits(float value) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &value, sizeof bits);
+    return bits;
 }
-
-}  // namespace
-
-// Rows [begin, end) of `stencils`: the span of their entries, offsets from
-// its start, every index checked against `indexLimit`.
-VkEvaluator::StencilRows VkEvaluator::uploadRows(const far::StencilTable& stencils, int begin, int end,
-                                                 int indexLimit, bool useDouble, const char* what) const {
-    StencilRows out;
-    out.count = end - begin;
-    const std::size_t rows = static_cast<std::size_t>(out.count);
-    std::size_t firstEntry = stencils.indices.size(), lastEntry = 0;
-    for (int r = begin; r < end; ++r) {
-        const std::size_t first = static_cast<std::size_t>(stencils.offsets[r]);
-        const std::size_t last = first + static_cast<std::size_t>(stencils.sizes[r]);
-        if (stencils.offsets[r] < 0 || stencils.sizes[r] < 0 || last > stencils.indices.size())
-            throw std::invalid_argument("VkEvaluator: " + std::string(what) + " " + std::to_string(r) +
-                                        " out of its table");
-        firstEntry = std::min(firstEntry, first);
-        lastEntry = std::max(lastEntry, last);
-    }
-    if (lastEntry < firstEntry) firstEntry = lastEntry = 0;
-    const std::size_t entries = lastEntry - firstEntry;
-    std::vector<int> offsets(rows);
-    for (std::size_t r = 0; r < rows; ++r) offsets[r] = stencils.offsets[begin + r] - static_cast<int>(firstEntry);
-    for (std::size_t k = firstEntry; k < lastEntry; ++k)
-        if (stencils.indices[k] < 0 || stencils.indices[k] >= indexLimit)
-            throw std::invalid_argument("VkEvaluator: " + std::string(what) + " entry on point " +
-                                        std::to_string(stencils.indices[k]) + " out of range");
-    // Buffers need at least one element.
-    const int none = 0;
-    out.sizes = rows > 0 ? upload(context_, stencils.sizes.data() + begin, rows, "stencil sizes")
-                         : upload(context_, &none, 1, "stencil sizes");
-    out.offsets = rows > 0 ? upload(context_, offsets, "stencil offsets") : upload(context_, &none, 1, "stencil offsets");
-    out.indices = entries > 0 ? upload(context_, stencils.indices.data() + firstEntry, entries, "stencil indices")
-                              : upload(context_, &none, 1, "stencil indices");
-    if (useDouble) {
-        const double zero = 0.0;
-        out.weights = entries > 0 ? upload(context_, stencils.weights.data() + firstEntry, entries, "stencil weights")
-                                  : upload(context_, &zero, 1, "stencil weights");
-    } else {
-        // Float-float weights: hi = float(w), lo = float(w - hi).
-        std::vector<float> pairs(std::max<std::size_t>(2 * entries, 2), 0.0f);
-        for (std::size_t k = 0; k < entries; ++k) {
-            const double w = stencils.weights[firstEntry + k];
-            pairs[2 * k] = static_cast<float>(w);
-            pairs[2 * k + 1] = static_cast<float>(w - static_cast<double>(pairs[2 * k]));
-        }
-        out.weights = upload(context_, pairs, "stencil weights");
-    }
-    return out;
-}
-
-namespace {
 
 int kindCode(far::PatchKind kind) {
     switch (kind) {
@@ -105,16 +58,72 @@ int kindCode(far::PatchKind kind) {
     return 0;
 }
 
-// Bytes per base position on the device, as 4-vectors (one vector load per
-// point, which llvmpipe gathers far faster than 3 scalars): (x, y, z, 0) in
-// double, or the float-float pair (hi, 0), (lo, 0). Control points are pairs
-// (hi, 0), (lo, 0) of REAL 4-vectors.
-constexpr std::size_t kBaseBytes = 32;
+std::int64_t groupsFor(std::size_t invocations, int localSize) {
+    return static_cast<std::int64_t>((invocations + localSize - 1) / localSize);
+}
 
-// Most points or samples per dispatch, also where the device's storage buffer
-// range would allow more (GPUs: up to 4 GiB), to keep the host-visible
-// scratch buffers at a few hundred MB.
-constexpr std::size_t kMaxChunk = std::size_t{1} << 22;
+// === Basis tables of tessellate.comp (its header: 22 entries of 4 values
+// per grid parameter), in double; the shaders' bspline() and bernstein*()
+// computed the same way.
+
+constexpr int kBasisEntries = 22;
+
+void bsplineBasis(double x, bool low, bool high, double value[4], double first[3], double second[2]) {
+    const double x2 = x * x, x3 = x2 * x;
+    value[0] = (1.0 - 3.0 * (x - x2) - x3) / 6.0;
+    value[1] = (4.0 - 6.0 * x2 + 3.0 * x3) / 6.0;
+    value[2] = (1.0 + 3.0 * (x + x2 - x3)) / 6.0;
+    value[3] = x3 / 6.0;
+    first[0] = 0.5 * (1.0 - x) * (1.0 - x);
+    first[1] = 0.5 + x - x2;
+    first[2] = 0.5 * x2;
+    second[0] = 1.0 - x;
+    second[1] = x;
+    if (low) {
+        value[2] -= value[0];
+        value[1] += 2.0 * value[0];
+        value[0] = 0.0;
+        first[1] += first[0];
+        first[0] = 0.0;
+        second[0] = 0.0;
+    }
+    if (high) {
+        value[1] -= value[3];
+        value[2] += 2.0 * value[3];
+        value[3] = 0.0;
+        first[1] += first[2];
+        first[2] = 0.0;
+        second[1] = 0.0;
+    }
+}
+
+// Bernstein polynomials of degree m at x, into out[0..m].
+void bernstein(int m, double x, double* out) {
+    double binomial = 1.0;
+    for (int i = 0; i <= m; ++i) {
+        out[i] = binomial * std::pow(x, i) * std::pow(1.0 - x, m - i);
+        binomial = binomial * (m - i) / (i + 1);
+    }
+}
+
+// The 22 entries (88 values) of grid parameter x.
+void basisEntries(float parameter, double* out) {
+    std::fill(out, out + 4 * kBasisEntries, 0.0);
+    const double x = parameter;
+    out[0] = x;
+    for (int variant = 0; variant < 4; ++variant) {
+        double* entry = out + 4 * (1 + 3 * variant);
+        bsplineBasis(x, (variant & 1) != 0, (variant & 2) != 0, entry, entry + 4, entry + 8);
+    }
+    bernstein(3, x, out + 4 * 13);
+    bernstein(2, x, out + 4 * 14);
+    bernstein(1, x, out + 4 * 15);
+    bernstein(7, x, out + 4 * 16);
+    bernstein(6, x, out + 4 * 18);
+    bernstein(5, x, out + 4 * 20);
+}
+
+float gridParameter(int i, int samples) { return static_cast<float>(static_cast<double>(i) / (samples - 1)); }
 
 }  // namespace
 
@@ -127,72 +136,166 @@ const char* precisionName(Precision precision) {
     return "?";
 }
 
+// === Tables
+
+// One stage of the stencil table on the device (stencils.comp's slices).
+struct VkEvaluator::StencilStage {
+    int rows = 0, slices = 0, outputBase = 0;
+    std::unique_ptr<Buffer> sliceInfo, entries;
+};
+
+// The device form of a pattern: grid entries (patch, first vertex, N,
+// first basis entry), point entries (patch, s, t, vertex), the bases, and
+// chunks of whole patches whose vertices fit one output buffer.
+struct VkEvaluator::DevicePattern {
+    std::size_t numVertices = 0;
+    std::unique_ptr<Buffer> grids[3], points[3], basis;  // per patch kind
+    struct Chunk {
+        std::size_t firstVertex = 0, numVertices = 0;
+        int firstGrid[3] = {0, 0, 0}, numGrids[3] = {0, 0, 0}, firstPoint[3] = {0, 0, 0}, numPoints[3] = {0, 0, 0};
+    };
+    std::vector<Chunk> chunks;
+};
+
+namespace {
+
+// Rows [begin, end) of `stencils` in slices of `width` rows, entries
+// interleaved (stencils.comp), every index checked against `indexLimit`.
+template <class Stage>
+void buildSlices(const far::StencilTable& stencils, int begin, int end, int indexLimit, int width, bool useDouble,
+                 const std::shared_ptr<Context>& context, const char* what, Stage& stage) {
+    stage.rows = end - begin;
+    stage.slices = (stage.rows + width - 1) / width;
+    std::vector<std::uint32_t> slices(4 * static_cast<std::size_t>(std::max(stage.slices, 1)), 0);
+    // Per entry (index, weight as a float pair or a double, 0).
+    std::vector<std::uint32_t> entries;
+    for (int s = 0; s < stage.slices; ++s) {
+        const int first = begin + s * width, rows = std::min(width, end - first);
+        int sliceWidth = 1;
+        for (int r = first; r < first + rows; ++r) {
+            if (stencils.offsets[r] < 0 || stencils.sizes[r] < 0 ||
+                static_cast<std::size_t>(stencils.offsets[r]) + stencils.sizes[r] > stencils.indices.size())
+                throw std::invalid_argument("VkEvaluator: " + std::string(what) + " " + std::to_string(r) +
+                                            " out of its table");
+            sliceWidth = std::max(sliceWidth, stencils.sizes[r]);
+        }
+        const std::size_t firstEntry = entries.size() / 4;
+        slices[4 * s] = static_cast<std::uint32_t>(firstEntry);
+        slices[4 * s + 1] = static_cast<std::uint32_t>(sliceWidth);
+        slices[4 * s + 2] = static_cast<std::uint32_t>(first - begin);
+        slices[4 * s + 3] = static_cast<std::uint32_t>(rows);
+        entries.resize(4 * (firstEntry + static_cast<std::size_t>(sliceWidth) * width), 0);
+        for (int l = 0; l < rows; ++l) {
+            const int r = first + l, size = stencils.sizes[r], offset = stencils.offsets[r];
+            for (int k = 0; k < sliceWidth; ++k) {
+                std::uint32_t* entry = entries.data() + 4 * (firstEntry + static_cast<std::size_t>(k) * width + l);
+                if (size == 0) {
+                    entry[0] = static_cast<std::uint32_t>(-1);  // an empty row: written as 0
+                    continue;
+                }
+                // Padding: weight 0 on the row's first point.
+                const int index = stencils.indices[offset + (k < size ? k : 0)];
+                const double weight = k < size ? stencils.weights[offset + k] : 0.0;
+                if (index < 0 || index >= indexLimit)
+                    throw std::invalid_argument("VkEvaluator: " + std::string(what) + " entry on point " +
+                                                std::to_string(index) + " out of range");
+                entry[0] = static_cast<std::uint32_t>(index);
+                if (useDouble) {
+                    std::memcpy(entry + 1, &weight, sizeof weight);
+                } else {
+                    // Float-float weights: hi = float(w), lo = float(w - hi).
+                    const float hi = static_cast<float>(weight);
+                    entry[1] = floatBits(hi);
+                    entry[2] = floatBits(static_cast<float>(weight - static_cast<double>(hi)));
+                }
+            }
+        }
+    }
+    if (entries.empty()) entries.assign(4, static_cast<std::uint32_t>(-1));
+    stage.sliceInfo = upload(context, slices);
+    stage.entries = upload(context, entries);
+    stage.sliceInfo->view(VK_FORMAT_R32G32B32A32_UINT);  // limits checked here, not at the first dispatch
+    stage.entries->view(VK_FORMAT_R32G32B32A32_UINT);
+}
+
+}  // namespace
+
 VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& table, Precision precision)
     : context_(std::move(context)), table_(&table) {
     if (precision == Precision::Double && !context_->supportsFloat64())
         throw Error("vulkan: " + context_->deviceName() + " has no shaderFloat64 (use float precision)");
-    precision_ = precision == Precision::Automatic ? (context_->supportsFloat64() ? Precision::Double : Precision::Float)
-                                                   : precision;
+    precision_ = precision == Precision::Double ? Precision::Double : Precision::Float;
     const bool useDouble = precision_ == Precision::Double;
+    accumulateDouble_ = !useDouble && context_->supportsFloat64();
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
     numPatches_ = table.GetNumPatches();
     numControlPoints_ = stencils.GetNumStencils();
     numBaseVertices_ = stencils.numBaseVertices;
-    numCopies_ = stencils.numCopies;
     firstLocalPoint_ = stencils.FirstLocalPoint();
-    if (numCopies_ < 0 || numCopies_ > firstLocalPoint_ || firstLocalPoint_ < 0)
-        throw std::invalid_argument("VkEvaluator: inconsistent stencil table stages");
-    // The rows after the identity ones (copied by the shader) over base
-    // vertices, then the local points over the control points before them.
-    stages_[0] = uploadRows(stencils, numCopies_, firstLocalPoint_, numBaseVertices_, useDouble, "stencil");
-    stages_[1] = uploadRows(stencils, firstLocalPoint_, numControlPoints_, firstLocalPoint_, useDouble, "local point");
+    if (stencils.numCopies != numBaseVertices_ || firstLocalPoint_ < numBaseVertices_)
+        throw std::invalid_argument("VkEvaluator: the stencil table's identity rows are not its base vertices");
+    // Slices as wide as the device's subgroup (llvmpipe 8, GPUs 32 or 64).
+    sliceWidth_ = std::clamp(context_->subgroupSize(), 1, kLocalSize);
+    for (auto& stage : stages_) stage = std::make_unique<StencilStage>();
+    buildSlices(stencils, numBaseVertices_, firstLocalPoint_, numBaseVertices_, sliceWidth_, useDouble, context_,
+                "stencil", *stages_[0]);
+    stages_[0]->outputBase = numBaseVertices_;
+    buildSlices(stencils, firstLocalPoint_, numControlPoints_, firstLocalPoint_, sliceWidth_, useDouble, context_,
+                "local point", *stages_[1]);
+    stages_[1]->outputBase = firstLocalPoint_;
 
-    // Per patch: kind, first control point entry, boundary mask; ptex range
-    // and the derivative scale of far::PatchTable::EvaluateBasis (2^depth for
-    // every kind; exact in float).
-    std::vector<int> patchWords(4 * static_cast<std::size_t>(numPatches_), 0);
-    std::vector<float> ranges(4 * static_cast<std::size_t>(numPatches_), 0.0f);
+    // Per patch: kind, first index texel, boundary mask, transition mask;
+    // ptex range and the derivative scale of far::PatchTable::EvaluateBasis
+    // (2^depth for every kind; exact in float). Each patch's control point
+    // indices from a texel of their own (4 per texel).
+    std::vector<std::uint32_t> info(8 * static_cast<std::size_t>(numPatches_), 0);
+    std::vector<int> indices;
+    patchKinds_.assign(numPatches_, 0);
     for (int p = 0; p < numPatches_; ++p) {
         const far::PatchTable::Patch& patch = table.GetPatch(p);
         const far::PtexRange range = far::ptexRange(patch.param);
-        patchWords[4 * p] = kindCode(patch.kind);
-        patchWords[4 * p + 1] = patch.firstControlPoint;
-        patchWords[4 * p + 2] = patch.kind == far::PatchKind::Regular ? patch.param.GetBoundary() : 0;
-        ranges[4 * p] = static_cast<float>(range.u0);
-        ranges[4 * p + 1] = static_cast<float>(range.v0);
-        ranges[4 * p + 2] = static_cast<float>(range.size);
-        ranges[4 * p + 3] = static_cast<float>(1 << patch.param.GetDepth());
+        info[8 * p] = static_cast<std::uint32_t>(kindCode(patch.kind));
+        patchKinds_[p] = static_cast<std::uint8_t>(kindCode(patch.kind));
+        info[8 * p + 1] = static_cast<std::uint32_t>(indices.size() / 4);
+        info[8 * p + 2] = patch.kind == far::PatchKind::Regular ? patch.param.GetBoundary() : 0;
+        info[8 * p + 3] = patch.param.GetTransition();
+        info[8 * p + 4] = floatBits(static_cast<float>(range.u0));
+        info[8 * p + 5] = floatBits(static_cast<float>(range.v0));
+        info[8 * p + 6] = floatBits(static_cast<float>(range.size));
+        info[8 * p + 7] = floatBits(static_cast<float>(1 << patch.param.GetDepth()));
+        const int expected = patch.kind == far::PatchKind::Regular ? 16 : patch.kind == far::PatchKind::Biseptic ? 64 : 20;
+        if (patch.numControlPoints != expected)
+            throw std::invalid_argument("VkEvaluator: patch " + std::to_string(p) + " has " +
+                                        std::to_string(patch.numControlPoints) + " control points");
+        for (int k = 0; k < patch.numControlPoints; ++k) {
+            const int c = table.GetPatchControlPoints()[patch.firstControlPoint + k];
+            if (c < 0 || c >= numControlPoints_)
+                throw std::invalid_argument("VkEvaluator: control point index " + std::to_string(c) + " out of range");
+            indices.push_back(c);
+        }
     }
-    int numEntries = 0;  // length of GetPatchControlPoints() (the caps' points need not come last)
-    for (int p = 0; p < numPatches_; ++p)
-        numEntries = std::max(numEntries, table.GetPatch(p).firstControlPoint + table.GetPatch(p).numControlPoints);
-    for (int k = 0; k < numEntries; ++k)
-        if (table.GetPatchControlPoints()[k] < 0 || table.GetPatchControlPoints()[k] >= numControlPoints_)
-            throw std::invalid_argument("VkEvaluator: control point index " +
-                                        std::to_string(table.GetPatchControlPoints()[k]) + " out of range");
-    patches_ = upload(context_, patchWords, "patch");
-    ranges_ = upload(context_, ranges, "patch range");
-    controlPointIndices_ = upload(context_, table.GetPatchControlPoints(), static_cast<std::size_t>(numEntries),
-                                  "control point index");
-    const std::size_t pointBytes = 8 * (useDouble ? sizeof(double) : sizeof(float));
-    for (const auto& [bytes, what] :
-         {std::make_pair(pointBytes * static_cast<std::size_t>(numControlPoints_), "control point"),
-          std::make_pair(kBaseBytes * static_cast<std::size_t>(numBaseVertices_), "base position")})
-        if (bytes > context_->maxStorageBufferRange())
-            throw Error("vulkan: the " + std::string(what) + " buffer needs " + std::to_string(bytes) +
-                        " bytes, over the device's storage buffer range");
-    controlPoints_ = std::make_unique<Buffer>(context_, pointBytes * static_cast<std::size_t>(numControlPoints_));
-    basePositions_ = std::make_unique<Buffer>(context_, kBaseBytes * static_cast<std::size_t>(numBaseVertices_));
+    patchInfo_ = upload(context_, info);
+    controlPointIndices_ = upload(context_, indices);
+    patchInfo_->view(VK_FORMAT_R32G32B32A32_UINT);
+    controlPointIndices_->view(VK_FORMAT_R32G32B32A32_SINT);
+    const std::size_t pointBytes = useDouble ? 48 : 32;
+    const std::size_t controlPointBytes = pointBytes * static_cast<std::size_t>(numControlPoints_);
+    if (controlPointBytes > context_->maxStorageBufferRange())
+        throw Error("vulkan: the control point buffer needs " + std::to_string(controlPointBytes) +
+                    " bytes, over the device's storage buffer range of " +
+                    std::to_string(context_->maxStorageBufferRange()) + " bytes");
+    controlPoints_ = std::make_unique<Buffer>(context_, controlPointBytes);
+    controlPoints_->view(useDouble ? VK_FORMAT_R32G32B32A32_UINT : VK_FORMAT_R32G32B32A32_SFLOAT);
 
-#define OSDG2_PIPELINE(name) \
-    std::make_unique<Pipeline>(context_, useDouble ? name##_f64 : name##_f32, useDouble ? sizeof name##_f64 : sizeof name##_f32, 6)
-    stencilPipeline_ = OSDG2_PIPELINE(osdg2_spv_stencils);
-    localPointPipeline_ = std::make_unique<Pipeline>(
-        context_, useDouble ? osdg2_spv_local_points_f64 : osdg2_spv_local_points_f32,
-        useDouble ? sizeof osdg2_spv_local_points_f64 : sizeof osdg2_spv_local_points_f32, 5);
-    evalPipeline_ = OSDG2_PIPELINE(osdg2_spv_eval_patches);
-    tessellatePipeline_ = OSDG2_PIPELINE(osdg2_spv_tessellate);
-#undef OSDG2_PIPELINE
+    const std::uint32_t* spirv = useDouble ? osdg2_spv_stencils_f64
+                                 : accumulateDouble_ ? osdg2_spv_stencils_f32d
+                                                     : osdg2_spv_stencils_f32;
+    const std::size_t bytes = useDouble ? sizeof osdg2_spv_stencils_f64
+                              : accumulateDouble_ ? sizeof osdg2_spv_stencils_f32d
+                                                  : sizeof osdg2_spv_stencils_f32;
+    stencilPipeline_ = std::make_unique<Pipeline>(
+        context_, spirv, bytes, std::vector<Kind>{Kind::Texel, Kind::Texel, Kind::Texel, Kind::Storage},
+        std::vector<std::int32_t>{kLocalSize});
 }
 
 VkEvaluator::~VkEvaluator() = default;
@@ -209,16 +312,49 @@ void VkEvaluator::requireControlPoints() const {
     if (!haveControlPoints_) throw std::logic_error("VkEvaluator: EvalStencils must run before evaluation");
 }
 
+const Pipeline& VkEvaluator::evalPipeline(int order, bool record, int kind) {
+    std::unique_ptr<Pipeline>& pipeline = evalPipelines_[order][record ? 1 : 0][kind];
+    if (!pipeline) {
+        const bool useDouble = precision_ == Precision::Double;
+        pipeline = std::make_unique<Pipeline>(
+            context_, useDouble ? osdg2_spv_eval_patches_f64 : osdg2_spv_eval_patches_f32,
+            useDouble ? sizeof osdg2_spv_eval_patches_f64 : sizeof osdg2_spv_eval_patches_f32,
+            std::vector<Kind>{Kind::Texel, Kind::Texel, Kind::Texel, Kind::Texel, Kind::Storage},
+            std::vector<std::int32_t>{kLocalSize, order, record ? 1 : 0, 0, kind});
+    }
+    return *pipeline;
+}
+
+const Pipeline& VkEvaluator::tessellatePipeline(bool points, bool draw, int kind) {
+    std::unique_ptr<Pipeline>& pipeline = tessellatePipelines_[points ? 1 : 0][draw ? 1 : 0][kind];
+    if (!pipeline) {
+        const bool useDouble = precision_ == Precision::Double;
+        // Grids: one subgroup per patch (llvmpipe's 8 lanes compute each
+        // column once; see tessellate.comp).
+        const int lanes = points ? kLocalSize : std::clamp(context_->subgroupSize(), 8, 64);
+        pipeline = std::make_unique<Pipeline>(
+            context_, useDouble ? osdg2_spv_tessellate_f64 : osdg2_spv_tessellate_f32,
+            useDouble ? sizeof osdg2_spv_tessellate_f64 : sizeof osdg2_spv_tessellate_f32,
+            std::vector<Kind>{Kind::Texel, Kind::Texel, Kind::Texel, Kind::Texel, Kind::Texel, Kind::Storage},
+            std::vector<std::int32_t>{lanes, 2, draw ? 1 : 0, points ? 1 : 0, kind});
+    }
+    return *pipeline;
+}
+
+// === Stencils
+
 double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositions) {
     if (static_cast<int>(basePositions.size()) != numBaseVertices_)
         throw std::invalid_argument("VkEvaluator::EvalStencils: " + std::to_string(basePositions.size()) +
                                     " base positions, the table has " + std::to_string(numBaseVertices_));
+    // The identity rows: the base vertices written in place, as pairs.
     if (precision_ == Precision::Double) {
-        double* positions = static_cast<double*>(basePositions_->data());
-        for (std::size_t b = 0; b < basePositions.size(); ++b) {
-            for (int c = 0; c < 3; ++c) positions[4 * b + c] = basePositions[b][c];
-            positions[4 * b + 3] = 0.0;
-        }
+        double* points = static_cast<double*>(controlPoints_->data());
+        for (std::size_t b = 0; b < basePositions.size(); ++b)
+            for (int c = 0; c < 3; ++c) {
+                points[6 * b + c] = basePositions[b][c];
+                points[6 * b + 3 + c] = 0.0;
+            }
     } else {
         // Float-float pairs x = hi + lo with every hi on one grid of spacing
         // 2^e, |hi| <= 2^22 * 2^e: the difference of two hi is then a
@@ -230,7 +366,7 @@ double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositio
         int exponent = 0;
         std::frexp(largest, &exponent);  // largest < 2^exponent
         const double grid = std::ldexp(1.0, exponent - 22);
-        float* pairs = static_cast<float*>(basePositions_->data());
+        float* pairs = static_cast<float*>(controlPoints_->data());
         for (std::size_t b = 0; b < basePositions.size(); ++b) {
             for (int c = 0; c < 3; ++c) {
                 const double hi = largest > 0.0 ? std::nearbyint(basePositions[b][c] / grid) * grid : 0.0;
@@ -240,84 +376,255 @@ double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositio
             pairs[8 * b + 3] = pairs[8 * b + 7] = 0.0f;
         }
     }
-    // The stencils shader covers the identity rows and the first stage; the
-    // local points follow from what it wrote.
-    const StencilRows& first = stages_[0];
-    double seconds = stencilPipeline_->dispatch({first.sizes.get(), first.offsets.get(), first.indices.get(),
-                                                 first.weights.get(), basePositions_.get(), controlPoints_.get()},
-                                                firstLocalPoint_, {numCopies_});
-    const StencilRows& local = stages_[1];
-    if (local.count > 0)
-        seconds += localPointPipeline_->dispatch(
-            {local.sizes.get(), local.offsets.get(), local.indices.get(), local.weights.get(), controlPoints_.get()},
-            local.count, {firstLocalPoint_});
+    const bool useDouble = precision_ == Precision::Double;
+    const VkFormat pointFormat = useDouble ? VK_FORMAT_R32G32B32A32_UINT : VK_FORMAT_R32G32B32A32_SFLOAT;
+    Batch batch(*context_);
+    for (const auto& stage : stages_) {
+        if (stage->rows == 0) continue;
+        batch.dispatch(*stencilPipeline_,
+                       {Binding::texels(*stage->sliceInfo, VK_FORMAT_R32G32B32A32_UINT),
+                        Binding::texels(*stage->entries, VK_FORMAT_R32G32B32A32_UINT),
+                        Binding::texels(*controlPoints_, pointFormat), Binding::storage(*controlPoints_)},
+                       groupsFor(static_cast<std::size_t>(stage->slices) * sliceWidth_, kLocalSize),
+                       {stage->slices, stage->outputBase, sliceWidth_});
+    }
+    const double seconds = batch.submit();
     haveControlPoints_ = true;
     return seconds;
 }
 
-double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results) {
+// === EvalPatches
+
+double VkEvaluator::evalPatches(const Osd::PatchCoord* coords, int numCoords, int order, bool record,
+                                const std::function<void(int begin, int count, const float* vectors)>& consume) {
     requireControlPoints();
     for (int i = 0; i < numCoords; ++i)
         if (coords[i].handle.patchIndex < 0 || coords[i].handle.patchIndex >= numPatches_)
             throw std::invalid_argument("VkEvaluator::EvalPatches: patch index " +
                                         std::to_string(coords[i].handle.patchIndex) + " out of range");
-    // Chunks that fit the device's storage buffer range.
-    const std::size_t recordBytes = sizeof(PointRecord);
-    const int chunk = static_cast<int>(std::min<std::size_t>(
-        {static_cast<std::size_t>(std::max(numCoords, 1)), context_->maxStorageBufferRange() / recordBytes, kMaxChunk}));
+    if (numCoords <= 0) return 0.0;
+    const std::size_t vectorsPerPoint = record ? 7 : order == 0 ? 1 : order == 1 ? 3 : 6;
+    const std::size_t outBytes = 16 * vectorsPerPoint;
+    const int chunk = static_cast<int>(std::min<std::size_t>({static_cast<std::size_t>(numCoords),
+                                                              context_->maxStorageBufferRange() / outBytes,
+                                                              context_->maxTexelBufferElements(), kMaxChunk}));
     Buffer& coordBuffer = scratch(coords_, 16 * static_cast<std::size_t>(chunk));
-    Buffer& resultBuffer = scratch(results_, recordBytes * chunk);
+    Buffer& resultBuffer = scratch(results_, outBytes * chunk);
+    const VkFormat pointFormat = precision_ == Precision::Double ? VK_FORMAT_R32G32B32A32_UINT : VK_FORMAT_R32G32B32A32_SFLOAT;
     double seconds = 0.0;
     for (int begin = 0; begin < numCoords; begin += chunk) {
         const int count = std::min(chunk, numCoords - begin);
+        // The chunk's points grouped by patch kind (a counting sort), each
+        // with its output index: one pipeline per kind.
+        int counts[3] = {0, 0, 0};
+        for (int i = 0; i < count; ++i) ++counts[patchKinds_[coords[begin + i].handle.patchIndex]];
+        int next[3] = {0, counts[0], counts[0] + counts[1]};
+        const int firsts[3] = {next[0], next[1], next[2]};
         std::uint32_t* words = static_cast<std::uint32_t*>(coordBuffer.data());
         for (int i = 0; i < count; ++i) {
             const Osd::PatchCoord& coord = coords[begin + i];
-            words[4 * i] = static_cast<std::uint32_t>(coord.handle.patchIndex);
-            std::memcpy(&words[4 * i + 1], &coord.s, sizeof(float));
-            std::memcpy(&words[4 * i + 2], &coord.t, sizeof(float));
-            words[4 * i + 3] = 0;
+            std::uint32_t* word = words + 4 * next[patchKinds_[coord.handle.patchIndex]]++;
+            word[0] = static_cast<std::uint32_t>(coord.handle.patchIndex);
+            word[1] = floatBits(coord.s);
+            word[2] = floatBits(coord.t);
+            word[3] = static_cast<std::uint32_t>(i);
         }
-        seconds += evalPipeline_->dispatch({patches_.get(), ranges_.get(), controlPointIndices_.get(),
-                                            controlPoints_.get(), &coordBuffer, &resultBuffer},
-                                           count);
-        resultBuffer.download(results + begin, recordBytes * count);
+        Batch batch(*context_);
+        for (int kind = 0; kind < 3; ++kind)
+            if (counts[kind] > 0)
+                batch.dispatch(evalPipeline(order, record, kind),
+                               {Binding::texels(*patchInfo_, VK_FORMAT_R32G32B32A32_UINT),
+                                Binding::texels(*controlPointIndices_, VK_FORMAT_R32G32B32A32_SINT),
+                                Binding::texels(*controlPoints_, pointFormat),
+                                Binding::texels(coordBuffer, VK_FORMAT_R32G32B32A32_UINT), Binding::storage(resultBuffer)},
+                               groupsFor(static_cast<std::size_t>(counts[kind]), kLocalSize), {firsts[kind], counts[kind]});
+        seconds += batch.submit();
+        consume(begin, count, static_cast<const float*>(resultBuffer.data()));
     }
     return seconds;
+}
+
+double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results) {
+    return evalPatches(coords, numCoords, 2, true, [&](int begin, int count, const float* vectors) {
+        std::memcpy(results + begin, vectors, sizeof(PointRecord) * static_cast<std::size_t>(count));
+    });
+}
+
+double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, float* position, float* du, float* dv,
+                                float* duu, float* duv, float* dvv) {
+    if (!position) throw std::invalid_argument("VkEvaluator::EvalPatches: no position output");
+    const int order = (duu || duv || dvv) ? 2 : (du || dv) ? 1 : 0;
+    const int vectors = order == 0 ? 1 : order == 1 ? 3 : 6;
+    float* outputs[6] = {position, du, dv, duu, duv, dvv};
+    return evalPatches(coords, numCoords, order, false, [&](int begin, int count, const float* data) {
+        for (int a = 0; a < vectors; ++a) {
+            float* out = outputs[a];
+            if (!out) continue;
+            out += 3 * static_cast<std::size_t>(begin);
+            for (int i = 0; i < count; ++i) std::memcpy(out + 3 * i, data + 4 * (static_cast<std::size_t>(vectors) * i + a), 12);
+        }
+    });
+}
+
+// === Tessellation
+
+std::unique_ptr<VkEvaluator::DevicePattern> VkEvaluator::devicePattern(
+    const std::vector<osd::TessellationSample>& vertices, const std::vector<std::uint32_t>& patchVertices,
+    const std::function<int(int patch)>& gridSamples, std::size_t chunkVertices) {
+    if (patchVertices.size() != static_cast<std::size_t>(numPatches_) + 1 || patchVertices.back() > vertices.size())
+        throw std::invalid_argument("VkEvaluator: the pattern is not the table's");
+    auto out = std::make_unique<DevicePattern>();
+    out->numVertices = vertices.size();
+    std::vector<std::uint32_t> grids[3], points[3];  // per kind, 4 words per entry
+    std::map<int, std::uint32_t> basisOf;             // N -> first basis entry
+    std::vector<double> basis;
+    DevicePattern::Chunk chunk;
+    const auto closeChunk = [&](std::size_t endVertex) {
+        chunk.numVertices = endVertex - chunk.firstVertex;
+        for (int kind = 0; kind < 3; ++kind) {
+            chunk.numGrids[kind] = static_cast<int>(grids[kind].size() / 4) - chunk.firstGrid[kind];
+            chunk.numPoints[kind] = static_cast<int>(points[kind].size() / 4) - chunk.firstPoint[kind];
+        }
+        if (chunk.numVertices > 0) out->chunks.push_back(chunk);
+        chunk = DevicePattern::Chunk{};
+        chunk.firstVertex = endVertex;
+        for (int kind = 0; kind < 3; ++kind) {
+            chunk.firstGrid[kind] = static_cast<int>(grids[kind].size() / 4);
+            chunk.firstPoint[kind] = static_cast<int>(points[kind].size() / 4);
+        }
+    };
+    const auto addPoint = [&](std::size_t k) {
+        const osd::TessellationSample& sample = vertices[k];
+        if (sample.patch < 0 || sample.patch >= numPatches_)
+            throw std::invalid_argument("VkEvaluator: a pattern sample on patch " + std::to_string(sample.patch));
+        points[patchKinds_[sample.patch]].insert(points[patchKinds_[sample.patch]].end(),
+                                                  {static_cast<std::uint32_t>(sample.patch), floatBits(sample.s),
+                                                   floatBits(sample.t), static_cast<std::uint32_t>(k)});
+    };
+    for (int p = 0; p < numPatches_; ++p) {
+        const std::size_t begin = patchVertices[p], end = patchVertices[p + 1];
+        if (end < begin) throw std::invalid_argument("VkEvaluator: the pattern's vertex offsets decrease");
+        if (end - begin > chunkVertices)
+            throw Error("vulkan: one patch's " + std::to_string(end - begin) + " samples exceed an output buffer");
+        if (end - chunk.firstVertex > chunkVertices) closeChunk(begin);
+        const int n = gridSamples(p);
+        std::size_t k = begin;
+        if (n >= 2) {
+            if (static_cast<std::size_t>(n) * n > end - begin)
+                throw std::invalid_argument("VkEvaluator: patch " + std::to_string(p) + " has fewer samples than its grid");
+            auto found = basisOf.find(n);
+            if (found == basisOf.end()) {
+                found = basisOf.emplace(n, static_cast<std::uint32_t>(basis.size() / 4)).first;
+                basis.resize(basis.size() + 4 * kBasisEntries * static_cast<std::size_t>(n));
+                for (int g = 0; g < n; ++g)
+                    basisEntries(gridParameter(g, n), basis.data() + basis.size() - 4 * kBasisEntries * (n - g));
+            }
+            grids[patchKinds_[p]].insert(grids[patchKinds_[p]].end(),
+                                         {static_cast<std::uint32_t>(p), static_cast<std::uint32_t>(begin),
+                                          static_cast<std::uint32_t>(n), found->second});
+            k += static_cast<std::size_t>(n) * n;
+        }
+        for (; k < end; ++k) addPoint(k);
+    }
+    // Vertices after the patches' (the adaptive pattern's node corners).
+    for (std::size_t k = patchVertices.back(); k < vertices.size(); ++k) {
+        if (k + 1 - chunk.firstVertex > chunkVertices) closeChunk(k);
+        addPoint(k);
+    }
+    closeChunk(vertices.size());
+
+    for (int kind = 0; kind < 3; ++kind) {
+        if (grids[kind].empty()) grids[kind].assign(4, 0);
+        if (points[kind].empty()) points[kind].assign(4, 0);
+        out->grids[kind] = upload(context_, grids[kind]);
+        out->points[kind] = upload(context_, points[kind]);
+        out->grids[kind]->view(VK_FORMAT_R32G32B32A32_UINT);
+        out->points[kind]->view(VK_FORMAT_R32G32B32A32_UINT);
+    }
+    if (basis.empty()) basis.assign(4, 0.0);
+    if (precision_ == Precision::Double) {
+        out->basis = upload(context_, basis);
+    } else {
+        std::vector<float> values(basis.begin(), basis.end());
+        out->basis = upload(context_, values);
+    }
+    out->basis->view(VK_FORMAT_R32G32B32A32_UINT);
+    return out;
+}
+
+void VkEvaluator::dispatchPattern(const DevicePattern& pattern, bool draw, Buffer& out, std::size_t chunk, Batch& batch) {
+    const DevicePattern::Chunk& c = pattern.chunks[chunk];
+    const VkFormat pointFormat = precision_ == Precision::Double ? VK_FORMAT_R32G32B32A32_UINT : VK_FORMAT_R32G32B32A32_SFLOAT;
+    const auto bindings = [&](const Buffer& items) {
+        return std::vector<Binding>{Binding::texels(*patchInfo_, VK_FORMAT_R32G32B32A32_UINT),
+                                    Binding::texels(*controlPointIndices_, VK_FORMAT_R32G32B32A32_SINT),
+                                    Binding::texels(*controlPoints_, pointFormat),
+                                    Binding::texels(items, VK_FORMAT_R32G32B32A32_UINT),
+                                    Binding::texels(*pattern.basis, VK_FORMAT_R32G32B32A32_UINT), Binding::storage(out)};
+    };
+    const int outputBase = static_cast<int>(c.firstVertex);
+    for (int kind = 0; kind < 3; ++kind) {
+        if (c.numGrids[kind] > 0)
+            batch.dispatch(tessellatePipeline(false, draw, kind), bindings(*pattern.grids[kind]), c.numGrids[kind],
+                           {c.firstGrid[kind], outputBase, 0});
+        if (c.numPoints[kind] > 0)
+            batch.dispatch(tessellatePipeline(true, draw, kind), bindings(*pattern.points[kind]),
+                           groupsFor(static_cast<std::size_t>(c.numPoints[kind]), kLocalSize),
+                           {c.firstPoint[kind], outputBase, c.numPoints[kind]});
+    }
 }
 
 double VkEvaluator::Tessellate(int samples, Tessellation& out) {
     requireControlPoints();
     if (samples < 2 || samples > 1024) throw std::invalid_argument("VkEvaluator::Tessellate: samples must lie in 2..1024");
+    const std::size_t chunkVertices =
+        std::max<std::size_t>(1, std::min(context_->maxStorageBufferRange() / sizeof(PointRecord), kMaxChunk));
     if (!pattern_ || pattern_->samples != samples) {
-        // A new N: the pattern on the CPU, its samples on the device in
-        // chunks whose records and samples fit the storage buffer range.
-        patternSamples_.clear();
+        devicePattern_.reset();
         pattern_.reset();
         auto pattern = std::make_shared<const osd::TessellationPattern>(osd::tessellationPattern(*table_, samples));
-        chunkSamples_ = std::max<std::size_t>(1, std::min(context_->maxStorageBufferRange() / sizeof(PointRecord), kMaxChunk));
-        const std::size_t total = pattern->vertices.size();
-        for (std::size_t begin = 0; begin < total; begin += chunkSamples_) {
-            const std::size_t count = std::min(chunkSamples_, total - begin);
-            static_assert(sizeof(osd::TessellationSample) == 3 * sizeof(std::uint32_t), "(patch, s, t) triples");
-            patternSamples_.push_back(std::make_unique<Buffer>(context_, count * sizeof(osd::TessellationSample)));
-            patternSamples_.back()->upload(pattern->vertices.data() + begin, count * sizeof(osd::TessellationSample));
-        }
+        devicePattern_ = devicePattern(pattern->vertices, pattern->patchVertices, [samples](int) { return samples; },
+                                       chunkVertices);
         pattern_ = std::move(pattern);
     }
-    const std::size_t total = pattern_->vertices.size();
     out.pattern = pattern_;
-    out.vertices.resize(total);
-    Buffer& vertexBuffer = scratch(vertices_, sizeof(PointRecord) * std::min(chunkSamples_, std::max<std::size_t>(total, 1)));
+    out.vertices.resize(devicePattern_->numVertices);
+    Buffer& vertexBuffer =
+        scratch(vertices_, sizeof(PointRecord) * std::min(chunkVertices, std::max<std::size_t>(out.vertices.size(), 1)));
     double seconds = 0.0;
-    for (std::size_t chunk = 0; chunk < patternSamples_.size(); ++chunk) {
-        const std::size_t begin = chunk * chunkSamples_, count = std::min(chunkSamples_, total - begin);
-        seconds += tessellatePipeline_->dispatch({patches_.get(), ranges_.get(), controlPointIndices_.get(),
-                                                  controlPoints_.get(), patternSamples_[chunk].get(), &vertexBuffer},
-                                                 static_cast<int>(count));
-        vertexBuffer.download(out.vertices.data() + begin, count * sizeof(PointRecord));
+    for (std::size_t c = 0; c < devicePattern_->chunks.size(); ++c) {
+        Batch batch(*context_);
+        dispatchPattern(*devicePattern_, false, vertexBuffer, c, batch);
+        seconds += batch.submit();
+        const DevicePattern::Chunk& chunk = devicePattern_->chunks[c];
+        vertexBuffer.download(out.vertices.data() + chunk.firstVertex, chunk.numVertices * sizeof(PointRecord));
     }
     return seconds;
+}
+
+double VkEvaluator::TessellateVertices(std::shared_ptr<const osd::AdaptiveTessellationPattern> pattern, Buffer& vertices) {
+    requireControlPoints();
+    if (!pattern) throw std::invalid_argument("VkEvaluator::TessellateVertices: no pattern");
+    const std::size_t bytes = pattern->vertices.size() * sizeof(DrawVertex);
+    if (vertices.size() < bytes)
+        throw std::invalid_argument("VkEvaluator::TessellateVertices: the vertex buffer holds " +
+                                    std::to_string(vertices.size()) + " bytes, the pattern needs " + std::to_string(bytes));
+    if (bytes > context_->maxStorageBufferRange())
+        throw Error("vulkan: " + std::to_string(pattern->vertices.size()) +
+                    " vertices exceed the device's storage buffer range");
+    if (drawPattern_ != pattern) {
+        drawDevicePattern_.reset();
+        drawPattern_.reset();
+        if (pattern->patchSamples.size() != static_cast<std::size_t>(numPatches_))
+            throw std::invalid_argument("VkEvaluator::TessellateVertices: the pattern is not the table's");
+        drawDevicePattern_ = devicePattern(pattern->vertices, pattern->patchVertices,
+                                           [&](int p) { return static_cast<int>(pattern->patchSamples[p]); },
+                                           std::max<std::size_t>(pattern->vertices.size(), 1));
+        drawPattern_ = std::move(pattern);
+    }
+    Batch batch(*context_);
+    for (std::size_t c = 0; c < drawDevicePattern_->chunks.size(); ++c) dispatchPattern(*drawDevicePattern_, true, vertices, c, batch);
+    return batch.submit();
 }
 
 }  // namespace osdg2::vk

@@ -1,17 +1,17 @@
 // Vulkan compute evaluation of a G2 patch table, parallel to
 // osd::CpuEvaluator and on the same tables: EvalStencils (base cage ->
-// control points, GetControlPointStencilTable()), EvalPatches (limit
-// position, derivatives, normal and curvature at patch coordinates: regular
-// B-spline patches with OpenSubdiv's boundary rule, biseptic Bezier patches,
-// Gregory basis patches, over GetPatchControlPoints()) and Tessellate (the
-// samples of osd::tessellationPattern, watertight at T-junctions). The
-// shaders compute in double where the device has shaderFloat64 (the default)
-// or in float; either way control points are (hi, lo) pairs and a patch is
-// evaluated relative to its first control point (README: measured bounds).
-// The output records are float.
+// control points, GetControlPointStencilTable(), both stages), EvalPatches
+// (limit position, derivatives, normal and curvature at patch coordinates:
+// regular B-spline patches with OpenSubdiv's boundary rule, biseptic Bezier
+// patches, Gregory basis patches, over GetPatchControlPoints()) and
+// Tessellate (the samples of a tessellation pattern; grids by tensor
+// products, one workgroup per patch). Control points are (hi, lo) pairs and
+// a patch is evaluated relative to its first control point (README:
+// measured bounds). The outputs are float.
 #pragma once
 
 #include "osdg2/far/patch_table.h"
+#include "osdg2/osd/adaptive_tessellation.h"
 #include "osdg2/osd/tessellation.h"
 #include "osdg2/vk/context.h"
 
@@ -20,6 +20,7 @@
 #include <Eigen/Dense>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -44,6 +45,16 @@ struct PointRecord {
 constexpr int kRecordFloats = 28;
 static_assert(sizeof(PointRecord) == kRecordFloats * sizeof(float), "PointRecord must match the shaders' record");
 
+// A vertex as a renderer draws it (TessellateVertices): position, unit
+// normal, mean and Gaussian curvature, kMax (0 where not finite), the patch
+// kind (0 regular, 1 biseptic, 2 Gregory) and the sample's (s, t) in its patch.
+struct DrawVertex {
+    float position[3], normal[3];
+    float mean, gaussian, kMax, patchKind;
+    float s, t;
+};
+static_assert(sizeof(DrawVertex) == 12 * sizeof(float), "DrawVertex must match the shaders' vertex");
+
 // A tessellation on the device: vertices[k] is the record of
 // pattern->vertices[k] (osd::tessellationPattern, the CPU's pattern: the N x N
 // grid of every patch plus the midpoints of its transition edges), the
@@ -54,43 +65,63 @@ struct Tessellation {
 };
 
 enum class Precision {
-    Automatic,  // double when the device supports shaderFloat64, else float
-    Float,      // float arithmetic: positions, derivatives at float precision; curvature noisy
-                // where the second derivatives are nearly tangential (README)
-    Double,     // double arithmetic (throws vk::Error without shaderFloat64)
+    Automatic,  // Float
+    Float,      // float evaluation from float (hi, lo) control points; the stencils summed in double where the
+                // device has shaderFloat64, else in float-float; curvature noisy where the second derivatives
+                // are nearly tangential (README)
+    Double,     // double arithmetic throughout (throws vk::Error without shaderFloat64): the precision tests'
 };
 const char* precisionName(Precision precision);  // "automatic", "float", "double"
 
 class VkEvaluator {
 public:
-    // Uploads the flat tables of `table` as they are (the control point
-    // stencil table without its identity rows, the patches' control point
-    // indices, kind, boundary mask, ptex range and derivative scale); the
-    // same tables osd::CpuEvaluator evaluates. `table` must outlive the
-    // evaluator (Tessellate builds its patterns from it). Throws vk::Error
-    // when the device cannot hold a table (a buffer over its
-    // maxStorageBufferRange, out of memory), std::invalid_argument for a
-    // control point index out of range.
+    // Uploads the flat tables of `table` (the control point stencil table's
+    // two stages without its identity rows, in slices of the device's
+    // subgroup size; the patches' control point indices, kind, boundary
+    // mask, ptex range and derivative scale); the same tables
+    // osd::CpuEvaluator evaluates. `table` must outlive the evaluator
+    // (Tessellate builds its patterns from it). Throws vk::Error when the
+    // device cannot hold a table (over its maxTexelBufferElements or
+    // maxStorageBufferRange, out of memory), std::invalid_argument for an
+    // index out of range or a table whose identity rows are not its base
+    // vertices.
     VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& table,
                 Precision precision = Precision::Automatic);
     ~VkEvaluator();
 
     // Control points from base positions (the stencil table's
-    // numBaseVertices of them, else std::invalid_argument). Returns the
-    // seconds the device took (upload excluded).
+    // numBaseVertices of them, else std::invalid_argument): the base
+    // vertices are written in place (the identity rows), then both stages'
+    // rows run on the device in one submission. Returns the seconds the
+    // device took (the host's writing of the base vertices excluded).
     double EvalStencils(const std::vector<Eigen::Vector3d>& basePositions);
 
     // One record per coordinate: handle.patchIndex the patch (the patch
     // table's index), (s, t) ptex (u, v) of its face as returned by
     // far::PatchMap. Needs EvalStencils first. Throws std::invalid_argument for
     // a patch index out of range. Dispatched in chunks whose buffers fit the
-    // device's storage buffer range. Returns the device seconds.
+    // device's limits. Returns the device seconds.
     double EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results);
 
+    // Osd::CpuEvaluator's form: 3 floats per point in each non-null output;
+    // only the derivatives asked for are computed (position only, up to the
+    // first, up to the second). `position` must not be null. Same contract
+    // otherwise.
+    double EvalPatches(const Osd::PatchCoord* coords, int numCoords, float* position, float* du = nullptr,
+                       float* dv = nullptr, float* duu = nullptr, float* duv = nullptr, float* dvv = nullptr);
+
     // Evaluates osd::tessellationPattern(table, samples) (built once per N and
-    // kept, with its samples on the device, until another N is asked for),
-    // samples = N in 2..1024. Needs EvalStencils first. Returns the device seconds.
+    // kept, with its device tables, until another N is asked for), samples =
+    // N in 2..1024. Needs EvalStencils first. Returns the device seconds.
     double Tessellate(int samples, Tessellation& out);
+
+    // A renderer's tessellation: every vertex of `pattern` (made for this
+    // table; its device tables kept until another pattern is given) as a
+    // DrawVertex in `vertices`, on the device, nothing read back. `vertices`
+    // needs pattern->vertices.size() * sizeof(DrawVertex) bytes (else
+    // std::invalid_argument) within the storage buffer range (else
+    // vk::Error). Needs EvalStencils first. Returns the device seconds.
+    double TessellateVertices(std::shared_ptr<const osd::AdaptiveTessellationPattern> pattern, Buffer& vertices);
 
     Precision GetPrecision() const { return precision_; }  // Float or Double
     int GetNumPatches() const { return numPatches_; }
@@ -98,31 +129,40 @@ public:
     Context& GetContext() const { return *context_; }
 
 private:
+    struct StencilStage;
+    struct DevicePattern;
     void requireControlPoints() const;
     // A scratch buffer of at least `bytes`, reallocated when too small.
     Buffer& scratch(std::unique_ptr<Buffer>& buffer, std::size_t bytes);
+    // kind: 0 regular, 1 biseptic, 2 Gregory (one pipeline per kind).
+    const Pipeline& evalPipeline(int order, bool record, int kind);
+    const Pipeline& tessellatePipeline(bool points, bool draw, int kind);
+    double evalPatches(const Osd::PatchCoord* coords, int numCoords, int order, bool record,
+                       const std::function<void(int begin, int count, const float* vectors)>& consume);
+    // The device tables of a pattern (grids, points, bases) and its chunks.
+    std::unique_ptr<DevicePattern> devicePattern(const std::vector<osd::TessellationSample>& vertices,
+                                                 const std::vector<std::uint32_t>& patchVertices,
+                                                 const std::function<int(int patch)>& gridSamples,
+                                                 std::size_t chunkVertices);
+    void dispatchPattern(const DevicePattern& pattern, bool draw, Buffer& out, std::size_t chunk, Batch& batch);
 
     std::shared_ptr<Context> context_;
     const far::PatchTable* table_ = nullptr;
     Precision precision_ = Precision::Float;
-    int numPatches_ = 0, numControlPoints_ = 0, numBaseVertices_ = 0, numCopies_ = 0, firstLocalPoint_ = 0;
-    std::unique_ptr<Pipeline> stencilPipeline_, localPointPipeline_, evalPipeline_, tessellatePipeline_;
-    // The stencil rows of one stage on the device (see uploadRows).
-    struct StencilRows {
-        int count = 0;
-        std::unique_ptr<Buffer> sizes, offsets, indices, weights;
-    };
-    StencilRows uploadRows(const far::StencilTable& stencils, int begin, int end, int indexLimit, bool useDouble,
-                           const char* what) const;
-    // The rows over base vertices after the identity ones; the local points.
-    StencilRows stages_[2];
-    std::unique_ptr<Buffer> patches_, ranges_, controlPointIndices_, controlPoints_, basePositions_;
+    bool accumulateDouble_ = false;  // float precision, stencils summed in double
+    int numPatches_ = 0, numControlPoints_ = 0, numBaseVertices_ = 0, firstLocalPoint_ = 0, sliceWidth_ = 1;
+    std::unique_ptr<StencilStage> stages_[2];
+    std::unique_ptr<Pipeline> stencilPipeline_;
+    std::unique_ptr<Pipeline> evalPipelines_[3][2][3], tessellatePipelines_[2][2][3];
+    std::vector<std::uint8_t> patchKinds_;
+    std::unique_ptr<Buffer> patchInfo_, controlPointIndices_, controlPoints_;
     std::unique_ptr<Buffer> coords_, results_, vertices_;
-    // The pattern of the last Tessellate and its samples in chunks of at most
-    // chunkSamples_ (patch, s, t) triples.
+    // The pattern of the last Tessellate and its device form.
     std::shared_ptr<const osd::TessellationPattern> pattern_;
-    std::vector<std::unique_ptr<Buffer>> patternSamples_;
-    std::size_t chunkSamples_ = 0;
+    std::unique_ptr<DevicePattern> devicePattern_;
+    // The pattern of the last TessellateVertices and its device form.
+    std::shared_ptr<const osd::AdaptiveTessellationPattern> drawPattern_;
+    std::unique_ptr<DevicePattern> drawDevicePattern_;
     bool haveControlPoints_ = false;
 };
 
