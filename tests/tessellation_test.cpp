@@ -2,11 +2,13 @@
 // tessellation: watertight at T-junctions on closed OpenSubdiv shapes that
 // have transition edges, with the plain per-patch grid as the negative
 // control; the pattern's layout and orientation; samples equal to the
-// evaluator's.
+// evaluator's. The renderers' adaptive pattern (a rate per patch depth):
+// watertight without midpoints, where one rate for every depth cracks.
 #include "built.h"
 #include "osdg2/far/export_table.h"
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
+#include "osdg2/osd/adaptive_tessellation.h"
 #include "osdg2/osd/cpu_evaluator.h"
 #include "osdg2/osd/tessellation.h"
 #include "watertight.h"
@@ -263,4 +265,56 @@ TEST(TessellationPattern, PatchRanges) {
     EXPECT_TRUE(std::equal(b.positions.begin(), b.positions.end(), a.positions.begin() + 3 * offset));
     EXPECT_THROW(osd::tessellationPattern(table, 4, osd::TransitionEdges::Split, 5, table.GetNumPatches() + 1),
                  std::invalid_argument);
+}
+
+// === The adaptive pattern (osd::adaptiveTessellationPattern)
+
+TEST(AdaptiveTessellationPattern, WatertightOnClosedShapes) {
+    // S = 2 puts the deepest patches into depth-1 nodes; 8 gives most
+    // patches a grid of their own.
+    for (const char* name : kClosedShapes) {
+        const Built built = build(name);
+        const far::PatchTable& table = *built.table;
+        for (const int faceSegments : {2, 8}) {
+            const auto adaptive =
+                std::make_shared<const osd::AdaptiveTessellationPattern>(osd::adaptiveTessellationPattern(table, faceSegments));
+            int nodePatches = 0;
+            for (int p = 0; p < table.GetNumPatches(); ++p) {
+                const int depth = table.GetPatch(p).param.GetDepth();
+                const int samples = adaptive->patchSamples[p];
+                if (samples == 0) {
+                    ++nodePatches;
+                    EXPECT_GT(1 << depth, faceSegments) << name;
+                } else {
+                    EXPECT_EQ(samples, (faceSegments >> depth) + 1) << name;
+                }
+                for (std::uint32_t k = adaptive->pattern.patchVertices[p]; k < adaptive->pattern.patchVertices[p + 1]; ++k)
+                    EXPECT_EQ(adaptive->pattern.vertices[k].patch, p) << name;
+            }
+            if (faceSegments == 2) {
+                EXPECT_GT(nodePatches, 0) << name << ": no patch below the node depth";
+            }
+            const test::EdgeReport report =
+                edgesOf(built, osd::tessellatePerPoint(table, built.mesh.positions, osd::patternOf(adaptive)));
+            print(name, "adaptive", faceSegments, report);
+            EXPECT_TRUE(report.closedManifold()) << name << " S = " << faceSegments;
+            EXPECT_EQ(report.misoriented, 0) << name << " S = " << faceSegments;
+
+            // Negative control: one rate for every depth (S + 1 samples per
+            // patch edge, no midpoints) cracks where depths meet.
+            const auto oneRate = std::make_shared<const osd::TessellationPattern>(
+                osd::tessellationPattern(table, faceSegments + 1, osd::TransitionEdges::Ignore));
+            const test::EdgeReport control = edgesOf(built, osd::tessellate(table, built.mesh.positions, oneRate));
+            EXPECT_GT(control.open, 0) << name << " S = " << faceSegments;
+        }
+    }
+    EXPECT_THROW(osd::adaptiveTessellationPattern(*build("catmark_cube").table, 6), std::invalid_argument);
+}
+
+TEST(AdaptiveTessellationPattern, FaceSegmentsForScreenSize) {
+    EXPECT_EQ(osd::faceSegmentsFor(64, 8), 8);
+    EXPECT_EQ(osd::faceSegmentsFor(100, 8), 16);  // 12.5 wanted: 16 is nearer in ratio than 8
+    EXPECT_EQ(osd::faceSegmentsFor(1, 8), 2);
+    EXPECT_EQ(osd::faceSegmentsFor(1e9, 1, 64), 64);
+    EXPECT_EQ(osd::faceSegmentsFor(0, 8), 2);
 }

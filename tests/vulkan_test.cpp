@@ -7,6 +7,7 @@
 #include "osdg2/far/export_table.h"
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
+#include "osdg2/osd/adaptive_tessellation.h"
 #include "osdg2/osd/cpu_evaluator.h"
 #include "osdg2/osd/edge_continuity.h"
 #include "osdg2/osd/tessellation.h"
@@ -552,6 +553,65 @@ TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
     for (std::size_t k = 0; k < coords.size(); ++k)
         worst = std::max(worst, (vec(records[k].position) - vec(gpu.vertices[k].position)).norm() / diagonal);
     EXPECT_LE(worst, 1e-6);
+}
+
+// A renderer's tessellation (TessellateVertices: draw vertices in a buffer
+// of the caller's, nothing read back by the evaluator) against
+// osd::tessellatePerPoint on the same pattern: the adaptive pattern (grids and node
+// corners) and the uniform one (grids and transition midpoints).
+TEST(VulkanTessellation, DrawVerticesMatchTheCpu) {
+    REQUIRE_VULKAN(ctx);
+    for (const char* name : {"catmark_pyramid", "catmark_toroidal_tet"}) {
+        const Built built = build(name);
+        const far::PatchTable& table = *built.table;
+        const double diagonal = diagonalOf(built.mesh.positions);
+        std::vector<std::shared_ptr<const osd::AdaptiveTessellationPattern>> patterns;
+        for (const int faceSegments : {2, 8})
+            patterns.push_back(std::make_shared<const osd::AdaptiveTessellationPattern>(
+                osd::adaptiveTessellationPattern(table, faceSegments)));
+        patterns.push_back(std::make_shared<const osd::AdaptiveTessellationPattern>(osd::uniformPattern(table, 5)));
+        // Double on one shape only: each evaluator compiles its pipelines (seconds on lavapipe).
+        const bool both = std::string(name) == "catmark_pyramid";
+        for (const vk::Precision precision : {vk::Precision::Float, vk::Precision::Double}) {
+            if (precision == vk::Precision::Double && !both) continue;
+            vk::VkEvaluator evaluator(ctx, table, precision);
+            evaluator.EvalStencils(built.mesh.positions);
+            for (const auto& pattern : patterns) {
+                const std::size_t count = pattern->pattern.vertices.size();
+                vk::Buffer buffer(ctx, count * sizeof(vk::DrawVertex));
+                std::memset(buffer.data(), 0xff, buffer.size());  // NaN wherever nothing is written
+                evaluator.TessellateVertices(pattern, buffer);
+                const auto* vertices = static_cast<const vk::DrawVertex*>(buffer.data());
+                const osd::CpuTessellation cpu = osd::tessellatePerPoint(table, built.mesh.positions, osd::patternOf(pattern));
+                double position = 0, normal = 0, mean = 0;
+                int wrongPlace = 0;
+                std::vector<Eigen::Vector3d> positions(count);
+                for (std::size_t k = 0; k < count; ++k) {
+                    const vk::DrawVertex& v = vertices[k];
+                    const osd::TessellationSample& where = pattern->pattern.vertices[k];
+                    const osd::Curvature& c = cpu.curvature[k];
+                    positions[k] = vec(v.position);
+                    position = std::max(position, (positions[k] - cpu.vertices[k].position).norm() / diagonal);
+                    normal = std::max(normal, (vec(v.normal) - c.normal).norm());
+                    const double scale = std::max({std::abs(c.kMax), std::abs(c.kMin), 1.0 / diagonal});
+                    mean = std::max(mean, std::abs(v.mean - c.mean) / scale);
+                    if (v.s != where.s || v.t != where.t ||
+                        v.patchKind != static_cast<float>(static_cast<int>(table.GetPatch(where.patch).kind)))
+                        ++wrongPlace;
+                }
+                const test::EdgeReport report = test::checkEdges(positions, pattern->pattern.indices, 1e-6 * diagonal);
+                std::printf("[ %-20s ] %s, S = %d: %zu draw vertices, max error position %.1e, normal %.1e, H %.1e; "
+                            "%d open edges\n",
+                            name, vk::precisionName(precision), pattern->faceSegments, count, position, normal, mean,
+                            report.open);
+                EXPECT_EQ(wrongPlace, 0) << name;
+                EXPECT_LE(position, kFloatTolerance[0]) << name;
+                EXPECT_LE(normal, kFloatTolerance[3]) << name;
+                EXPECT_LE(mean, kFloatCurvatureTolerance) << name;
+                EXPECT_TRUE(report.closedManifold()) << name << " S = " << pattern->faceSegments;
+            }
+        }
+    }
 }
 
 // === Command line

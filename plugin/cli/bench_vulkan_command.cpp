@@ -171,11 +171,15 @@ CpuFigures benchCpu(const far::Mesh& mesh, const far::PatchTable& table, const P
                   pattern->vertices.size(), pattern->indices.size() / 3);
     row(label, patternTime, static_cast<double>(pattern->vertices.size()), "vertices");
     figures.tessellate = best(1, [&] {
-        const osd::CpuTessellation cpu = osd::tessellate(table, mesh.positions, pattern);
+        const osd::CpuTessellation cpu = osd::tessellatePerPoint(table, mesh.positions, pattern);
         figures.tessellatedVertices = cpu.vertices.size();
     });
-    std::snprintf(label, sizeof label, "osd::tessellate N = %d (double, with curvature; reference)", tessellationLevel);
+    std::snprintf(label, sizeof label, "osd::tessellatePerPoint N = %d (double, with curvature; reference)",
+                  tessellationLevel);
     row(label, figures.tessellate, static_cast<double>(figures.tessellatedVertices), "vertices");
+    const Timing products = best(1, [&] { osd::tessellate(table, mesh.positions, pattern); });
+    std::snprintf(label, sizeof label, "osd::tessellate N = %d (tensor products, one thread)", tessellationLevel);
+    row(label, products, static_cast<double>(figures.tessellatedVertices), "vertices");
     return figures;
 }
 
@@ -232,7 +236,7 @@ void benchDevice(const std::shared_ptr<vk::Context>& context, const far::Mesh& m
     std::printf(" Vulkan %s / osd::CpuEvaluator (one thread), in this run:\n", vk::precisionName(evaluator.GetPrecision()));
     ratio("EvalPatches position + 1st, random, points/s", cpu.first.wall / first.wall, ">= 1.5x");
     ratio("EvalPatches position + 1st, sorted, points/s", cpu.firstSorted.wall / firstSorted.wall, ">= 1.5x");
-    ratio("grid tessellation, vertices/s (Tessellate / osd::tessellate)",
+    ratio("grid tessellation, vertices/s (Tessellate / osd::tessellatePerPoint)",
           (vertices / tessellate.wall) / (static_cast<double>(cpu.tessellatedVertices) / cpu.tessellate.wall), ">= 1.5x");
     ratio("stencil update time (EvalStencils / CPU EvalStencils)", stencils.wall / cpu.stencils.wall, "<= 2x");
 }

@@ -526,7 +526,7 @@ std::unique_ptr<VkEvaluator::DevicePattern> VkEvaluator::devicePattern(
         }
         for (; k < end; ++k) addPoint(k);
     }
-    // Vertices after the patches' (the adaptive pattern's node corners).
+    // Vertices after the patches' (none in the patterns of osd).
     for (std::size_t k = patchVertices.back(); k < vertices.size(); ++k) {
         if (k + 1 - chunk.firstVertex > chunkVertices) closeChunk(k);
         addPoint(k);
@@ -605,21 +605,21 @@ double VkEvaluator::Tessellate(int samples, Tessellation& out) {
 double VkEvaluator::TessellateVertices(std::shared_ptr<const osd::AdaptiveTessellationPattern> pattern, Buffer& vertices) {
     requireControlPoints();
     if (!pattern) throw std::invalid_argument("VkEvaluator::TessellateVertices: no pattern");
-    const std::size_t bytes = pattern->vertices.size() * sizeof(DrawVertex);
+    const std::size_t bytes = pattern->pattern.vertices.size() * sizeof(DrawVertex);
     if (vertices.size() < bytes)
         throw std::invalid_argument("VkEvaluator::TessellateVertices: the vertex buffer holds " +
                                     std::to_string(vertices.size()) + " bytes, the pattern needs " + std::to_string(bytes));
     if (bytes > context_->maxStorageBufferRange())
-        throw Error("vulkan: " + std::to_string(pattern->vertices.size()) +
+        throw Error("vulkan: " + std::to_string(pattern->pattern.vertices.size()) +
                     " vertices exceed the device's storage buffer range");
     if (drawPattern_ != pattern) {
         drawDevicePattern_.reset();
         drawPattern_.reset();
         if (pattern->patchSamples.size() != static_cast<std::size_t>(numPatches_))
             throw std::invalid_argument("VkEvaluator::TessellateVertices: the pattern is not the table's");
-        drawDevicePattern_ = devicePattern(pattern->vertices, pattern->patchVertices,
+        drawDevicePattern_ = devicePattern(pattern->pattern.vertices, pattern->pattern.patchVertices,
                                            [&](int p) { return static_cast<int>(pattern->patchSamples[p]); },
-                                           std::max<std::size_t>(pattern->vertices.size(), 1));
+                                           std::max<std::size_t>(pattern->pattern.vertices.size(), 1));
         drawPattern_ = std::move(pattern);
     }
     Batch batch(*context_);

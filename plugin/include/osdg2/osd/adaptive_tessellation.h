@@ -20,27 +20,37 @@
 #include "osdg2/osd/tessellation.h"
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace osdg2::osd {
 
-// patchSamples[p]: N of patch p's grid, or 0 for a patch drawn by its node.
-// Patch p owns vertices [patchVertices[p], patchVertices[p+1]) (its grid);
-// the nodes' corners follow from patchVertices[GetNumPatches()], four per
-// node (corners (0,0), (1,0), (1,1), (0,1) of the node). Triangles are
-// counterclockwise in (s, t), two per grid cell and per node; vertices are
-// per patch (not merged).
+// pattern: every vertex owned by a patch (pattern.patchVertices), so that
+// osd::tessellatePerPoint evaluates it as it is; pattern.samples = 0 (one N
+// per patch: osd::tessellate's tensor products take uniform patterns only). A patch with
+// patchSamples[p] = N >= 2 owns its N x N grid; a patch with 0 owns the node
+// corners found on it (none or a few), its node drawn by them. Triangles
+// are counterclockwise in (s, t), two per grid cell and per node; vertices
+// are per patch (not merged).
 struct AdaptiveTessellationPattern {
-    int faceSegments = 0;  // S
+    int faceSegments = 0;  // S; 0: a uniform pattern (uniformPattern)
     std::vector<std::uint16_t> patchSamples;
-    std::vector<TessellationSample> vertices;
-    std::vector<std::uint32_t> patchVertices;  // GetNumPatches() + 1 offsets
-    std::vector<std::uint32_t> indices;        // 3 per triangle
+    TessellationPattern pattern;
 };
 
 // The pattern for S = faceSegments, a power of two in 2..512
 // (std::invalid_argument otherwise).
 AdaptiveTessellationPattern adaptiveTessellationPattern(const far::PatchTable& table, int faceSegments);
+
+// osd::tessellationPattern(table, samples) in this form (patchSamples all
+// N, the transition midpoints after each grid).
+AdaptiveTessellationPattern uniformPattern(const far::PatchTable& table, int samples);
+
+// The pattern part, sharing ownership (for osd::tessellatePerPoint).
+inline std::shared_ptr<const TessellationPattern> patternOf(std::shared_ptr<const AdaptiveTessellationPattern> adaptive) {
+    const TessellationPattern* pattern = &adaptive->pattern;
+    return {std::move(adaptive), pattern};
+}
 
 // The power of two S in [2, maxFaceSegments] whose segments come closest
 // (in ratio) to `segmentPixels` when a depth-0 ptex face spans `facePixels`

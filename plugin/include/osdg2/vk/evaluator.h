@@ -118,7 +118,7 @@ public:
     // A renderer's tessellation: every vertex of `pattern` (made for this
     // table; its device tables kept until another pattern is given) as a
     // DrawVertex in `vertices`, on the device, nothing read back. `vertices`
-    // needs pattern->vertices.size() * sizeof(DrawVertex) bytes (else
+    // needs pattern->pattern.vertices.size() * sizeof(DrawVertex) bytes (else
     // std::invalid_argument) within the storage buffer range (else
     // vk::Error). Needs EvalStencils first. Returns the device seconds.
     double TessellateVertices(std::shared_ptr<const osd::AdaptiveTessellationPattern> pattern, Buffer& vertices);
