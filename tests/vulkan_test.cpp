@@ -614,6 +614,39 @@ TEST(VulkanTessellation, DrawVerticesMatchTheCpu) {
     }
 }
 
+TEST(VulkanTessellation, ChunkedDrawVerticesLandInPlace) {
+    // More draw vertices than one storage binding holds on lavapipe (128 MiB
+    // = 2.8 M vertices): TessellateVertices binds ranges of the buffer; every
+    // vertex must be written, at its place (its (s, t)), with the CPU's position.
+    REQUIRE_VULKAN(ctx);
+    const Built built = build("catmark_cube");
+    const far::PatchTable& table = *built.table;
+    const auto pattern = std::make_shared<const osd::AdaptiveTessellationPattern>(osd::uniformPattern(table, 180));
+    const std::size_t count = pattern->pattern.vertices.size();  // 96 patches x 32400
+    vk::Buffer buffer(ctx, count * sizeof(vk::DrawVertex));
+    ASSERT_GT(buffer.size(), ctx->maxStorageBufferRange());
+    std::memset(buffer.data(), 0xff, buffer.size());
+    vk::VkEvaluator evaluator(ctx, table, vk::Precision::Float);
+    evaluator.EvalStencils(built.mesh.positions);
+    evaluator.TessellateVertices(pattern, buffer);
+    const auto* vertices = static_cast<const vk::DrawVertex*>(buffer.data());
+    const std::vector<Eigen::Vector3d> points = osd::controlPoints(table, built.mesh.positions);
+    const double diagonal = diagonalOf(built.mesh.positions);
+    int wrong = 0;
+    double worst = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        const osd::TessellationSample& where = pattern->pattern.vertices[k];
+        if (vertices[k].s != where.s || vertices[k].t != where.t || !std::isfinite(vertices[k].position[0])) ++wrong;
+        if (k % 997 != 0) continue;
+        const far::PtexRange range = far::ptexRange(table.GetPatch(where.patch).param);
+        const osd::LimitSample sample =
+            osd::evaluate(table, points, where.patch, range.u0 + where.s * range.size, range.v0 + where.t * range.size);
+        worst = std::max(worst, (vec(vertices[k].position) - sample.position).norm() / diagonal);
+    }
+    EXPECT_EQ(wrong, 0);
+    EXPECT_LE(worst, kFloatTolerance[0]);
+}
+
 // === Command line
 
 std::string run(const std::string& command, int* status) {

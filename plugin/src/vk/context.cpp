@@ -607,11 +607,15 @@ void Batch::record(const Pipeline& pipeline, const std::vector<Binding>& binding
             writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
             writes[b].pTexelBufferView = &views[b];
         } else {
-            if (bindings[b].buffer->size() > context_.maxStorageBufferRange_)
-                throw Error("vulkan: a storage buffer of " + std::to_string(bindings[b].buffer->size()) +
+            const std::size_t size = bindings[b].buffer->size(), offset = bindings[b].offset;
+            if (offset >= size || offset % std::max<std::size_t>(context_.minStorageBufferOffsetAlignment(), 1) != 0)
+                throw Error("vulkan: storage binding offset " + std::to_string(offset) + " not aligned or out of its buffer");
+            const std::size_t bytes = bindings[b].bytes ? std::min(bindings[b].bytes, size - offset) : size - offset;
+            if (bytes > context_.maxStorageBufferRange_)
+                throw Error("vulkan: a storage buffer of " + std::to_string(bytes) +
                             " bytes exceeds the device's storage buffer range (" +
                             std::to_string(context_.maxStorageBufferRange_) + " bytes)");
-            infos[b] = {bindings[b].buffer->handle(), 0, VK_WHOLE_SIZE};
+            infos[b] = {bindings[b].buffer->handle(), offset, bytes};
             writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
             writes[b].pBufferInfo = &infos[b];
         }

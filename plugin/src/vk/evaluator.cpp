@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <numeric>
 #include <stdexcept>
 
 namespace osdg2::vk {
@@ -552,17 +553,29 @@ std::unique_ptr<VkEvaluator::DevicePattern> VkEvaluator::devicePattern(
     return out;
 }
 
-void VkEvaluator::dispatchPattern(const DevicePattern& pattern, bool draw, Buffer& out, std::size_t chunk, Batch& batch) {
+std::size_t VkEvaluator::bindingStep(std::size_t vertexBytes) const {
+    const std::size_t align = std::max<std::size_t>(context_->minStorageBufferOffsetAlignment(), 1);
+    return std::lcm(vertexBytes, align) / vertexBytes;
+}
+
+void VkEvaluator::dispatchPattern(const DevicePattern& pattern, bool draw, Buffer& out, std::size_t bufferFirstVertex,
+                                  std::size_t chunk, Batch& batch) {
     const DevicePattern::Chunk& c = pattern.chunks[chunk];
     const VkFormat pointFormat = precision_ == Precision::Double ? VK_FORMAT_R32G32B32A32_UINT : VK_FORMAT_R32G32B32A32_SFLOAT;
+    // The output is bound from an aligned vertex at or before the chunk's
+    // first; the shader counts vertex indices from there.
+    const std::size_t vertexBytes = draw ? sizeof(DrawVertex) : sizeof(PointRecord), step = bindingStep(vertexBytes);
+    const std::size_t base = bufferFirstVertex + (c.firstVertex - bufferFirstVertex) / step * step;
+    const Binding output = Binding::storage(out, (base - bufferFirstVertex) * vertexBytes,
+                                            (c.firstVertex + c.numVertices - base) * vertexBytes);
     const auto bindings = [&](const Buffer& items) {
         return std::vector<Binding>{Binding::texels(*patchInfo_, VK_FORMAT_R32G32B32A32_UINT),
                                     Binding::texels(*controlPointIndices_, VK_FORMAT_R32G32B32A32_SINT),
                                     Binding::texels(*controlPoints_, pointFormat),
                                     Binding::texels(items, VK_FORMAT_R32G32B32A32_UINT),
-                                    Binding::texels(*pattern.basis, VK_FORMAT_R32G32B32A32_UINT), Binding::storage(out)};
+                                    Binding::texels(*pattern.basis, VK_FORMAT_R32G32B32A32_UINT), output};
     };
-    const int outputBase = static_cast<int>(c.firstVertex);
+    const int outputBase = static_cast<int>(base);
     for (int kind = 0; kind < 3; ++kind) {
         if (c.numGrids[kind] > 0)
             batch.dispatch(tessellatePipeline(false, draw, kind), bindings(*pattern.grids[kind]), c.numGrids[kind],
@@ -594,7 +607,7 @@ double VkEvaluator::Tessellate(int samples, Tessellation& out) {
     double seconds = 0.0;
     for (std::size_t c = 0; c < devicePattern_->chunks.size(); ++c) {
         Batch batch(*context_);
-        dispatchPattern(*devicePattern_, false, vertexBuffer, c, batch);
+        dispatchPattern(*devicePattern_, false, vertexBuffer, devicePattern_->chunks[c].firstVertex, c, batch);
         seconds += batch.submit();
         const DevicePattern::Chunk& chunk = devicePattern_->chunks[c];
         vertexBuffer.download(out.vertices.data() + chunk.firstVertex, chunk.numVertices * sizeof(PointRecord));
@@ -609,9 +622,12 @@ double VkEvaluator::TessellateVertices(std::shared_ptr<const osd::AdaptiveTessel
     if (vertices.size() < bytes)
         throw std::invalid_argument("VkEvaluator::TessellateVertices: the vertex buffer holds " +
                                     std::to_string(vertices.size()) + " bytes, the pattern needs " + std::to_string(bytes));
-    if (bytes > context_->maxStorageBufferRange())
-        throw Error("vulkan: " + std::to_string(pattern->pattern.vertices.size()) +
-                    " vertices exceed the device's storage buffer range");
+    // Chunks of whole patches, each bound as one storage range (from an
+    // aligned vertex up to bindingStep before its first).
+    const std::size_t step = bindingStep(sizeof(DrawVertex));
+    const std::size_t chunkVertices = context_->maxStorageBufferRange() / sizeof(DrawVertex) > step
+                                          ? context_->maxStorageBufferRange() / sizeof(DrawVertex) - step
+                                          : 1;
     if (drawPattern_ != pattern) {
         drawDevicePattern_.reset();
         drawPattern_.reset();
@@ -619,11 +635,12 @@ double VkEvaluator::TessellateVertices(std::shared_ptr<const osd::AdaptiveTessel
             throw std::invalid_argument("VkEvaluator::TessellateVertices: the pattern is not the table's");
         drawDevicePattern_ = devicePattern(pattern->pattern.vertices, pattern->pattern.patchVertices,
                                            [&](int p) { return static_cast<int>(pattern->patchSamples[p]); },
-                                           std::max<std::size_t>(pattern->pattern.vertices.size(), 1));
+                                           chunkVertices);
         drawPattern_ = std::move(pattern);
     }
     Batch batch(*context_);
-    for (std::size_t c = 0; c < drawDevicePattern_->chunks.size(); ++c) dispatchPattern(*drawDevicePattern_, true, vertices, c, batch);
+    for (std::size_t c = 0; c < drawDevicePattern_->chunks.size(); ++c)
+        dispatchPattern(*drawDevicePattern_, true, vertices, 0, c, batch);
     return batch.submit();
 }
 

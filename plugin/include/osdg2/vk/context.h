@@ -90,11 +90,16 @@ private:
 
 // What a shader binding receives: a storage buffer (read or written), or a
 // uniform texel buffer (read with texelFetch) in `format`.
+// A storage binding may be a range of its buffer (offset a multiple of
+// Context::minStorageBufferOffsetAlignment; bytes 0: to the end).
 struct Binding {
     const Buffer* buffer = nullptr;
     VkFormat texelFormat = VK_FORMAT_UNDEFINED;  // VK_FORMAT_UNDEFINED: storage buffer
-    static Binding storage(const Buffer& buffer) { return {&buffer, VK_FORMAT_UNDEFINED}; }
-    static Binding texels(const Buffer& buffer, VkFormat format) { return {&buffer, format}; }
+    std::size_t offset = 0, bytes = 0;
+    static Binding storage(const Buffer& buffer, std::size_t offset = 0, std::size_t bytes = 0) {
+        return {&buffer, VK_FORMAT_UNDEFINED, offset, bytes};
+    }
+    static Binding texels(const Buffer& buffer, VkFormat format) { return {&buffer, format, 0, 0}; }
 };
 
 // A compute pipeline over a fixed list of bindings (storage or texel
@@ -203,6 +208,9 @@ public:
     bool supportsFloat64() const { return float64_; }
     // Largest storage buffer binding the device allows (bytes).
     std::size_t maxStorageBufferRange() const { return maxStorageBufferRange_; }
+    std::size_t minStorageBufferOffsetAlignment() const {
+        return static_cast<std::size_t>(properties_.limits.minStorageBufferOffsetAlignment);
+    }
     // Largest texel buffer view (texels).
     std::size_t maxTexelBufferElements() const { return properties_.limits.maxTexelBufferElements; }
     // Invocations the device runs in lockstep (VkPhysicalDeviceSubgroupProperties).

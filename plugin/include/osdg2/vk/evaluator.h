@@ -119,8 +119,9 @@ public:
     // table; its device tables kept until another pattern is given) as a
     // DrawVertex in `vertices`, on the device, nothing read back. `vertices`
     // needs pattern->pattern.vertices.size() * sizeof(DrawVertex) bytes (else
-    // std::invalid_argument) within the storage buffer range (else
-    // vk::Error). Needs EvalStencils first. Returns the device seconds.
+    // std::invalid_argument); dispatched in chunks bound as ranges within the
+    // device's storage buffer range. Needs EvalStencils first. Returns the
+    // device seconds.
     double TessellateVertices(std::shared_ptr<const osd::AdaptiveTessellationPattern> pattern, Buffer& vertices);
 
     Precision GetPrecision() const { return precision_; }  // Float or Double
@@ -144,7 +145,12 @@ private:
                                                  const std::vector<std::uint32_t>& patchVertices,
                                                  const std::function<int(int patch)>& gridSamples,
                                                  std::size_t chunkVertices);
-    void dispatchPattern(const DevicePattern& pattern, bool draw, Buffer& out, std::size_t chunk, Batch& batch);
+    // Records chunk `chunk` of `pattern` into `out`, whose first element is
+    // vertex bufferFirstVertex.
+    void dispatchPattern(const DevicePattern& pattern, bool draw, Buffer& out, std::size_t bufferFirstVertex,
+                         std::size_t chunk, Batch& batch);
+    // The vertices between aligned storage binding offsets.
+    std::size_t bindingStep(std::size_t vertexBytes) const;
 
     std::shared_ptr<Context> context_;
     const far::PatchTable* table_ = nullptr;
