@@ -177,6 +177,29 @@ TEST(ViewerScreenshot, BadArgumentsExit2) {
     EXPECT_EQ(run(kViewer + " /nonexistent.obj --screenshot /tmp/x.png").status, 1);
 }
 
+TEST(ViewerScreenshot, AdaptiveTessellationAndTheDeviceVariable) {
+    // --tess auto: the level for the view's size (segments of about 4 px),
+    // drawn from the compute buffer: close to a fine uniform picture (the
+    // bishop at 400x300); with 16 px segments (a coarser level) farther.
+    const std::string args = kMeshDir + "/catmark_bishop.obj --level 3 --up z --shading mean --range 8";
+    const Image adaptive = screenshot(args + " --tess auto", "tess_auto", 400, 300);
+    const Image fine = screenshot(args + " --tess 12", "tess_12", 400, 300);
+    const Image coarse = screenshot(args + " --tess auto --segment-pixels 16", "tess_auto_16", 400, 300);
+    EXPECT_GT(coverage(adaptive), 0.08);
+    const double adaptiveDifference = meanAbsDifference(adaptive, fine), coarseDifference = meanAbsDifference(coarse, fine);
+    std::printf("mean absolute difference from --tess 12: --tess auto %.2f, with 16 px segments %.2f\n",
+                adaptiveDifference, coarseDifference);
+    EXPECT_LT(adaptiveDifference, 1.5);
+    EXPECT_GT(coarseDifference, 1.5 * adaptiveDifference);
+    // The renderer picks its device by OSDG2_VK_DEVICE, as vk::Context does:
+    // the name of the only device works, a name that matches none fails in one line.
+    const Result named = run("OSDG2_VK_DEVICE=llvmpipe " + kViewer + " --size 64x48 --screenshot " + temporaryPath("named.png"));
+    EXPECT_EQ(named.status, 0) << named.output;
+    const Result none = run("OSDG2_VK_DEVICE=no-such-device " + kViewer + " --size 64x48 --screenshot " + temporaryPath("none.png"));
+    EXPECT_EQ(none.status, 1) << none.output;
+    EXPECT_NE(none.output.find("OSDG2_VK_DEVICE=no-such-device matches no device"), std::string::npos) << none.output;
+}
+
 // === Golden images (160x120, tests/golden)
 
 struct Golden {

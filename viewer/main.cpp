@@ -5,8 +5,13 @@
 #include "renderer.h"
 #include "scene.h"
 
+#include "osdg2/osd/adaptive_tessellation.h"
+#include "osdg2/osd/tessellation.h"
+
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb_image_write.h>
+
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -33,7 +38,8 @@ const char* kUsage =
     "usage: osdg2-viewer [MESH.obj] [--shading plain|mean|gauss|kmax|zebra|isophote|patches]\n"
     "                    [--screenshot OUT.png] [--size WxH] [--compare gregory] [--surface g2|gregory]\n"
     "                    [--camera AZ,EL,DIST] [--look-at X,Y,Z | --focus-vertex V] [--fov DEG] [--up y|z]\n"
-    "                    [--level N] [--variant V] [--tess N] [--tessellator cpu|vulkan] [--range R] [--stripes K]\n"
+    "                    [--level N] [--variant V] [--tess N|auto] [--segment-pixels P] [--tessellator cpu|vulkan]\n"
+    "                    [--range R] [--stripes K]\n"
     "                    [--stripe-direction X,Y,Z] [--bands N] [--cage] [--markers] [--patch-edges]\n"
     "                    [--no-legend] [--animate] [--frames N] [--list-evs] [--validate]\n"
     "       osdg2-viewer --bench [MESH.obj]\n";
@@ -63,6 +69,7 @@ int parseInt(const std::string& text, const std::string& flag, int lo, int hi) {
 Options parseOptions(int argc, char** argv) {
     Options options;
     options.scene.samples = 0;  // 0: chosen below
+    bool adaptive = false;      // --tess auto
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         const auto value = [&]() -> std::string {
@@ -115,7 +122,16 @@ Options parseOptions(int argc, char** argv) {
             if (!variant || *variant == stencil::Variant::Proxy) throw UsageError("--variant: expected fair-limit, fair or loop04");
             options.scene.variant = *variant;
         } else if (arg == "--tess") {
-            options.scene.samples = parseInt(value(), arg, 2, 64);
+            const std::string level = value();
+            if (level == "auto") {
+                adaptive = true;
+                options.scene.samples = 0;
+            } else {
+                options.scene.samples = parseInt(level, arg, 2, 64);
+                adaptive = false;
+            }
+        } else if (arg == "--segment-pixels") {
+            options.segmentPixels = parseInt(value(), arg, 1, 100);
         } else if (arg == "--tessellator") {
             const std::string name = value();
             if (name == "cpu") options.scene.tessellator = Tessellator::Cpu;
@@ -160,7 +176,10 @@ Options parseOptions(int argc, char** argv) {
             throw UsageError("more than one mesh given");
         }
     }
-    if (options.scene.samples == 0) options.scene.samples = options.bench ? 8 : 12;
+    // Without --tess: the window adapts to the screen; a screenshot (a still)
+    // and the statistics take N = 12.
+    const bool still = !options.screenshot.empty() || options.listExtraordinary;
+    if (options.scene.samples == 0 && !adaptive && still) options.scene.samples = 12;
     return options;
 }
 
@@ -185,11 +204,13 @@ void writePng(const std::string& path, int width, int height, const std::vector<
 
 void printStatistics(const Scene& scene) {
     const std::array<int, 3> kinds = scene.patchesByKind(Surface::G2);
-    std::printf("mesh: %s (%d faces, %zu vertices), isolation level %d, tessellation N = %d per patch edge, "
+    std::printf("mesh: %s (%d faces, %zu vertices), isolation level %d, tessellation %s %d, "
                 "watertight: %zu vertices, %zu triangles (%s)\n",
                 scene.mesh().name.c_str(), scene.mesh().faceCount(), scene.mesh().positions.size(),
-                scene.table(Surface::G2).GetIsolationLevel(), scene.options().samples,
-                scene.surface(Surface::G2).vertices.size(), scene.surface(Surface::G2).indices.size() / 3,
+                scene.table(Surface::G2).GetIsolationLevel(),
+                scene.options().samples > 0 ? "N =" : "adaptive, face segments",
+                scene.options().samples > 0 ? scene.options().samples : scene.options().faceSegments,
+                scene.surface(Surface::G2).vertices.size(), scene.triangleCount(Surface::G2),
                 tessellatorName(scene.tessellator()));
     std::printf("patches: %d (regular %d, biseptic %d, gregory %d)\n", kinds[0] + kinds[1] + kinds[2], kinds[0], kinds[1],
                 kinds[2]);
@@ -199,72 +220,118 @@ void printStatistics(const Scene& scene) {
 }
 
 int runScreenshot(const Options& options) {
-    const Scene scene(loadMesh(options), options.scene);
     Renderer renderer({}, false, options.validate);
+    Scene scene(loadMesh(options), options.scene, computeOn(renderer, options.scene));
     renderer.resize(static_cast<std::uint32_t>(options.width), static_cast<std::uint32_t>(options.height));
-    renderer.upload(scene);
     DrawSettings draw = options.draw;
     const double aspect = static_cast<double>(options.width) / (draw.compare ? 2 : 1) / options.height;
     draw.camera = initialCamera(scene, options, aspect);
+    if (options.scene.samples == 0)
+        scene.setFaceSegments(adaptiveFaceSegments(scene, draw.camera, options.height, options.segmentPixels));
+    renderer.upload(scene);
     if (!options.rangeGiven) draw.range = colourRange(scene, draw.shading);
     const std::vector<std::uint8_t> pixels = renderer.renderToPixels(scene, draw);
     writePng(options.screenshot, options.width, options.height, pixels);
     std::printf("osdg2-viewer: wrote %s (%dx%d, %s%s", options.screenshot.c_str(), options.width, options.height,
                 shadingName(draw.shading), draw.compare ? ", osdg2 | gregory" : "");
     if (isCurvatureMap(draw.shading)) std::printf(", colour range +-%.4g", draw.range);
+    if (scene.options().samples == 0)
+        std::printf(", adaptive tessellation S = %d: %zu triangles", scene.options().faceSegments, scene.triangleCount(Surface::G2));
     std::printf(", camera %.1f,%.1f at %.4g from %.4g,%.4g,%.4g)\n", draw.camera.azimuth, draw.camera.elevation,
                 draw.camera.distance, draw.camera.target.x(), draw.camera.target.y(), draw.camera.target.z());
     return renderer.validationErrors() > 0 ? 4 : 0;
 }
 
-// Frames per second at 1280x720, offscreen, at a few tessellation levels,
-// without and with cage animation (re-tessellation, Vulkan compute or CPU, +
-// upload per frame).
+// Frames per second at 1280x720, offscreen, zebra: at the adaptive level
+// for this view and at uniform levels, static (the draw alone: nothing is
+// re-tessellated or uploaded) and animated (the cage moves: tessellation,
+// upload, draw), with the milliseconds of each phase; readback is what a
+// screenshot adds to a frame.
+struct Phases {
+    double tessellate = 0, upload = 0, draw = 0, readback = 0;  // seconds per frame
+    double drawCpu = 0;  // the process's CPU seconds per static frame (every thread, lavapipe's too)
+};
+
+double cpuSeconds() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return usage.ru_utime.tv_sec + 1e-6 * usage.ru_utime.tv_usec + usage.ru_stime.tv_sec + 1e-6 * usage.ru_stime.tv_usec;
+}
+
+template <class F>
+double secondsOf(F&& run) {
+    const auto start = std::chrono::steady_clock::now();
+    run();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+Phases benchLevel(Renderer& renderer, Scene& scene, DrawSettings draw) {
+    Phases phases;
+    renderer.upload(scene);
+    renderer.renderAndWait(scene, draw);  // warm-up
+    // Static frames: at least 3, up to 20 or about 2 s.
+    int frames = 0;
+    double total = 0;
+    const double cpu = cpuSeconds();
+    while (frames < 3 || (frames < 20 && total < 2.0)) {
+        draw.camera.azimuth += 1;
+        total += secondsOf([&] { renderer.renderAndWait(scene, draw); });
+        ++frames;
+    }
+    phases.draw = total / frames;
+    phases.drawCpu = (cpuSeconds() - cpu) / frames;
+    phases.readback = std::max(0.0, secondsOf([&] { renderer.renderToPixels(scene, draw); }) - phases.draw);
+    constexpr int kAnimatedFrames = 3;
+    for (int f = 0; f < kAnimatedFrames; ++f) {
+        const std::vector<Eigen::Vector3d> positions =
+            animatedPositions(scene.mesh().positions, scene.center(), scene.radius(), 0.1 * (f + 1));
+        phases.tessellate += secondsOf([&] { scene.setBasePositions(positions); }) / kAnimatedFrames;
+        phases.upload += secondsOf([&] { renderer.upload(scene); }) / kAnimatedFrames;
+        renderer.renderAndWait(scene, draw);
+    }
+    return phases;
+}
+
 int runBench(Options options) {
     if (options.meshPath.empty()) {
         options.meshPath = std::string(OSDG2_SHAPES_DIR) + "/catmark_car.obj";
     }
-    using Clock = std::chrono::steady_clock;
     const far::Mesh mesh = loadMesh(options);
     Renderer renderer({}, false, false);
     renderer.resize(1280, 720);
-    std::printf("osdg2-viewer bench: %s, 1280x720, zebra, device %s\n", mesh.name.c_str(), renderer.deviceName().c_str());
-    std::printf("%8s %10s %12s %14s %16s\n", "samples", "triangles", "static fps", "animated fps", "tessellate ms");
-    for (int samples : {4, 8, 16}) {
-        SceneOptions sceneOptions = options.scene;
-        sceneOptions.samples = samples;
-        sceneOptions.needGregory = false;
-        Scene scene(mesh, sceneOptions);
-        if (samples == 4)
-            std::printf("tessellator: %s%s%s\n", tessellatorName(scene.tessellator()),
-                        scene.tessellatorDevice().empty() ? "" : ", compute device ", scene.tessellatorDevice().c_str());
-        renderer.upload(scene);
-        DrawSettings draw = options.draw;
-        draw.shading = Shading::Zebra;
-        draw.camera = initialCamera(scene, options, 1280.0 / 720.0);
-        renderer.renderAndWait(scene, draw);  // warm-up
-        const int staticFrames = 20;
-        auto start = Clock::now();
-        for (int f = 0; f < staticFrames; ++f) {
-            draw.camera.azimuth += 1;
-            renderer.renderAndWait(scene, draw);
+    const char* threads = std::getenv("LP_NUM_THREADS");
+    std::printf("osdg2-viewer bench: %s, 1280x720, zebra, device %s, LP_NUM_THREADS=%s\n", mesh.name.c_str(),
+                renderer.deviceName().c_str(), threads ? threads : "(unset)");
+    SceneOptions sceneOptions = options.scene;
+    sceneOptions.needGregory = false;
+    sceneOptions.samples = 0;
+    Scene scene(mesh, sceneOptions, computeOn(renderer, sceneOptions));
+    std::printf("tessellator: %s%s%s%s\n", tessellatorName(scene.tessellator()),
+                scene.tessellatorDevice().empty() ? "" : ", compute device ", scene.tessellatorDevice().c_str(),
+                scene.deviceVertices(Surface::G2) ? " (the renderer's; drawn from the compute buffer)" : "");
+    DrawSettings draw = options.draw;
+    draw.shading = Shading::Zebra;
+    draw.camera = initialCamera(scene, options, 1280.0 / 720.0);
+    const int automatic = adaptiveFaceSegments(scene, draw.camera, 720, options.segmentPixels);
+    std::printf("%-22s %10s %10s %14s %10s %8s %12s %11s %11s %13s\n", "level", "triangles", "vertices", "tessellate ms",
+                "upload ms", "draw ms", "draw cpu ms", "readback ms", "static fps", "animated fps");
+    for (int level : {0, 4, 8}) {
+        char name[64];
+        if (level == 0) {
+            scene.setFaceSegments(automatic);
+            std::snprintf(name, sizeof name, "auto (S = %d, %g px)", automatic, options.segmentPixels);
+        } else {
+            scene.setSamples(level);
+            std::snprintf(name, sizeof name, "N = %d", level);
         }
-        const double staticSeconds = std::chrono::duration<double>(Clock::now() - start).count() / staticFrames;
-        const int animatedFrames = 5;
-        double tessellateSeconds = 0;
-        start = Clock::now();
-        for (int f = 0; f < animatedFrames; ++f) {
-            const auto t0 = Clock::now();
-            scene.setBasePositions(animatedPositions(mesh.positions, scene.center(), scene.radius(), 0.1 * f));
-            tessellateSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
-            renderer.upload(scene);
-            renderer.renderAndWait(scene, draw);
-        }
-        const double animatedSeconds = std::chrono::duration<double>(Clock::now() - start).count() / animatedFrames;
-        std::printf("%8d %10zu %12.1f %14.2f %16.1f\n", samples, scene.surface(Surface::G2).indices.size() / 3,
-                    1 / staticSeconds, 1 / animatedSeconds, 1000 * tessellateSeconds / animatedFrames);
+        const Phases p = benchLevel(renderer, scene, draw);
+        std::printf("%-22s %10zu %10zu %14.1f %10.1f %8.1f %12.1f %11.1f %11.1f %13.2f\n", name,
+                    scene.triangleCount(Surface::G2), scene.pattern(Surface::G2).vertices.size(), 1e3 * p.tessellate,
+                    1e3 * p.upload, 1e3 * p.draw, 1e3 * p.drawCpu, 1e3 * p.readback, 1 / p.draw,
+                    1 / (p.tessellate + p.upload + p.draw));
         std::fflush(stdout);
     }
+    std::printf("aims (issue 16, default level): static >= 30 fps, animated >= 10 fps\n");
     return 0;
 }
 
@@ -299,6 +366,22 @@ Camera initialCamera(const Scene& scene, const Options& options, double aspect) 
         camera.distance = options.camera->z() * framed;
     }
     return camera;
+}
+
+std::shared_ptr<vk::Context> computeOn(const Renderer& renderer, const SceneOptions& options) {
+    if (options.tessellator != Tessellator::Vulkan) return nullptr;
+    try {
+        return vk::Context::adopt(renderer.externalDevice());
+    } catch (const vk::Error& error) {
+        std::fprintf(stderr, "osdg2-viewer: compute on the renderer's device failed (%s); using a context of its own\n",
+                     error.what());
+        return nullptr;
+    }
+}
+
+int adaptiveFaceSegments(const Scene& scene, const Camera& camera, double viewHeight, double segmentPixels) {
+    const double pixelsPerUnit = viewHeight / (2 * camera.distance * std::tan(camera.fovY * 3.14159265358979323846 / 360));
+    return osd::faceSegmentsFor(scene.faceSize() * pixelsPerUnit, segmentPixels, 64);
 }
 
 double colourRange(const Scene& scene, Shading shading) {

@@ -4,6 +4,7 @@
 #include "renderer.h"
 #include "scene.h"
 
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -21,6 +22,9 @@ struct Options {
     std::optional<Eigen::Vector3d> lookAt;
     int focusVertex = -1;
     int frames = 0;  // window: render this many frames and exit
+    // Adaptive tessellation (scene.samples = 0): segments of about this many
+    // pixels across the ptex faces at the camera's target.
+    double segmentPixels = 4;
     bool animate = false;
     bool bench = false;
     bool listExtraordinary = false;
@@ -34,6 +38,14 @@ far::Mesh loadMesh(const Options& options);
 Camera initialCamera(const Scene& scene, const Options& options, double aspect);
 // The curvature range: the flag's, or the scene's default for the mode.
 double colourRange(const Scene& scene, Shading shading);
+// Compute on the renderer's device (vk::Context::adopt), so that the scene
+// tessellates into buffers the renderer draws; null for the CPU tessellator
+// or when adopting fails (the scene then makes a context of its own).
+std::shared_ptr<vk::Context> computeOn(const Renderer& renderer, const SceneOptions& options);
+// The adaptive level for a view `viewHeight` pixels high: the power of two
+// (2..64) whose segments across a ptex face at the camera's target come
+// closest to `segmentPixels`.
+int adaptiveFaceSegments(const Scene& scene, const Camera& camera, double viewHeight, double segmentPixels);
 
 int runWindow(Options options);
 

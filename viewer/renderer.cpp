@@ -1,5 +1,8 @@
 #include "renderer.h"
 
+#include "osdg2/osd/tessellation.h"
+#include "osdg2/vk/context.h"
+
 #include "surface_frag.spv.h"
 #include "surface_vert.spv.h"
 
@@ -139,28 +142,7 @@ Renderer::Renderer(const std::vector<const char*>& instanceExtensions, bool want
         if (create) create(instance_, &messengerInfo, nullptr, &messenger_);
     }
 
-    std::uint32_t count = 0;
-    vkEnumeratePhysicalDevices(instance_, &count, nullptr);
-    if (count == 0) throw VulkanError("Vulkan: no physical device (set VK_ICD_FILENAMES to lavapipe's ICD?)");
-    std::vector<VkPhysicalDevice> devices(count);
-    vkEnumeratePhysicalDevices(instance_, &count, devices.data());
-    // Prefer a discrete GPU, then the first device with a graphics queue.
-    int bestScore = -1;
-    for (VkPhysicalDevice candidate : devices) {
-        std::uint32_t familyCount = 0;
-        vkGetPhysicalDeviceQueueFamilyProperties(candidate, &familyCount, nullptr);
-        std::vector<VkQueueFamilyProperties> families(familyCount);
-        vkGetPhysicalDeviceQueueFamilyProperties(candidate, &familyCount, families.data());
-        for (std::uint32_t f = 0; f < familyCount; ++f) {
-            if (!(families[f].queueFlags & VK_QUEUE_GRAPHICS_BIT)) continue;
-            VkPhysicalDeviceProperties properties;
-            vkGetPhysicalDeviceProperties(candidate, &properties);
-            const int score = properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU ? 2 : 1;
-            if (score > bestScore) bestScore = score, physical_ = candidate, queueFamily_ = f;
-            break;
-        }
-    }
-    if (!physical_) throw VulkanError("Vulkan: no device with a graphics queue");
+    selectPhysicalDevice();
 
     const float priority = 1;
     VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
@@ -169,7 +151,14 @@ Renderer::Renderer(const std::vector<const char*>& instanceExtensions, bool want
     queueInfo.pQueuePriorities = &priority;
     std::vector<const char*> deviceExtensions;
     if (wantSwapchain) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+    // shaderFloat64 where the device has it: the compute shaders on this
+    // device (vk::Context::adopt) need it for their double paths.
+    VkPhysicalDeviceFeatures supported{}, enabled{};
+    vkGetPhysicalDeviceFeatures(physical_, &supported);
+    enabled.shaderFloat64 = supported.shaderFloat64;
+    float64_ = supported.shaderFloat64 == VK_TRUE;
     VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    deviceInfo.pEnabledFeatures = &enabled;
     deviceInfo.queueCreateInfoCount = 1;
     deviceInfo.pQueueCreateInfos = &queueInfo;
     deviceInfo.enabledExtensionCount = static_cast<std::uint32_t>(deviceExtensions.size());
@@ -190,6 +179,50 @@ Renderer::Renderer(const std::vector<const char*>& instanceExtensions, bool want
         properties.limits.framebufferColorSampleCounts & properties.limits.framebufferDepthSampleCounts;
     samples_ = (counts & VK_SAMPLE_COUNT_4_BIT) ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
     createPipelines();
+}
+
+// vk::selectDevice over the devices with a queue family that has both
+// graphics and compute: the same choice (OSDG2_VK_DEVICE, else a discrete
+// GPU first) as the compute context's.
+void Renderer::selectPhysicalDevice() {
+    std::uint32_t count = 0;
+    vkEnumeratePhysicalDevices(instance_, &count, nullptr);
+    if (count == 0) throw VulkanError("Vulkan: no physical device (set VK_ICD_FILENAMES to lavapipe's ICD?)");
+    std::vector<VkPhysicalDevice> devices(count);
+    vkEnumeratePhysicalDevices(instance_, &count, devices.data());
+    std::vector<vk::DeviceCandidate> candidates(count);
+    std::vector<int> families(count, -1);
+    for (std::uint32_t d = 0; d < count; ++d) {
+        std::uint32_t familyCount = 0;
+        vkGetPhysicalDeviceQueueFamilyProperties(devices[d], &familyCount, nullptr);
+        std::vector<VkQueueFamilyProperties> properties(familyCount);
+        vkGetPhysicalDeviceQueueFamilyProperties(devices[d], &familyCount, properties.data());
+        for (std::uint32_t f = 0; f < familyCount && families[d] < 0; ++f)
+            if ((properties[f].queueFlags & VK_QUEUE_GRAPHICS_BIT) && (properties[f].queueFlags & VK_QUEUE_COMPUTE_BIT))
+                families[d] = static_cast<int>(f);
+        VkPhysicalDeviceProperties device;
+        vkGetPhysicalDeviceProperties(devices[d], &device);
+        candidates[d] = {device.deviceName, device.deviceType, families[d] >= 0};
+    }
+    try {
+        const int chosen = vk::selectDevice(candidates, "graphics and compute");
+        physical_ = devices[chosen];
+        queueFamily_ = static_cast<std::uint32_t>(families[chosen]);
+    } catch (const vk::Unavailable& error) {
+        throw VulkanError(error.what());
+    }
+}
+
+vk::ExternalDevice Renderer::externalDevice() const {
+    vk::ExternalDevice device;
+    device.getInstanceProcAddr = vkGetInstanceProcAddr;
+    device.instance = instance_;
+    device.physicalDevice = physical_;
+    device.device = device_;
+    device.queueFamily = queueFamily_;
+    device.queue = queue_;
+    device.float64Enabled = float64_;
+    return device;
 }
 
 Renderer::~Renderer() {
@@ -344,11 +377,35 @@ TriangleMesh legendText(double range, std::uint32_t width, std::uint32_t height)
 
 }  // namespace
 
+// The pattern's triangles when the pattern changed; the vertices from the
+// host arrays, or the scene's device buffer itself (nothing copied).
+void Renderer::uploadSurface(GpuMesh& mesh, const Scene& scene, Surface surface) {
+    const std::uint64_t id = scene.patternId(surface);
+    if (mesh.patternId != id) {
+        const std::vector<std::uint32_t>& indices = scene.pattern(surface).indices;
+        const VkDeviceSize indexBytes = indices.size() * sizeof(std::uint32_t);
+        ensureBuffer(mesh.indices, indexBytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+        if (indexBytes) std::memcpy(mesh.indices.mapped, indices.data(), indexBytes);
+        mesh.indexCount = static_cast<std::uint32_t>(indices.size());
+        mesh.patternId = id;
+    }
+    if (const vk::Buffer* device = scene.deviceVertices(surface)) {
+        mesh.external = device->handle();
+        return;
+    }
+    mesh.external = VK_NULL_HANDLE;
+    const std::vector<Vertex>& vertices = scene.surface(surface).vertices;
+    const VkDeviceSize vertexBytes = vertices.size() * sizeof(Vertex);
+    ensureBuffer(mesh.vertices, vertexBytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    if (vertexBytes) std::memcpy(mesh.vertices.mapped, vertices.data(), vertexBytes);
+}
+
 void Renderer::upload(const Scene& scene) {
-    uploadMesh(meshes_[SlotG2], scene.surface(Surface::G2));
-    if (scene.hasSurface(Surface::Gregory)) uploadMesh(meshes_[SlotGregory], scene.surface(Surface::Gregory));
+    uploadSurface(meshes_[SlotG2], scene, Surface::G2);
+    if (scene.hasSurface(Surface::Gregory)) uploadSurface(meshes_[SlotGregory], scene, Surface::Gregory);
     uploadMesh(meshes_[SlotCage], scene.cageLines());
     uploadMesh(meshes_[SlotMarkers], scene.markers());
+    if (meshes_[SlotLegend].indexCount > 0) return;  // the legend once
 
     // The legend: a bar along the bottom in clip space (y up), value -1..1 left
     // to right, with a frame and a tick at zero.
@@ -593,7 +650,8 @@ void Renderer::drawMesh(VkCommandBuffer cmd, VkPipeline pipeline, const GpuMesh&
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(constants), &constants);
     const VkDeviceSize offset = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &mesh.vertices.buffer, &offset);
+    const VkBuffer vertices = mesh.external ? mesh.external : mesh.vertices.buffer;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &offset);
     vkCmdBindIndexBuffer(cmd, mesh.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     vkCmdDrawIndexed(cmd, mesh.indexCount, 1, 0, 0, 0);
 }

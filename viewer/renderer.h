@@ -5,7 +5,11 @@
 
 #include "scene.h"
 
+// With prototypes (the renderer links the loader), before context.h, which
+// would include it without them.
 #include <vulkan/vulkan.h>
+
+#include "osdg2/vk/context.h"
 
 #include <Eigen/Dense>
 
@@ -86,6 +90,9 @@ public:
     VkQueue queue() const { return queue_; }
     std::uint32_t queueFamily() const { return queueFamily_; }
     VkCommandPool commandPool() const { return pool_; }
+    // This device for vk::Context::adopt: compute writes the vertex buffers
+    // the renderer draws.
+    vk::ExternalDevice externalDevice() const;
     std::string deviceName() const;
     int validationErrors() const;
 
@@ -96,7 +103,10 @@ public:
     // The resolved colour image, in TRANSFER_SRC_OPTIMAL after record().
     VkImage outputImage() const { return resolve_.image ? resolve_.image : colour_.image; }
 
-    // Copies the scene's meshes into device buffers (call when the GPU is idle).
+    // Copies the scene's meshes into device buffers (call when the GPU is
+    // idle): a surface's triangles only when its pattern changed, its
+    // vertices only when the scene has them on the host (else its device
+    // buffer is drawn as it is; the scene must outlive the frames drawing it).
     void upload(const Scene& scene);
     // Records the render pass that draws the scene into the offscreen target.
     void record(VkCommandBuffer cmd, const Scene& scene, const DrawSettings& settings);
@@ -110,6 +120,7 @@ public:
     void endOneShot(VkCommandBuffer cmd);
 
 private:
+    void selectPhysicalDevice();
     struct Buffer {
         VkBuffer buffer = VK_NULL_HANDLE;
         VkDeviceMemory memory = VK_NULL_HANDLE;
@@ -124,6 +135,8 @@ private:
     struct GpuMesh {
         Buffer vertices, indices;
         std::uint32_t indexCount = 0;
+        VkBuffer external = VK_NULL_HANDLE;  // a scene's device vertex buffer, drawn in place of `vertices`
+        std::uint64_t patternId = 0;         // Scene::patternId of the indices uploaded
     };
     enum Slot { SlotG2, SlotGregory, SlotCage, SlotMarkers, SlotLegend, SlotLegendLines, SlotLegendText0, SlotLegendText1, SlotCount };
 
@@ -131,6 +144,7 @@ private:
     void ensureBuffer(Buffer& buffer, VkDeviceSize size, VkBufferUsageFlags usage);
     void destroyBuffer(Buffer& buffer);
     void uploadMesh(GpuMesh& mesh, const TriangleMesh& data);
+    void uploadSurface(GpuMesh& mesh, const Scene& scene, Surface surface);
     Image createImage(VkFormat format, VkImageUsageFlags usage, VkSampleCountFlagBits samples, VkImageAspectFlags aspect);
     void destroyImage(Image& image);
     void destroyTarget();
@@ -147,6 +161,7 @@ private:
     VkCommandPool pool_ = VK_NULL_HANDLE;
     VkFence fence_ = VK_NULL_HANDLE;
     VkSampleCountFlagBits samples_ = VK_SAMPLE_COUNT_1_BIT;
+    bool float64_ = false;
 
     std::uint32_t width_ = 0, height_ = 0;
     Image colour_, depth_, resolve_;

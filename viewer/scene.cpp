@@ -1,12 +1,15 @@
 #include "scene.h"
 
+#include "osdg2/osd/adaptive_tessellation.h"
 #include "osdg2/osd/tessellation.h"
 #include "osdg2/vk/context.h"
 #include "osdg2/vk/evaluator.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
+#include <cstring>
 #include <future>
 #include <limits>
 #include <set>
@@ -19,53 +22,45 @@ namespace {
 
 // === Tessellation into the vertex layout
 
-TriangleMesh toTriangleMesh(const far::PatchTable& table, const osd::CpuTessellation& tessellation) {
-    TriangleMesh out;
+// The vertices of a CPU tessellation (the pattern's triangles stay in the pattern).
+std::vector<Vertex> toVertices(const far::PatchTable& table, const osd::CpuTessellation& tessellation) {
     const osd::TessellationPattern& pattern = *tessellation.pattern;
-    out.vertices.resize(tessellation.vertices.size());
-    for (std::size_t k = 0; k < out.vertices.size(); ++k) {
+    std::vector<Vertex> out(tessellation.vertices.size());
+    for (std::size_t k = 0; k < out.size(); ++k) {
         const osd::TessellationSample& where = pattern.vertices[k];
         const osd::LimitSample& sample = tessellation.vertices[k];
         const osd::Curvature& curvature = tessellation.curvature[k];
-        Vertex& vertex = out.vertices[k];
+        Vertex& vertex = out[k];
         for (int c = 0; c < 3; ++c) {
             vertex.position[c] = static_cast<float>(sample.position[c]);
             vertex.normal[c] = static_cast<float>(curvature.normal[c]);
         }
         // Non-finite curvature (degenerate normals) would poison the
-        // interpolation; draw it as zero.
+        // interpolation; draw it as zero (as the compute shaders do).
         const double values[3] = {curvature.mean, curvature.gaussian, curvature.kMax};
         for (int c = 0; c < 3; ++c) vertex.curvature[c] = std::isfinite(values[c]) ? static_cast<float>(values[c]) : 0.0f;
         vertex.curvature[3] = static_cast<float>(static_cast<int>(table.GetPatch(where.patch).kind));
         vertex.patchCoord[0] = where.s;
         vertex.patchCoord[1] = where.t;
     }
-    out.indices = pattern.indices;
     return out;
 }
 
-// The same from the compute shaders' records (float; curvature with respect
-// to the normal du x dv, as osd::curvatureOf).
-TriangleMesh toTriangleMesh(const far::PatchTable& table, const vk::Tessellation& tessellation) {
-    TriangleMesh out;
-    const osd::TessellationPattern& pattern = *tessellation.pattern;
-    out.vertices.resize(tessellation.vertices.size());
-    for (std::size_t k = 0; k < out.vertices.size(); ++k) {
-        const osd::TessellationSample& where = pattern.vertices[k];
-        const vk::PointRecord& record = tessellation.vertices[k];
-        Vertex& vertex = out.vertices[k];
-        for (int c = 0; c < 3; ++c) {
-            vertex.position[c] = record.position[c];
-            vertex.normal[c] = record.normal[c];
-        }
-        const float values[3] = {record.mean, record.gaussian, record.kMax};
-        for (int c = 0; c < 3; ++c) vertex.curvature[c] = std::isfinite(values[c]) ? values[c] : 0.0f;
-        vertex.curvature[3] = static_cast<float>(static_cast<int>(table.GetPatch(where.patch).kind));
-        vertex.patchCoord[0] = where.s;
-        vertex.patchCoord[1] = where.t;
-    }
-    out.indices = pattern.indices;
-    return out;
+// The compute shaders write vk::DrawVertex; the renderer reads Vertex.
+static_assert(sizeof(vk::DrawVertex) == sizeof(Vertex) && offsetof(vk::DrawVertex, normal) == offsetof(Vertex, normal) &&
+                  offsetof(vk::DrawVertex, mean) == offsetof(Vertex, curvature) &&
+                  offsetof(vk::DrawVertex, s) == offsetof(Vertex, patchCoord),
+              "vk::DrawVertex must match Vertex");
+
+std::uint64_t nextPatternId() {
+    static std::uint64_t last = 0;
+    return ++last;
+}
+
+void checkLevel(int samples, int faceSegments) {
+    if (samples != 0 && (samples < 2 || samples > 64)) throw std::invalid_argument("tessellation samples must lie in 2..64");
+    if (samples == 0 && (faceSegments < 2 || faceSegments > 512 || (faceSegments & (faceSegments - 1)) != 0))
+        throw std::invalid_argument("adaptive tessellation: face segments must be a power of two in 2..512");
 }
 
 // One compute context for every scene alive at a time (the window's reload
@@ -97,22 +92,25 @@ Scene::~Scene() = default;
 
 std::string Scene::tessellatorDevice() const { return compute_ ? compute_->deviceName() : std::string(); }
 
-void Scene::initVulkan() {
+void Scene::initVulkan(std::shared_ptr<vk::Context> compute) {
+    drawFromDevice_ = compute != nullptr;
     try {
-        compute_ = sharedComputeContext();
+        compute_ = compute ? std::move(compute) : sharedComputeContext();
     } catch (const vk::Unavailable& error) {
         static bool noted = false;
         if (!noted) std::fprintf(stderr, "osdg2-viewer: no Vulkan compute (%s); tessellating on the CPU\n", error.what());
         noted = true;
         options_.tessellator = Tessellator::Cpu;
+        drawFromDevice_ = false;
         return;
     }
-    evaluators_[0] = std::make_unique<vk::VkEvaluator>(compute_, *g2_);
-    if (gregory_) evaluators_[1] = std::make_unique<vk::VkEvaluator>(compute_, *gregory_);
+    evaluators_[0] = std::make_unique<vk::VkEvaluator>(compute_, *g2_, vk::Precision::Float);
+    if (gregory_) evaluators_[1] = std::make_unique<vk::VkEvaluator>(compute_, *gregory_, vk::Precision::Float);
 }
 
-Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh)), options_(options) {
-    if (options_.samples < 2 || options_.samples > 64) throw std::invalid_argument("tessellation samples must lie in 2..64");
+Scene::Scene(far::Mesh mesh, const SceneOptions& options, std::shared_ptr<vk::Context> compute)
+    : mesh_(std::move(mesh)), options_(options) {
+    checkLevel(options_.samples, options_.faceSegments);
     positions_ = mesh_.positions;
     std::unique_ptr<far::Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh_);
 
@@ -136,8 +134,10 @@ Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh
         for (far::Far::Index e : base.GetVertexEdges(v)) onCrease = onCrease || base.GetEdgeSharpness(e) > 0;
         extraordinary_.push_back({v, valence, onCrease});
     }
-    if (options_.tessellator == Tessellator::Vulkan) initVulkan();
+    if (options_.tessellator == Tessellator::Vulkan) initVulkan(std::move(compute));
+    buildPatterns();
     tessellateAll();
+    if (drawFromDevice_) readBackVertices();
 
     // Bounding sphere of the limit surface (the cage is larger): what the
     // camera frames.
@@ -152,22 +152,18 @@ Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh
     for (const Vertex& v : surfaces_[0].vertices)
         radius_ = std::max(radius_, (Eigen::Vector3d(v.position[0], v.position[1], v.position[2]) - center_).norm());
     if (!(radius_ > 0)) radius_ = 1;
-
-    // Nearest osdg2 sample to each extraordinary cage vertex, once: the
-    // markers follow these samples through the animation.
-    const std::vector<Vertex>& vertices = surfaces_[0].vertices;
-    for (const ExtraordinaryVertex& ev : extraordinary_) {
-        const Eigen::Vector3d p = positions_[ev.vertex];
-        std::uint32_t best = 0;
-        double bestDistance = std::numeric_limits<double>::max();
-        for (std::size_t k = 0; k < vertices.size(); ++k) {
-            const Eigen::Vector3d q(vertices[k].position[0], vertices[k].position[1], vertices[k].position[2]);
-            const double d = (q - p).squaredNorm();
-            if (d < bestDistance) bestDistance = d, best = static_cast<std::uint32_t>(k);
-        }
-        markerSample_.push_back(best);
+    std::vector<double> edgeLengths;
+    for (std::size_t e = 0; e + 1 < cage_.indices.size(); e += 2)
+        edgeLengths.push_back((positions_[cage_.indices[e]] - positions_[cage_.indices[e + 1]]).norm());
+    if (!edgeLengths.empty()) {
+        const auto k = static_cast<std::ptrdiff_t>(edgeLengths.size() * 9 / 10);
+        std::nth_element(edgeLengths.begin(), edgeLengths.begin() + k, edgeLengths.end());
+        faceSize_ = edgeLengths[k];
     }
-    buildOverlays();  // markers now that their samples are known
+
+    // Nearest osdg2 sample to each extraordinary cage vertex, once per
+    // pattern: the markers follow these samples through the animation.
+    relocateMarkers();
 }
 
 const far::PatchTable& Scene::table(Surface surface) const {
@@ -180,32 +176,69 @@ const far::PatchTable& Scene::table(Surface surface) const {
 
 // === Tessellation, cage and markers
 
+const osd::TessellationPattern& Scene::pattern(Surface surface) const {
+    if (!hasSurface(surface)) throw std::logic_error("scene built without the Gregory table");
+    return patterns_[static_cast<int>(surface)]->pattern;
+}
+
+std::size_t Scene::triangleCount(Surface surface) const { return pattern(surface).indices.size() / 3; }
+
+// The patterns of both surfaces at the current level, and their device buffers.
+void Scene::buildPatterns() {
+    for (int s = 0; s < 2; ++s) {
+        if (!hasSurface(static_cast<Surface>(s))) continue;
+        const far::PatchTable& t = table(static_cast<Surface>(s));
+        patterns_[s] = std::make_shared<const osd::AdaptiveTessellationPattern>(
+            options_.samples > 0 ? osd::uniformPattern(t, options_.samples)
+                                 : osd::adaptiveTessellationPattern(t, options_.faceSegments));
+        patternIds_[s] = nextPatternId();
+        if (compute_) {
+            deviceVertices_[s].reset();
+            deviceVertices_[s] = std::make_unique<vk::Buffer>(
+                compute_, patterns_[s]->pattern.vertices.size() * sizeof(vk::DrawVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+        }
+    }
+}
+
 void Scene::tessellateAll() {
     if (compute_) {
         // Compute shaders: stencils from the (deformed) base positions, then
-        // the samples of the tessellation pattern, read back into the vertex arrays.
+        // the pattern's vertices into the device buffers.
         for (int s = 0; s < 2; ++s) {
             if (!evaluators_[s]) continue;
-            vk::Tessellation tessellation;
             evaluators_[s]->EvalStencils(positions_);
-            evaluators_[s]->Tessellate(options_.samples, tessellation);
-            surfaces_[s] = toTriangleMesh(table(static_cast<Surface>(s)), tessellation);
-            patterns_[s] = tessellation.pattern;
+            evaluators_[s]->TessellateVertices(patterns_[s], *deviceVertices_[s]);
         }
+        if (!drawFromDevice_) readBackVertices();
         buildOverlays();
         return;
     }
-    // The patterns once per N; the two tables are independent: tessellate them on two threads.
-    for (int s = 0; s < 2; ++s)
-        if (hasSurface(static_cast<Surface>(s)) && (!patterns_[s] || patterns_[s]->samples != options_.samples))
-            patterns_[s] = std::make_shared<const osd::TessellationPattern>(
-                osd::tessellationPattern(table(static_cast<Surface>(s)), options_.samples));
+    // Uniform patterns by tensor products, adaptive ones point by point. The
+    // two tables are independent: tessellate them on two threads.
+    const auto evaluate = [this](const far::PatchTable& t, const std::shared_ptr<const osd::AdaptiveTessellationPattern>& p) {
+        return p->faceSegments == 0 ? osd::tessellate(t, positions_, osd::patternOf(p))
+                                    : osd::tessellatePerPoint(t, positions_, osd::patternOf(p));
+    };
     std::future<osd::CpuTessellation> gregory;
-    if (gregory_)
-        gregory = std::async(std::launch::async, [this] { return osd::tessellate(*gregory_, positions_, patterns_[1]); });
-    surfaces_[0] = toTriangleMesh(*g2_, osd::tessellate(*g2_, positions_, patterns_[0]));
-    if (gregory_) surfaces_[1] = toTriangleMesh(*gregory_, gregory.get());
+    if (gregory_) gregory = std::async(std::launch::async, [&] { return evaluate(*gregory_, patterns_[1]); });
+    surfaces_[0].vertices = toVertices(*g2_, evaluate(*g2_, patterns_[0]));
+    if (gregory_) surfaces_[1].vertices = toVertices(*gregory_, gregory.get());
     buildOverlays();
+}
+
+// The device buffers into the host arrays (mapped memory, after the batch's fence).
+void Scene::readBackVertices() {
+    for (int s = 0; s < 2; ++s) {
+        if (!deviceVertices_[s]) continue;
+        const std::size_t count = patterns_[s]->pattern.vertices.size();
+        surfaces_[s].vertices.resize(count);
+        std::memcpy(surfaces_[s].vertices.data(), deviceVertices_[s]->data(), count * sizeof(Vertex));
+    }
+}
+
+Vertex Scene::vertexAt(std::uint32_t k) const {
+    if (drawFromDevice_) return static_cast<const Vertex*>(deviceVertices_[0]->data())[k];
+    return surfaces_[0].vertices[k];
 }
 
 void Scene::buildOverlays() {
@@ -233,7 +266,7 @@ void Scene::buildOverlays() {
     const double size = 0.012 * radius_;
     static const int faces[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
     for (std::uint32_t sample : markerSample_) {
-        const Vertex& v = surfaces_[0].vertices[sample];
+        const Vertex v = vertexAt(sample);
         const Eigen::Vector3d c(v.position[0], v.position[1], v.position[2]);
         const auto base = static_cast<std::uint32_t>(markers_.vertices.size());
         for (int axis = 0; axis < 3; ++axis)
@@ -250,23 +283,41 @@ void Scene::setBasePositions(const std::vector<Eigen::Vector3d>& positions) {
 }
 
 void Scene::setSamples(int samples) {
-    if (samples < 2 || samples > 64) throw std::invalid_argument("tessellation samples must lie in 2..64");
+    checkLevel(samples, options_.faceSegments);
+    if (samples == options_.samples) return;
     options_.samples = samples;
-    // Sample indices change with N: keep each marker's patch and (s, t), and
-    // take the nearest sample of that patch in the new pattern.
-    std::vector<osd::TessellationSample> markers;
-    for (std::uint32_t sample : markerSample_) markers.push_back(patterns_[0]->vertices[sample]);
-    markerSample_.clear();  // no markers until they are found again
+    buildPatterns();
     tessellateAll();
-    markerSample_.assign(markers.size(), 0);
-    const osd::TessellationPattern& pattern = *patterns_[0];
-    for (std::size_t m = 0; m < markers.size(); ++m) {
-        const int patch = markers[m].patch;
+    if (drawFromDevice_) readBackVertices();
+    relocateMarkers();
+}
+
+void Scene::setFaceSegments(int faceSegments) {
+    checkLevel(0, faceSegments);
+    if (options_.samples == 0 && faceSegments == options_.faceSegments) return;
+    options_.samples = 0;
+    options_.faceSegments = faceSegments;
+    buildPatterns();
+    tessellateAll();
+    if (drawFromDevice_) readBackVertices();
+    relocateMarkers();
+}
+
+// Sample indices change with the pattern: each marker moves to the new
+// sample nearest to its cage vertex, as at construction.
+void Scene::relocateMarkers() {
+    const std::vector<Vertex>& vertices = surfaces_[0].vertices;
+    markerSample_.clear();
+    for (const ExtraordinaryVertex& ev : extraordinary_) {
+        const Eigen::Vector3d p = positions_[ev.vertex];
+        std::uint32_t best = 0;
         double bestDistance = std::numeric_limits<double>::max();
-        for (std::uint32_t k = pattern.patchVertices[patch]; k < pattern.patchVertices[patch + 1]; ++k) {
-            const double ds = pattern.vertices[k].s - markers[m].s, dt = pattern.vertices[k].t - markers[m].t;
-            if (ds * ds + dt * dt < bestDistance) bestDistance = ds * ds + dt * dt, markerSample_[m] = k;
+        for (std::size_t k = 0; k < vertices.size(); ++k) {
+            const Eigen::Vector3d q(vertices[k].position[0], vertices[k].position[1], vertices[k].position[2]);
+            const double d = (q - p).squaredNorm();
+            if (d < bestDistance) bestDistance = d, best = static_cast<std::uint32_t>(k);
         }
+        markerSample_.push_back(best);
     }
     buildOverlays();
 }

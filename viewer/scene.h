@@ -1,10 +1,12 @@
 // What the viewer draws: a base cage, its two patch tables (osdg2's biseptic
 // G2 end caps and OpenSubdiv's Gregory end caps at the same level), their
-// tessellations (osd::tessellationPattern, watertight) as vertex arrays, the
-// cage lines and the extraordinary-vertex markers. The tessellation runs on
-// Vulkan compute (vk::VkEvaluator, its own compute context, separate from the
-// renderer's graphics device, read back into these arrays) or on the CPU
-// (osd::tessellate), the fallback when there is no Vulkan.
+// watertight tessellations (osd::adaptiveTessellationPattern, a rate per
+// patch depth, or the uniform osd::tessellationPattern), the cage lines and
+// the extraordinary-vertex markers. The tessellation runs on Vulkan compute
+// (vk::VkEvaluator::TessellateVertices) or on the CPU (osd::tessellate, the
+// fallback when there is no Vulkan). On a compute context adopted from the
+// renderer's device the vertices stay in a device buffer the renderer draws
+// (no readback); on a context of its own they are read back.
 #pragma once
 
 #include "osdg2/far/mesh.h"
@@ -13,10 +15,12 @@
 #include <Eigen/Dense>
 
 namespace osdg2::vk {
+class Buffer;
 class Context;
 class VkEvaluator;
 }  // namespace osdg2::vk
 namespace osdg2::osd {
+struct AdaptiveTessellationPattern;
 struct TessellationPattern;
 }  // namespace osdg2::osd
 
@@ -52,7 +56,10 @@ const char* tessellatorName(Tessellator tessellator);  // "cpu", "vulkan"
 struct SceneOptions {
     int isolationLevel = 0;  // 0: automatic
     stencil::Variant variant = stencil::kDefaultVariant;
-    int samples = 8;  // tessellation: samples per patch edge (2..64)
+    // Tessellation: samples per patch edge (2..64, uniform), or 0: adaptive,
+    // faceSegments (a power of two, 2..512) segments across a depth-0 ptex face.
+    int samples = 8;
+    int faceSegments = 4;
     bool needGregory = true;
     // Vulkan falls back to Cpu (with a one-line note on stderr) when
     // vk::Context::create() throws vk::Unavailable.
@@ -61,8 +68,11 @@ struct SceneOptions {
 
 class Scene {
 public:
-    // Builds both tables and tessellates. Throws far::InputError for bad meshes.
-    Scene(far::Mesh mesh, const SceneOptions& options);
+    // Builds both tables and tessellates. Throws far::InputError for bad
+    // meshes. compute: a context on the renderer's device (vk::Context::adopt)
+    // to tessellate into buffers the renderer draws; null: a compute context
+    // of the scene's own (read back), when the tessellator is Vulkan.
+    Scene(far::Mesh mesh, const SceneOptions& options, std::shared_ptr<vk::Context> compute = nullptr);
     ~Scene();
     Scene(const Scene&) = delete;
     Scene& operator=(const Scene&) = delete;
@@ -76,13 +86,28 @@ public:
     const SceneOptions& options() const { return options_; }
     const far::PatchTable& table(Surface surface) const;
     bool hasSurface(Surface surface) const { return surface == Surface::G2 || gregory_ != nullptr; }
+    // The vertices on the host (indices empty: pattern(surface).indices).
+    // With deviceVertices, as of the last change of level (the animation
+    // updates only the device buffer).
     const TriangleMesh& surface(Surface surface) const { return surfaces_[static_cast<int>(surface)]; }
+    // The tessellation pattern (vertices' (patch, s, t), triangles) and a
+    // number that changes whenever it does (a new level or table).
+    const osd::TessellationPattern& pattern(Surface surface) const;
+    std::uint64_t patternId(Surface surface) const { return patternIds_[static_cast<int>(surface)]; }
+    std::size_t triangleCount(Surface surface) const;
+    // The vertices on the device (vk::DrawVertex = Vertex), when the scene
+    // tessellates on the renderer's device; else null.
+    const vk::Buffer* deviceVertices(Surface surface) const { return deviceVertices_[static_cast<int>(surface)].get(); }
 
     // Cage edges as a line list (flat colour), and small octahedra on the
     // limit points of the extraordinary vertices (triangle list).
     const TriangleMesh& cageLines() const { return cage_; }
     const TriangleMesh& markers() const { return markers_; }
 
+    // The 90th percentile of the cage's edge lengths: about the size of the
+    // larger depth-0 ptex faces (the adaptive level's segments are at most
+    // its target on all but the largest tenth).
+    double faceSize() const { return faceSize_; }
     // Bounding sphere of the (rest) limit surface.
     Eigen::Vector3d center() const { return center_; }
     double radius() const { return radius_; }
@@ -106,18 +131,23 @@ public:
     // Gaussian, 2 kMax) of the osdg2 surface: the 95th percentile of |value|.
     double defaultRange(int component) const;
 
-    // Re-tessellates from new base positions (cage animation) or at a new
-    // sample count.
+    // Re-tessellates from new base positions (cage animation), at a new
+    // uniform sample count, or adaptively at a new face segment count.
     void setBasePositions(const std::vector<Eigen::Vector3d>& positions);
     void setSamples(int samples);
+    void setFaceSegments(int faceSegments);
     const std::vector<Eigen::Vector3d>& basePositions() const { return positions_; }
 
     std::size_t vertexCount() const;
 
 private:
     void tessellateAll();
-    void initVulkan();
+    void initVulkan(std::shared_ptr<vk::Context> compute);
+    void buildPatterns();
+    void readBackVertices();
+    void relocateMarkers();
     void buildOverlays();
+    Vertex vertexAt(std::uint32_t k) const;  // of the osdg2 surface, from the device buffer when there is one
 
     far::Mesh mesh_;
     SceneOptions options_;
@@ -126,14 +156,17 @@ private:
     std::shared_ptr<vk::Context> compute_;
     std::array<std::unique_ptr<vk::VkEvaluator>, 2> evaluators_;
     std::array<TriangleMesh, 2> surfaces_;
-    // The tessellation pattern of each surface (osd::tessellationPattern): the
-    // (patch, s, t) of every vertex.
-    std::array<std::shared_ptr<const osd::TessellationPattern>, 2> patterns_;
+    // The tessellation pattern of each surface: the (patch, s, t) of every vertex.
+    std::array<std::shared_ptr<const osd::AdaptiveTessellationPattern>, 2> patterns_;
+    std::array<std::uint64_t, 2> patternIds_{0, 0};
+    bool drawFromDevice_ = false;
+    std::array<std::unique_ptr<vk::Buffer>, 2> deviceVertices_;
     TriangleMesh cage_, markers_;
     std::vector<ExtraordinaryVertex> extraordinary_;
     std::vector<std::uint32_t> markerSample_;  // nearest osdg2 sample per extraordinary vertex
     Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
     double radius_ = 1;
+    double faceSize_ = 1;
 };
 
 // A smooth deformation of the cage for the animation toggle: each vertex

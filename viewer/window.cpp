@@ -61,6 +61,7 @@ private:
     Options options_;
     GLFWwindow* window_ = nullptr;
     std::unique_ptr<Renderer> renderer_;
+    std::shared_ptr<vk::Context> compute_;  // on the renderer's device (null: CPU, or the scene's own)
     std::unique_ptr<Scene> scene_;
     VkSurfaceKHR surface_ = VK_NULL_HANDLE;
     Swapchain swapchain_;
@@ -75,7 +76,7 @@ private:
     std::string pendingDrop_, status_;
     DrawSettings draw_;
     bool autoRange_ = true;
-    int samples_ = 8;
+    int samples_ = 0;  // 0: adaptive (Options::segmentPixels)
     double animationTime_ = 0;
     double lastX_ = 0, lastY_ = 0;
     double averageFrame_ = 0;
@@ -118,7 +119,8 @@ App::App(Options options) : options_(std::move(options)) {
     draw_ = options_.draw;
     samples_ = options_.scene.samples;
     autoRange_ = !options_.rangeGiven;
-    scene_ = std::make_unique<Scene>(loadMesh(options_), options_.scene);
+    compute_ = computeOn(*renderer_, options_.scene);
+    scene_ = std::make_unique<Scene>(loadMesh(options_), options_.scene, compute_);
     createSwapchain();
     createImGui();
     draw_.camera = initialCamera(*scene_, options_, static_cast<double>(swapchain_.extent.width) /
@@ -142,6 +144,8 @@ App::~App() {
         vkDestroySemaphore(device, rendered_, nullptr);
         vkDestroyFence(device, inFlight_, nullptr);
         if (surface_) vkDestroySurfaceKHR(renderer_->instance(), surface_, nullptr);
+        scene_.reset();  // its device buffers and compute context before the device
+        compute_.reset();
         renderer_.reset();
     }
     if (window_) glfwDestroyWindow(window_);
@@ -320,8 +324,10 @@ void App::onKey(GLFWwindow* window, int key, int, int action, int mods) {
     case GLFW_KEY_K: app.draw_.cage = !app.draw_.cage; break;
     case GLFW_KEY_E: app.draw_.patchEdges = !app.draw_.patchEdges; break;
     case GLFW_KEY_A: app.options_.animate = !app.options_.animate; break;
-    case GLFW_KEY_LEFT_BRACKET: app.samples_ = std::max(2, app.samples_ - 1); break;
-    case GLFW_KEY_RIGHT_BRACKET: app.samples_ = std::min(64, app.samples_ + 1); break;
+    // From adaptive, the brackets start at the uniform N = 8.
+    case GLFW_KEY_LEFT_BRACKET: app.samples_ = app.samples_ == 0 ? 8 : std::max(2, app.samples_ - 1); break;
+    case GLFW_KEY_RIGHT_BRACKET: app.samples_ = app.samples_ == 0 ? 8 : std::min(64, app.samples_ + 1); break;
+    case GLFW_KEY_T: app.samples_ = app.samples_ == 0 ? 8 : 0; break;
     default: break;
     }
 }
@@ -369,7 +375,7 @@ void App::loadScene(const std::string& path) {
         Options loading = options_;
         loading.meshPath = path;
         loading.scene.samples = samples_;
-        auto scene = std::make_unique<Scene>(loadMesh(loading), loading.scene);
+        auto scene = std::make_unique<Scene>(loadMesh(loading), loading.scene, compute_);
         vkDeviceWaitIdle(renderer_->device());
         scene_ = std::move(scene);
         options_.meshPath = path;
@@ -428,7 +434,13 @@ void App::drawPanel(double frameSeconds) {
     ImGui::Checkbox("patch edges (E)", &draw_.patchEdges);
     ImGui::SameLine();
     ImGui::Checkbox("animate cage (A)", &options_.animate);
-    ImGui::SliderInt("tessellation ([ ])", &samples_, 2, 64);
+    bool adaptive = samples_ == 0;
+    if (ImGui::Checkbox("adapt tessellation to the screen (T)", &adaptive)) samples_ = adaptive ? 0 : 8;
+    if (adaptive) {
+        ImGui::Text("face segments %d (about %g px each)", scene_->options().faceSegments, options_.segmentPixels);
+    } else {
+        ImGui::SliderInt("samples per patch edge ([ ])", &samples_, 2, 64);
+    }
     if (ImGui::Button("frame (F)")) onKey(window_, GLFW_KEY_F, 0, GLFW_PRESS, 0);
     ImGui::Separator();
     const std::array<int, 3> g2 = scene_->patchesByKind(Surface::G2);
@@ -541,9 +553,18 @@ void App::frame() {
         createSwapchain();
         resized_ = false;
     }
-    if (samples_ != scene_->options().samples) {
+    // The level: uniform N, or adapted to the view (a new pattern only when
+    // the power of two changes, not every frame).
+    if (samples_ > 0 && samples_ != scene_->options().samples) {
         scene_->setSamples(samples_);
         uploadNeeded_ = true;
+    }
+    if (samples_ == 0) {
+        const int faceSegments = adaptiveFaceSegments(*scene_, draw_.camera, swapchain_.extent.height, options_.segmentPixels);
+        if (scene_->options().samples != 0 || faceSegments != scene_->options().faceSegments) {
+            scene_->setFaceSegments(faceSegments);
+            uploadNeeded_ = true;
+        }
     }
     if (options_.animate) {
         animationTime_ += 1.0 / 30;
