@@ -366,15 +366,21 @@ double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositio
         for (const Eigen::Vector3d& p : basePositions) largest = std::max(largest, p.cwiseAbs().maxCoeff());
         int exponent = 0;
         std::frexp(largest, &exponent);  // largest < 2^exponent
-        const double grid = std::ldexp(1.0, exponent - 22);
+        // Rounding to the grid as (x + C) - C with C = 1.5 * 2^(e + 30): x + C
+        // lies in C's binade, whose spacing is the grid 2^(e - 22), so the sum
+        // rounds x to the nearest grid point (ties to even, as nearbyint), in
+        // two additions instead of a division and a call.
+        const double round = 1.5 * std::ldexp(1.0, exponent + 30);
         float* pairs = static_cast<float*>(controlPoints_->data());
         for (std::size_t b = 0; b < basePositions.size(); ++b) {
+            const Eigen::Vector3d& x = basePositions[b];
+            float* pair = pairs + 8 * b;
             for (int c = 0; c < 3; ++c) {
-                const double hi = largest > 0.0 ? std::nearbyint(basePositions[b][c] / grid) * grid : 0.0;
-                pairs[8 * b + c] = static_cast<float>(hi);
-                pairs[8 * b + 4 + c] = static_cast<float>(basePositions[b][c] - hi);
+                const double hi = largest > 0.0 ? (x[c] + round) - round : 0.0;
+                pair[c] = static_cast<float>(hi);
+                pair[4 + c] = static_cast<float>(x[c] - hi);
             }
-            pairs[8 * b + 3] = pairs[8 * b + 7] = 0.0f;
+            pair[3] = pair[7] = 0.0f;
         }
     }
     const bool useDouble = precision_ == Precision::Double;
