@@ -178,11 +178,11 @@ TEST(ViewerScreenshot, BadArgumentsExit2) {
 }
 
 TEST(ViewerScreenshot, AdaptiveTessellationAndTheDeviceVariable) {
-    // --tess auto: the level for the view's size (segments of about 4 px),
-    // drawn from the compute buffer: close to a fine uniform picture (the
-    // bishop at 400x300); with 16 px segments (a coarser level) farther.
+    // --tess auto: the level for the view's size (here segments of about
+    // 4 px), drawn from the compute buffer: close to a fine uniform picture
+    // (the bishop at 400x300); with 16 px segments (a coarser level) farther.
     const std::string args = kMeshDir + "/catmark_bishop.obj --level 3 --up z --shading mean --range 8";
-    const Image adaptive = screenshot(args + " --tess auto", "tess_auto", 400, 300);
+    const Image adaptive = screenshot(args + " --tess auto --segment-pixels 4", "tess_auto", 400, 300);
     const Image fine = screenshot(args + " --tess 12", "tess_12", 400, 300);
     const Image coarse = screenshot(args + " --tess auto --segment-pixels 16", "tess_auto_16", 400, 300);
     EXPECT_GT(coverage(adaptive), 0.08);

@@ -38,7 +38,8 @@ const char* kUsage =
     "usage: osdg2-viewer [MESH.obj] [--shading plain|mean|gauss|kmax|zebra|isophote|patches]\n"
     "                    [--screenshot OUT.png] [--size WxH] [--compare gregory] [--surface g2|gregory]\n"
     "                    [--camera AZ,EL,DIST] [--look-at X,Y,Z | --focus-vertex V] [--fov DEG] [--up y|z]\n"
-    "                    [--level N] [--variant V] [--tess N|auto] [--segment-pixels P] [--tessellator cpu|vulkan]\n"
+    "                    [--level N] [--variant V] [--tess N|auto] [--segment-pixels P] [--msaa 1|4]\n"
+    "                    [--tessellator cpu|vulkan]\n"
     "                    [--range R] [--stripes K]\n"
     "                    [--stripe-direction X,Y,Z] [--bands N] [--cage] [--markers] [--patch-edges]\n"
     "                    [--no-legend] [--animate] [--frames N] [--list-evs] [--validate]\n"
@@ -132,6 +133,10 @@ Options parseOptions(int argc, char** argv) {
             }
         } else if (arg == "--segment-pixels") {
             options.segmentPixels = parseInt(value(), arg, 1, 100);
+        } else if (arg == "--msaa") {
+            const std::string samples = value();
+            if (samples != "1" && samples != "4") throw UsageError("--msaa: expected 1 or 4");
+            options.msaa = samples == "1" ? 1 : 4;
         } else if (arg == "--tessellator") {
             const std::string name = value();
             if (name == "cpu") options.scene.tessellator = Tessellator::Cpu;
@@ -220,7 +225,7 @@ void printStatistics(const Scene& scene) {
 }
 
 int runScreenshot(const Options& options) {
-    Renderer renderer({}, false, options.validate);
+    Renderer renderer({}, false, options.validate, options.msaa ? options.msaa : 4);  // a still: 4x by default
     Scene scene(loadMesh(options), options.scene, computeOn(renderer, options.scene));
     renderer.resize(static_cast<std::uint32_t>(options.width), static_cast<std::uint32_t>(options.height));
     DrawSettings draw = options.draw;
@@ -297,11 +302,11 @@ int runBench(Options options) {
         options.meshPath = std::string(OSDG2_SHAPES_DIR) + "/catmark_car.obj";
     }
     const far::Mesh mesh = loadMesh(options);
-    Renderer renderer({}, false, false);
+    Renderer renderer({}, false, false, options.msaa);
     renderer.resize(1280, 720);
     const char* threads = std::getenv("LP_NUM_THREADS");
-    std::printf("osdg2-viewer bench: %s, 1280x720, zebra, device %s, LP_NUM_THREADS=%s\n", mesh.name.c_str(),
-                renderer.deviceName().c_str(), threads ? threads : "(unset)");
+    std::printf("osdg2-viewer bench: %s, 1280x720, zebra, %dx MSAA, device %s, LP_NUM_THREADS=%s\n", mesh.name.c_str(),
+                renderer.msaa(), renderer.deviceName().c_str(), threads ? threads : "(unset)");
     SceneOptions sceneOptions = options.scene;
     sceneOptions.needGregory = false;
     sceneOptions.samples = 0;

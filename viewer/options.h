@@ -24,7 +24,8 @@ struct Options {
     int frames = 0;  // window: render this many frames and exit
     // Adaptive tessellation (scene.samples = 0): segments of about this many
     // pixels across the ptex faces at the camera's target.
-    double segmentPixels = 4;
+    double segmentPixels = 8;
+    int msaa = 0;  // --msaa 1|4; 0: screenshots 4, the window and --bench automatic (Renderer)
     bool animate = false;
     bool bench = false;
     bool listExtraordinary = false;

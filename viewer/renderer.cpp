@@ -109,7 +109,7 @@ double framingDistance(double radius, double fovY, double aspect) {
 
 // === Device
 
-Renderer::Renderer(const std::vector<const char*>& instanceExtensions, bool wantSwapchain, bool validation) {
+Renderer::Renderer(const std::vector<const char*>& instanceExtensions, bool wantSwapchain, bool validation, int msaa) {
     std::vector<const char*> extensions = instanceExtensions;
     std::vector<const char*> layers;
     if (validation) {
@@ -177,7 +177,8 @@ Renderer::Renderer(const std::vector<const char*>& instanceExtensions, bool want
     vkGetPhysicalDeviceProperties(physical_, &properties);
     const VkSampleCountFlags counts =
         properties.limits.framebufferColorSampleCounts & properties.limits.framebufferDepthSampleCounts;
-    samples_ = (counts & VK_SAMPLE_COUNT_4_BIT) ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
+    if (msaa == 0) msaa = properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 1 : 4;
+    samples_ = (msaa == 4 && (counts & VK_SAMPLE_COUNT_4_BIT)) ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
     createPipelines();
 }
 

@@ -78,8 +78,12 @@ class Renderer {
 public:
     // instanceExtensions: what a window surface needs (empty headless).
     // validation: enable VK_LAYER_KHRONOS_validation when installed (errors
-    // are printed and counted in validationErrors()).
-    Renderer(const std::vector<const char*>& instanceExtensions, bool wantSwapchain, bool validation);
+    // are printed and counted in validationErrors()). msaa: samples per
+    // pixel, 1 or 4 (4 falls back to 1 where the device lacks it), or 0:
+    // automatic, 4 on GPUs and 1 on CPU devices (lavapipe), where 4x
+    // multisampling triples the cost of a frame.
+    Renderer(const std::vector<const char*>& instanceExtensions, bool wantSwapchain, bool validation, int msaa = 0);
+    int msaa() const { return static_cast<int>(samples_); }
     ~Renderer();
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;

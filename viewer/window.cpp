@@ -97,7 +97,8 @@ App::App(Options options) : options_(std::move(options)) {
 
     std::uint32_t count = 0;
     const char** required = glfwGetRequiredInstanceExtensions(&count);
-    renderer_ = std::make_unique<Renderer>(std::vector<const char*>(required, required + count), true, options_.validate);
+    renderer_ = std::make_unique<Renderer>(std::vector<const char*>(required, required + count), true, options_.validate,
+                                           options_.msaa);
     check(glfwCreateWindowSurface(renderer_->instance(), window_, nullptr, &surface_), "glfwCreateWindowSurface");
     VkBool32 present = VK_FALSE;
     vkGetPhysicalDeviceSurfaceSupportKHR(renderer_->physicalDevice(), renderer_->queueFamily(), surface_, &present);
