@@ -8,6 +8,7 @@
 #include "osdg2/far/export_table.h"
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
+#include "osdg2/osd/adaptive_tessellation.h"
 #include "osdg2/osd/cpu_evaluator.h"
 #include "osdg2/osd/edge_continuity.h"
 #include "osdg2/osd/tessellation.h"
@@ -244,7 +245,7 @@ TEST_P(VulkanEval, MatchesCpuPerPatchKind) {
     const Built built = test::build(test::shape(GetParam()), test::keepTopology(options));
     std::array<int, kNumCategories> counts;
     const std::array<Errors, kNumCategories> errors =
-        deviceErrors(ctx, built, vk::Precision::Automatic, testCoords(*built.table, 20000), GetParam(), counts);
+        deviceErrors(ctx, built, vk::Precision::Double, testCoords(*built.table, 20000), GetParam(), counts);
     for (int c = 0; c < kNumCategories; ++c)
         for (int a = 0; a < Errors::kCount; ++a)
             EXPECT_LE(errors[c].value[a], kTolerance) << categoryName(c) << " " << Errors::name(a);
@@ -273,7 +274,7 @@ TEST(VulkanEval, GregoryPatchesMatchCpu) {
         const Built built = test::build(test::shape(name), test::keepTopology(options));
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
-        vk::VkEvaluator evaluator(ctx, table);
+        vk::VkEvaluator evaluator(ctx, table, vk::Precision::Double);
         evaluator.EvalStencils(built.mesh.positions);
         Reference reference(table, built.mesh.positions);
         std::mt19937 generator(5);
@@ -308,7 +309,7 @@ TEST(VulkanEval, StencilsFollowTheCage) {
     REQUIRE_VULKAN(ctx);
     Built built = test::build(test::shape("catmark_pole8"), test::keepTopology());
     const far::PatchTable& table = *built.table;
-    vk::VkEvaluator evaluator(ctx, table);
+    vk::VkEvaluator evaluator(ctx, table, vk::Precision::Double);
     evaluator.EvalStencils(built.mesh.positions);
     for (Eigen::Vector3d& p : built.mesh.positions) p = 2.0 * p + Eigen::Vector3d(10, -3, 1);
     evaluator.EvalStencils(built.mesh.positions);
@@ -427,10 +428,10 @@ DeviceGaps deviceGaps(const std::shared_ptr<vk::Context>& ctx, const char* name,
 }
 
 TEST(VulkanContinuity, BisepticEdgesStayG2InFloat) {
-    // Float records from the default shaders (double on lavapipe).
+    // Float records from the double shaders.
     REQUIRE_VULKAN(ctx);
     for (const char* name : {"catmark_cube", "catmark_pole8", "catmark_car", "catmark_bishop"}) {
-        const DeviceGaps gaps = deviceGaps(ctx, name, vk::Precision::Automatic);
+        const DeviceGaps gaps = deviceGaps(ctx, name, vk::Precision::Double);
         EXPECT_GT(gaps.edges, 0) << name;
         EXPECT_LE(gaps.gap, 1e-4) << name;
         EXPECT_GT(gaps.gregoryEdges, 0) << name;
@@ -471,7 +472,7 @@ TEST(VulkanTessellation, MatchesCpuAndIsWatertight) {
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
         const bool closed = std::string(name) != "catmark_car";
-        for (const vk::Precision precision : {vk::Precision::Automatic, vk::Precision::Float}) {
+        for (const vk::Precision precision : {vk::Precision::Double, vk::Precision::Float}) {
             constexpr int kSamples = 5;
             vk::VkEvaluator evaluator(ctx, table, precision);
             evaluator.EvalStencils(built.mesh.positions);
@@ -521,7 +522,7 @@ TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
     const Built built = test::build(test::shape("catmark_cube"), test::keepTopology());
     const far::PatchTable& table = *built.table;
     constexpr int kSamples = 120;  // 96 patches x 14400 samples = 1.38 M
-    vk::VkEvaluator evaluator(ctx, table);
+    vk::VkEvaluator evaluator(ctx, table, vk::Precision::Double);
     evaluator.EvalStencils(built.mesh.positions);
     vk::Tessellation gpu;
     evaluator.Tessellate(kSamples, gpu);
@@ -547,6 +548,98 @@ TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
     for (std::size_t k = 0; k < coords.size(); ++k)
         worst = std::max(worst, (vec(records[k].position) - vec(gpu.vertices[k].position)).norm() / diagonal);
     EXPECT_LE(worst, 1e-6);
+}
+
+// A renderer's tessellation (TessellateVertices: draw vertices in a buffer
+// of the caller's, nothing read back by the evaluator) against
+// osd::tessellatePerPoint on the same pattern: the adaptive pattern (grids and node
+// corners) and the uniform one (grids and transition midpoints).
+TEST(VulkanTessellation, DrawVerticesMatchTheCpu) {
+    REQUIRE_VULKAN(ctx);
+    for (const char* name : {"catmark_pyramid", "catmark_toroidal_tet"}) {
+        const Built built = build(name);
+        const far::PatchTable& table = *built.table;
+        const double diagonal = diagonalOf(built.mesh.positions);
+        std::vector<std::shared_ptr<const osd::AdaptiveTessellationPattern>> patterns;
+        for (const int faceSegments : {2, 8})
+            patterns.push_back(std::make_shared<const osd::AdaptiveTessellationPattern>(
+                osd::adaptiveTessellationPattern(table, faceSegments)));
+        patterns.push_back(std::make_shared<const osd::AdaptiveTessellationPattern>(osd::uniformPattern(table, 5)));
+        // Double on one shape only: each evaluator compiles its pipelines (seconds on lavapipe).
+        const bool both = std::string(name) == "catmark_pyramid";
+        for (const vk::Precision precision : {vk::Precision::Float, vk::Precision::Double}) {
+            if (precision == vk::Precision::Double && !both) continue;
+            vk::VkEvaluator evaluator(ctx, table, precision);
+            evaluator.EvalStencils(built.mesh.positions);
+            for (const auto& pattern : patterns) {
+                const std::size_t count = pattern->pattern.vertices.size();
+                vk::Buffer buffer(ctx, count * sizeof(vk::DrawVertex));
+                std::memset(buffer.data(), 0xff, buffer.size());  // NaN wherever nothing is written
+                evaluator.TessellateVertices(pattern, buffer);
+                const auto* vertices = static_cast<const vk::DrawVertex*>(buffer.data());
+                const osd::CpuTessellation cpu = osd::tessellatePerPoint(table, built.mesh.positions, osd::patternOf(pattern));
+                double position = 0, normal = 0, mean = 0;
+                int wrongPlace = 0;
+                std::vector<Eigen::Vector3d> positions(count);
+                for (std::size_t k = 0; k < count; ++k) {
+                    const vk::DrawVertex& v = vertices[k];
+                    const osd::TessellationSample& where = pattern->pattern.vertices[k];
+                    const osd::Curvature& c = cpu.curvature[k];
+                    positions[k] = vec(v.position);
+                    position = std::max(position, (positions[k] - cpu.vertices[k].position).norm() / diagonal);
+                    normal = std::max(normal, (vec(v.normal) - c.normal).norm());
+                    const double scale = std::max({std::abs(c.kMax), std::abs(c.kMin), 1.0 / diagonal});
+                    mean = std::max(mean, std::abs(v.mean - c.mean) / scale);
+                    if (v.s != where.s || v.t != where.t ||
+                        v.patchKind != static_cast<float>(static_cast<int>(table.GetPatch(where.patch).kind)))
+                        ++wrongPlace;
+                }
+                const test::EdgeReport report = test::checkEdges(positions, pattern->pattern.indices, 1e-6 * diagonal);
+                std::printf("[ %-20s ] %s, S = %d: %zu draw vertices, max error position %.1e, normal %.1e, H %.1e; "
+                            "%d open edges\n",
+                            name, vk::precisionName(precision), pattern->faceSegments, count, position, normal, mean,
+                            report.open);
+                EXPECT_EQ(wrongPlace, 0) << name;
+                EXPECT_LE(position, kFloatTolerance[0]) << name;
+                EXPECT_LE(normal, kFloatTolerance[3]) << name;
+                EXPECT_LE(mean, kFloatCurvatureTolerance) << name;
+                EXPECT_TRUE(report.closedManifold()) << name << " S = " << pattern->faceSegments;
+            }
+        }
+    }
+}
+
+TEST(VulkanTessellation, ChunkedDrawVerticesLandInPlace) {
+    // More draw vertices than one storage binding holds on lavapipe (128 MiB
+    // = 2.8 M vertices): TessellateVertices binds ranges of the buffer; every
+    // vertex must be written, at its place (its (s, t)), with the CPU's position.
+    REQUIRE_VULKAN(ctx);
+    const Built built = build("catmark_cube");
+    const far::PatchTable& table = *built.table;
+    const auto pattern = std::make_shared<const osd::AdaptiveTessellationPattern>(osd::uniformPattern(table, 180));
+    const std::size_t count = pattern->pattern.vertices.size();  // 96 patches x 32400
+    vk::Buffer buffer(ctx, count * sizeof(vk::DrawVertex));
+    ASSERT_GT(buffer.size(), ctx->maxStorageBufferRange());
+    std::memset(buffer.data(), 0xff, buffer.size());
+    vk::VkEvaluator evaluator(ctx, table, vk::Precision::Float);
+    evaluator.EvalStencils(built.mesh.positions);
+    evaluator.TessellateVertices(pattern, buffer);
+    const auto* vertices = static_cast<const vk::DrawVertex*>(buffer.data());
+    const std::vector<Eigen::Vector3d> points = osd::controlPoints(table, built.mesh.positions);
+    const double diagonal = diagonalOf(built.mesh.positions);
+    int wrong = 0;
+    double worst = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        const osd::TessellationSample& where = pattern->pattern.vertices[k];
+        if (vertices[k].s != where.s || vertices[k].t != where.t || !std::isfinite(vertices[k].position[0])) ++wrong;
+        if (k % 997 != 0) continue;
+        const far::PtexRange range = far::ptexRange(table.GetPatch(where.patch).param);
+        const osd::LimitSample sample =
+            osd::evaluate(table, points, where.patch, range.u0 + where.s * range.size, range.v0 + where.t * range.size);
+        worst = std::max(worst, (vec(vertices[k].position) - sample.position).norm() / diagonal);
+    }
+    EXPECT_EQ(wrong, 0);
+    EXPECT_LE(worst, kFloatTolerance[0]);
 }
 
 // === Command line
