@@ -269,7 +269,7 @@ TEST(AdaptiveTessellationPattern, WatertightOnClosedShapes) {
     // S = 2 puts the deepest patches into depth-1 nodes; 8 gives most
     // patches a grid of their own.
     for (const char* name : kClosedShapes) {
-        const Built built = build(name);
+        const Built built = test::build(test::shape(name));
         const far::PatchTable& table = *built.table;
         for (const int faceSegments : {2, 8}) {
             const auto adaptive =
@@ -304,7 +304,7 @@ TEST(AdaptiveTessellationPattern, WatertightOnClosedShapes) {
             EXPECT_GT(control.open, 0) << name << " S = " << faceSegments;
         }
     }
-    EXPECT_THROW(osd::adaptiveTessellationPattern(*build("catmark_cube").table, 6), std::invalid_argument);
+    EXPECT_THROW(osd::adaptiveTessellationPattern(*test::build(test::shape("catmark_cube")).table, 6), std::invalid_argument);
 }
 
 TEST(AdaptiveTessellationPattern, FaceSegmentsForScreenSize) {

@@ -242,10 +242,10 @@ TEST(ViewerScreenshot, AdaptiveTessellationAndTheDeviceVariable) {
     EXPECT_GT(coarseDifference, 1.5 * adaptiveDifference);
     // The renderer picks its device by OSDG2_VK_DEVICE, as vk::Context does:
     // the name of the only device works, a name that matches none fails in one line.
-    const Result named = run("OSDG2_VK_DEVICE=llvmpipe " + kViewer + " --size 64x48 --screenshot " + temporaryPath("named.png"));
-    EXPECT_EQ(named.status, 0) << named.output;
-    const Result none = run("OSDG2_VK_DEVICE=no-such-device " + kViewer + " --size 64x48 --screenshot " + temporaryPath("none.png"));
-    EXPECT_EQ(none.status, 1) << none.output;
+    const ToolRun named = run("OSDG2_VK_DEVICE=llvmpipe " + kViewer + " --size 64x48 --screenshot " + temporaryPath("named.png"));
+    EXPECT_EQ(named.exitCode, 0) << named.output;
+    const ToolRun none = run("OSDG2_VK_DEVICE=no-such-device " + kViewer + " --size 64x48 --screenshot " + temporaryPath("none.png"));
+    EXPECT_EQ(none.exitCode, 1) << none.output;
     EXPECT_NE(none.output.find("OSDG2_VK_DEVICE=no-such-device matches no device"), std::string::npos) << none.output;
 }
 

@@ -557,7 +557,7 @@ TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
 TEST(VulkanTessellation, DrawVerticesMatchTheCpu) {
     REQUIRE_VULKAN(ctx);
     for (const char* name : {"catmark_pyramid", "catmark_toroidal_tet"}) {
-        const Built built = build(name);
+        const Built built = test::build(test::shape(name));
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
         std::vector<std::shared_ptr<const osd::AdaptiveTessellationPattern>> patterns;
@@ -614,7 +614,7 @@ TEST(VulkanTessellation, ChunkedDrawVerticesLandInPlace) {
     // = 2.8 M vertices): TessellateVertices binds ranges of the buffer; every
     // vertex must be written, at its place (its (s, t)), with the CPU's position.
     REQUIRE_VULKAN(ctx);
-    const Built built = build("catmark_cube");
+    const Built built = test::build(test::shape("catmark_cube"));
     const far::PatchTable& table = *built.table;
     const auto pattern = std::make_shared<const osd::AdaptiveTessellationPattern>(osd::uniformPattern(table, 180));
     const std::size_t count = pattern->pattern.vertices.size();  // 96 patches x 32400
