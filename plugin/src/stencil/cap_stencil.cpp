@@ -385,18 +385,28 @@ MatrixLong solveMode(int n, int l, Variant variant, ModeDiagnostics& diagnostics
 
 // === Spatial stencils
 
-CapStencil computeBiseptic(int n, Variant variant) {
+CapModes solveModes(int n, Variant variant) {
+    CapModes solved;
+    solved.valence = n;
+    solved.variant = variant;
+    for (int l = 0; l <= n / 2; ++l) {
+        ModeDiagnostics diagnostics;
+        solved.modes.push_back(solveMode(n, l, variant, diagnostics, solved.tangentScale));
+        solved.diagnostics.push_back(diagnostics);
+    }
+    return solved;
+}
+
+CapStencil stencilFromModes(const CapModes& solved) {
+    const int n = solved.valence;
+    const std::vector<MatrixLong>& modes = solved.modes;
+    const int modeCount = static_cast<int>(modes.size());
     CapStencil stencil;
     stencil.valence = n;
-    stencil.variant = variant;
+    stencil.variant = solved.variant;
     stencil.degree = kBisepticDegree;
-    const int modeCount = n / 2 + 1;
-    std::vector<MatrixLong> modes(modeCount);
-    for (int l = 0; l < modeCount; ++l) {
-        ModeDiagnostics diagnostics;
-        modes[l] = solveMode(n, l, variant, diagnostics, stencil.tangentScale);
-        stencil.modes.push_back(diagnostics);
-    }
+    stencil.modes = solved.diagnostics;
+    stencil.tangentScale = solved.tangentScale;
     // Inverse DFT (Section 2) with mode n-l the conjugate of mode l:
     // c^0_ij = sum_l M^l x^l, x^l_m = (1/n) sum_k conj(E)^(k l) a^k_m.
     // Summed in long double, rounded once. Phases by (k l) mod n from one table.
@@ -510,13 +520,26 @@ CapStencil computeCapStencil(int valence, Variant variant) {
     if (valence < kMinValence || valence > kMaxValence)
         throw std::invalid_argument("valence " + std::to_string(valence) + " outside " +
                                     std::to_string(kMinValence) + ".." + std::to_string(kMaxValence));
-    return variant == Variant::Proxy ? computeProxy(valence) : computeBiseptic(valence, variant);
+    return variant == Variant::Proxy ? computeProxy(valence) : stencilFromModes(computeCapModes(valence, variant));
 }
 
-std::shared_ptr<const CapStencil> capStencil(int valence, Variant variant) {
+CapModes computeCapModes(int valence, Variant variant) {
+    if (valence < kMinValence || valence > kMaxValence)
+        throw std::invalid_argument("valence " + std::to_string(valence) + " outside " +
+                                    std::to_string(kMinValence) + ".." + std::to_string(kMaxValence));
+    if (variant == Variant::Proxy) throw std::invalid_argument("the proxy variant has no mode patches");
+    return solveModes(valence, variant);
+}
+
+namespace {
+// One cache per table kind: computed on first use, shared afterwards. The
+// value is computed outside the map lock so that other keys proceed
+// meanwhile; an exception leaves the flag unset and the next caller retries.
+template <class Table, class Compute>
+std::shared_ptr<const Table> cached(int valence, Variant variant, Compute&& compute) {
     struct Entry {
         std::once_flag once;
-        std::shared_ptr<const CapStencil> table;
+        std::shared_ptr<const Table> table;
     };
     static std::mutex mutex;
     static std::map<std::pair<int, Variant>, std::shared_ptr<Entry>> cache;
@@ -527,12 +550,20 @@ std::shared_ptr<const CapStencil> capStencil(int valence, Variant variant) {
         if (!slot) slot = std::make_shared<Entry>();
         entry = slot;
     }
-    // Computed outside the map lock so that other valences proceed meanwhile;
-    // an exception leaves the flag unset and the next caller retries.
-    std::call_once(entry->once, [&] {
-        entry->table = std::make_shared<const CapStencil>(computeCapStencil(valence, variant));
-    });
+    std::call_once(entry->once, [&] { entry->table = std::make_shared<const Table>(compute()); });
     return entry->table;
+}
+}  // namespace
+
+std::shared_ptr<const CapModes> capModes(int valence, Variant variant) {
+    return cached<CapModes>(valence, variant, [&] { return computeCapModes(valence, variant); });
+}
+
+std::shared_ptr<const CapStencil> capStencil(int valence, Variant variant) {
+    return cached<CapStencil>(valence, variant, [&] {
+        return variant == Variant::Proxy ? computeCapStencil(valence, variant)
+                                         : stencilFromModes(*capModes(valence, variant));
+    });
 }
 
 std::vector<std::vector<Eigen::Vector3d>> applyCapStencil(const CapStencil& stencil,

@@ -83,6 +83,26 @@ std::array<int, 3> ringLabel(int valence, int column);
 // outside [kMinValence, kMaxValence].
 CapStencil computeCapStencil(int valence, Variant variant);
 
+// The mode solutions a biseptic table is made of (Section 3): for each mode
+// l = 0..n/2 the 64 x 7 complex matrix M^l from the mode data x^l to the mode
+// patch C^l = M^l x^l (row i*8 + j, i the u index). x^l_0 is a00's (mode 0
+// only), x^l_m = (1/n) sum_k conj(E)^(k l) a^k_m for the six sector labels
+// m = 1..6 in column order, E = e^(2 pi i / n); patch k of the cap is
+// c^k = sum_{l=0}^{n-1} E^(k l) C^l with C^(n-l) = conj(C^l). Kept in the
+// long double of the solves; CapStencil::weights is their inverse DFT.
+struct CapModes {
+    int valence = 0;
+    Variant variant = Variant::Loop04;
+    std::vector<Eigen::Matrix<std::complex<long double>, Eigen::Dynamic, Eigen::Dynamic>> modes;  // l = 0..n/2
+    std::vector<ModeDiagnostics> diagnostics;
+    std::complex<double> tangentScale{0.0, 0.0};  // as CapStencil::tangentScale
+};
+// Computes them without caching; std::invalid_argument for a valence outside
+// [kMinValence, kMaxValence] and for the Proxy variant (no modes).
+CapModes computeCapModes(int valence, Variant variant);
+// Cached as capStencil() is; capStencil() of a biseptic variant is made from these.
+std::shared_ptr<const CapModes> capModes(int valence, Variant variant = kDefaultVariant);
+
 // The cached table: computed on first use, shared afterwards; safe to call from
 // several threads at once.
 std::shared_ptr<const CapStencil> capStencil(int valence, Variant variant = kDefaultVariant);
