@@ -17,6 +17,7 @@ osdg2_library(stencil
   src/stencil/cap_construction.cpp
   src/stencil/boundary_cap_stencil.cpp
   src/stencil/cap_stencil.cpp
+  src/stencil/spectral_cap.cpp
   src/stencil/boundary_continuity.cpp
   src/stencil/continuity.cpp
 )
@@ -56,6 +57,7 @@ osdg2_library(far
   src/far/local_points.cpp
   src/far/cap_composition.cpp
   src/far/base_cage_stencils.cpp
+  src/far/table_memory.cpp
   src/osd/cpu_evaluator.cpp
   src/far/export_table.cpp
   src/far/face_varying.cpp

@@ -17,6 +17,9 @@ endfunction()
 osdg2_add_test(stencil_test stencil_test.cpp)
 target_link_libraries(stencil_test PRIVATE osdg2_stencil)
 
+osdg2_add_test(spectral_cap_test spectral_cap_test.cpp)
+target_link_libraries(spectral_cap_test PRIVATE osdg2_stencil)
+
 # Boundary and crease caps; links OpenSubdiv (osdg2_far) for the limit surface it is measured against.
 osdg2_add_test(boundary_stencil_test boundary_stencil_test.cpp)
 target_link_libraries(boundary_stencil_test PRIVATE osdg2_far)

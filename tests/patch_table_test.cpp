@@ -389,19 +389,19 @@ TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
     std::vector<float> base;
     for (const auto& p : car.mesh.positions)
         for (int c = 0; c < 3; ++c) base.push_back(static_cast<float>(p[c]));
-    std::vector<float> osdOut(3 * stencils.GetNumStencils()), ours(3 * stencils.GetNumStencils());
+    std::vector<float> osdOut(3 * stencils.GetNumControlPoints()), ours(3 * stencils.GetNumControlPoints());
     const OpenSubdiv::Osd::BufferDescriptor desc(0, 3, 3);
     // OpenSubdiv's evaluator applies one stage over the base cage: the
     // table composed into that form.
     const far::StencilTable single = far::baseCageStencils(stencils);
-    ASSERT_EQ(single.GetNumStencils(), stencils.GetNumStencils());
+    ASSERT_EQ(single.GetNumStencils(), stencils.GetNumControlPoints());
     ASSERT_TRUE(OpenSubdiv::Osd::CpuEvaluator::EvalStencils(base.data(), desc, osdOut.data(), desc, single.sizes.data(),
                                                             single.offsets.data(), single.indices.data(),
                                                             single.weightsFloat.data(), 0, single.GetNumStencils()));
     ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<float>(base.data(), desc, ours.data(), desc, stencils));
     const std::vector<Eigen::Vector3d> exact = osd::controlPoints(*car.table, car.mesh.positions);
     double worst = 0.0;
-    for (int s = 0; s < stencils.GetNumStencils(); ++s) {
+    for (int s = 0; s < stencils.GetNumControlPoints(); ++s) {
         for (int c = 0; c < 3; ++c) {
             EXPECT_NEAR(osdOut[3 * s + c], ours[3 * s + c], 1e-6);  // float, summed in other orders
             worst = std::max(worst, std::abs(osdOut[3 * s + c] - exact[s][c]));
@@ -410,7 +410,7 @@ TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
     EXPECT_LE(worst, 1e-5);
     // Every stencil sums to 1 (affine invariance) but those of the Gregory
     // points of the end caps the biseptic caps replaced: empty, and unused.
-    std::vector<char> used(stencils.GetNumStencils(), 0);
+    std::vector<char> used(stencils.GetNumControlPoints(), 0);
     for (int p = 0; p < car.table->GetNumPatches(); ++p) {
         const far::PatchTable::Patch& patch = car.table->GetPatch(p);
         for (int k = 0; k < patch.numControlPoints; ++k)
@@ -431,16 +431,20 @@ TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
 }
 
 // The two stages (the refined vertices from the base cage, then the caps'
-// and Gregory points from those) give the control points of the single
-// composed stage, and the local points really are read from the first stage.
+// and Gregory points from those, interior caps spectrally) give the control
+// points of the single composed stage, and the local points really are read
+// from the first stage, each cap point from its own patch.
 TEST(PatchTable, TwoStagesEqualTheBaseCageStencils) {
-    for (const char* name : {"catmark_cube", "catmark_car", "catmark_pole64", "catmark_nonquads", "catmark_helmet"}) {
+    for (const char* name :
+         {"catmark_cube", "catmark_lefthanded", "catmark_toroidal_tet", "catmark_pyramid", "catmark_car",
+          "catmark_bishop", "catmark_rook", "catmark_pawn", "catmark_xord_interior", "catmark_pole8", "catmark_pole64",
+          "catmark_nonquads", "catmark_cubes_semisharp", "catmark_chaikin1", "catmark_helmet"}) {
         const Built built = build(shape(name));
         const far::StencilTable& stencils = built.table->GetControlPointStencilTable();
-        ASSERT_GT(stencils.numLocalPoints, 0) << name;
+        ASSERT_GT(stencils.numLocalPoints + stencils.caps.GetNumPoints(), 0) << name;
         const far::StencilTable single = far::baseCageStencils(stencils);
         EXPECT_EQ(single.numLocalPoints, 0);
-        std::vector<Eigen::Vector3d> twoStage(stencils.GetNumStencils()), oneStage(single.GetNumStencils());
+        std::vector<Eigen::Vector3d> twoStage(stencils.GetNumControlPoints()), oneStage(single.GetNumStencils());
         const OpenSubdiv::Osd::BufferDescriptor desc(0, 3, 3);
         ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<double>(built.mesh.positions.front().data(), desc,
                                                             twoStage.front().data(), desc, stencils));
@@ -457,12 +461,26 @@ TEST(PatchTable, TwoStagesEqualTheBaseCageStencils) {
         far::StencilTable misread = stencils;
         misread.numLocalPoints = 0;
         for (int& index : misread.indices) index %= misread.numBaseVertices;
-        std::vector<Eigen::Vector3d> wrong(stencils.GetNumStencils());
+        for (int& index : misread.caps.ringPoints) index %= misread.numBaseVertices;
+        std::vector<Eigen::Vector3d> wrong(stencils.GetNumControlPoints());
         osd::CpuEvaluator::EvalStencils<double>(built.mesh.positions.front().data(), desc, wrong.front().data(), desc,
                                                 misread);
         double misreadGap = 0.0;
         for (std::size_t s = 0; s < wrong.size(); ++s) misreadGap = std::max(misreadGap, (wrong[s] - oneStage[s]).norm());
         EXPECT_GT(misreadGap, 1e-3 * diagonal) << name;
+        if (stencils.caps.GetNumCaps() == 0) continue;
+        // Negative control: each spectral cap point taken from the next patch.
+        far::StencilTable turned = stencils;
+        for (int cap = 0; cap < turned.caps.GetNumCaps(); ++cap) {
+            const int n = turned.caps.tables[turned.caps.tableOf[cap]]->valence();
+            for (int i = turned.caps.pointOffsets[cap]; i < turned.caps.pointOffsets[cap + 1]; ++i)
+                turned.caps.sources[i] = (turned.caps.sources[i] + 64) % (64 * n);
+        }
+        osd::CpuEvaluator::EvalStencils<double>(built.mesh.positions.front().data(), desc, wrong.front().data(), desc,
+                                                turned);
+        double turnedGap = 0.0;
+        for (std::size_t s = 0; s < wrong.size(); ++s) turnedGap = std::max(turnedGap, (wrong[s] - oneStage[s]).norm());
+        EXPECT_GT(turnedGap, 1e-3 * diagonal) << name;
     }
 }
 

@@ -1,16 +1,53 @@
-// The two-stage stencil table composed into one stage over the base cage.
+// The spectral caps as rows on request, and the two-stage stencil table
+// composed into one stage over the base cage.
 #include "osdg2/far/patch_table.h"
 
+#include <algorithm>
 #include <cstddef>
 
 namespace osdg2::far {
+
+int SpectralCaps::CapOfPoint(int i) const {
+    return static_cast<int>(std::upper_bound(pointOffsets.begin(), pointOffsets.end(), i) - pointOffsets.begin()) - 1;
+}
+
+// Patch k's point r is sum_c W(r, c) P(rot_k^-1(c)), W the sector-0 weights
+// (CapStencil::sectorWeight): the dense form of what SpectralCap sums.
+void SpectralCaps::AppendRow(int i, std::vector<int>& rowIndices, std::vector<double>& rowWeights) const {
+    const int cap = CapOfPoint(i);
+    const stencil::CapStencil& dense = tables[tableOf[cap]]->dense();
+    const int n = dense.valence, k = sources[i] / 64, r = sources[i] % 64;
+    const int* ring = ringPoints.data() + ringOffsets[cap];
+    for (int column = 0; column < dense.columns(); ++column) {
+        const double w = dense.weights(r, column);
+        if (w == 0.0) continue;
+        const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
+        rowIndices.push_back(ring[label]);
+        rowWeights.push_back(w);
+    }
+}
+
+StencilTable denseCapStencils(const StencilTable& table) {
+    StencilTable rows = table;
+    rows.caps = SpectralCaps();
+    for (int i = 0; i < table.caps.GetNumPoints(); ++i) {
+        rows.offsets.push_back(static_cast<int>(rows.indices.size()));
+        table.caps.AppendRow(i, rows.indices, rows.weights);
+        rows.sizes.push_back(static_cast<int>(rows.indices.size()) - rows.offsets.back());
+    }
+    rows.numLocalPoints += table.caps.GetNumPoints();
+    rows.weightsFloat.assign(rows.weights.begin(), rows.weights.end());
+    return rows;
+}
 
 // Each local point's row is sum_k w_k S(i_k), S(i) the base-cage stencil of
 // control point i. The sums carry their rounding errors along (Knuth's
 // two-sum) and add them at the end, so that every composed weight is rounded
 // once: summed plainly, the rows of valence-64 caps were off affine
 // invariance by 6e-15.
-StencilTable baseCageStencils(const StencilTable& table) {
+StencilTable baseCageStencils(const StencilTable& twoStage) {
+    const StencilTable withRows = twoStage.caps.GetNumPoints() > 0 ? denseCapStencils(twoStage) : StencilTable();
+    const StencilTable& table = twoStage.caps.GetNumPoints() > 0 ? withRows : twoStage;
     StencilTable flat;
     flat.numBaseVertices = table.numBaseVertices;
     flat.numCopies = table.numCopies;

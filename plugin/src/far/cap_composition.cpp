@@ -1,5 +1,6 @@
-// The caps' control points as local points over their 2-rings (CapStencil,
-// per valence), and each patch's points placed in its ptex frame.
+// The caps' control points over their 2-rings: fans as local point rows
+// (BoundaryCapStencil), interior caps as spectral caps (SpectralCap, per
+// valence); and each patch's points placed in its ptex frame.
 #include "patch_table_builder.h"
 
 #include <algorithm>
@@ -62,6 +63,7 @@ void PatchTableBuilder::composeCap(const Cover& cover) {
         for (int p = 0; p < 8; ++p) stencilOf[64 * side.sector + p * side.step] = shared->second[p];
     }
     StencilTable& stencils = out_.stencils_;
+    if (!cover.fanCap) beginSpectralCap(cover, controlPointOf);
     for (int k = 0; k < n; ++k) {
         if (shareEdges && k > 0)
             for (int i = 0; i < 8; ++i) stencilOf[64 * k + i] = stencilOf[64 * (k - 1) + i * 8];
@@ -70,25 +72,47 @@ void PatchTableBuilder::composeCap(const Cover& cover) {
         for (int r = 0; r < 64; ++r) {
             int& stencilIndex = stencilOf[64 * k + r];
             if (stencilIndex >= 0) continue;
+            if (!cover.fanCap) {
+                stencilIndex = stencils.caps.firstPoint + stencils.caps.GetNumPoints();
+                stencils.caps.sources.push_back(64 * k + r);
+                continue;
+            }
             stencilIndex = stencils.GetNumStencils();
             stencils.offsets.push_back(static_cast<int>(stencils.indices.size()));
             for (int column = 0; column < columns; ++column) {
-                const double w = cover.fanCap ? cover.fanCap->weights(64 * k + r, column) : cover.cap->weights(r, column);
+                const double w = cover.fanCap->weights(64 * k + r, column);
                 if (w == 0.0) continue;
-                const int label =
-                    cover.fanCap || column == 0 ? column : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
-                stencils.indices.push_back(controlPointOf[label]);
+                stencils.indices.push_back(controlPointOf[column]);
                 stencils.weights.push_back(w);
             }
             stencils.sizes.push_back(static_cast<int>(stencils.indices.size()) - stencils.offsets.back());
         }
         if (cover.capPatches[k] >= 0) orientCapPatch(cover, k, stencilOf);
     }
+    if (!cover.fanCap) stencils.caps.pointOffsets.push_back(stencils.caps.GetNumPoints());
     for (const Side& side : sides) {
         std::array<int, 8> points;
         for (int p = 0; p < 8; ++p) points[p] = stencilOf[64 * side.sector + p * side.step];
         creaseEdgePoints_.emplace(std::make_tuple(cover.level, ring.points[0], side.end), points);
     }
+}
+
+// An interior cap's table and 2-ring; its points follow every row (the
+// fans are composed first).
+void PatchTableBuilder::beginSpectralCap(const Cover& cover, const std::vector<int>& controlPointOf) {
+    SpectralCaps& caps = out_.stencils_.caps;
+    if (caps.GetNumCaps() == 0) {
+        caps.firstPoint = out_.stencils_.GetNumStencils();
+        caps.pointOffsets.assign(1, 0);
+        caps.ringOffsets.assign(1, 0);
+    }
+    const int valence = cover.ring.valence;
+    int table = 0;
+    while (table < static_cast<int>(caps.tables.size()) && caps.tables[table]->valence() != valence) ++table;
+    if (table == static_cast<int>(caps.tables.size())) caps.tables.push_back(stencil::spectralCap(valence, options_.variant));
+    caps.tableOf.push_back(table);
+    caps.ringPoints.insert(caps.ringPoints.end(), controlPointOf.begin(), controlPointOf.end());
+    caps.ringOffsets.push_back(static_cast<int>(caps.ringPoints.size()));
 }
 
 // The biseptic patch of sector k takes the place of its Gregory end cap; cap

@@ -26,7 +26,11 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     builder.classifyVertices();
     builder.takeLocalPoints();
     builder.reserveCapRows();
-    for (const Cover& cover : builder.covers_) builder.composeCap(cover);
+    // Fans first: their rows end the row part, the interior caps' points follow it.
+    for (const Cover& cover : builder.covers_)
+        if (cover.fanCap) builder.composeCap(cover);
+    for (const Cover& cover : builder.covers_)
+        if (!cover.fanCap) builder.composeCap(cover);
     PatchTable& out = builder.out_;
     out.stencils_.numLocalPoints = out.stencils_.GetNumStencils() - builder.refined_->GetNumVerticesTotal();
     makeRowsAffine(out.stencils_, out.stencils_.numCopies);

@@ -104,6 +104,7 @@ private:
     // cap_composition.cpp
     void reserveCapRows();
     void composeCap(const Cover& cover);
+    void beginSpectralCap(const Cover& cover, const std::vector<int>& controlPointOf);
     void orientCapPatch(const Cover& cover, int sector, const std::vector<int>& stencilOf);
 
     const PatchTableOptions& options_;

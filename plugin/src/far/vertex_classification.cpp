@@ -132,7 +132,8 @@ void PatchTableBuilder::classifyVertices() {
         for (Cover& cover : covers) {
             const std::size_t rows = cover.ring.valence * std::size_t{64};
             newRows_ += rows;
-            newEntries_ += rows * cover.ring.points.size();
+            // Interior caps take no rows (SpectralCaps).
+            if (cover.fanCap) newEntries_ += rows * cover.ring.points.size();
             covers_.push_back(std::move(cover));
         }
         coverage.covered = true;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
+#include <vector>
 
 namespace osdg2::osd {
 
@@ -87,6 +88,33 @@ void evaluateStencilRange(const REAL* src, int srcStride, REAL* dst, int dstStri
 template void evaluateStencilRange<float>(const float*, int, float*, int, int, const far::StencilTable&, int, int);
 template void evaluateStencilRange<double>(const double*, int, double*, int, int, const far::StencilTable&, int, int);
 
+// The interior caps [begin, end) from their 2-rings, written by the stages
+// before: per cap and component, the 2-ring gathered, SpectralCap's
+// transforms, and the cap's points picked from its n patches.
+template <class REAL>
+void evaluateSpectralCapRange(REAL* dst, int dstStride, int length, const far::SpectralCaps& caps, int begin,
+                              int end) {
+    stencil::SpectralCap::Workspace workspace;
+    std::vector<REAL> ring, patches;
+    for (int cap = begin; cap < end; ++cap) {
+        const stencil::SpectralCap& table = *caps.tables[caps.tableOf[cap]];
+        const int* ringPoints = caps.ringPoints.data() + caps.ringOffsets[cap];
+        const int columns = caps.ringOffsets[cap + 1] - caps.ringOffsets[cap];
+        ring.resize(columns);
+        patches.resize(64 * static_cast<std::size_t>(table.valence()));
+        for (int c = 0; c < length; ++c) {
+            for (int column = 0; column < columns; ++column)
+                ring[column] = dst[static_cast<std::size_t>(ringPoints[column]) * dstStride + c];
+            table.evaluate(ring.data(), 1, patches.data(), workspace);
+            for (int i = caps.pointOffsets[cap]; i < caps.pointOffsets[cap + 1]; ++i)
+                dst[static_cast<std::size_t>(caps.firstPoint + i) * dstStride + c] = patches[caps.sources[i]];
+        }
+    }
+}
+
+template void evaluateSpectralCapRange<float>(float*, int, int, const far::SpectralCaps&, int, int);
+template void evaluateSpectralCapRange<double>(double*, int, int, const far::SpectralCaps&, int, int);
+
 }  // namespace detail
 
 template <class REAL>
@@ -95,6 +123,8 @@ bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
     if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
     detail::evaluateStencilRange<REAL>(src + srcDesc.offset, srcDesc.stride, dst + dstDesc.offset, dstDesc.stride,
                                        srcDesc.length, stencils, 0, stencils.GetNumStencils());
+    detail::evaluateSpectralCapRange<REAL>(dst + dstDesc.offset, dstDesc.stride, dstDesc.length, stencils.caps, 0,
+                                           stencils.caps.GetNumCaps());
     return true;
 }
 
@@ -280,6 +310,8 @@ void patchPointsRelativeTo(const far::PatchTable& table, int patch, const std::v
                    (basePositions[stencils.indices[e]].cast<long double>() - originLong);
         return sum;
     };
+    std::vector<int> capIndices;
+    std::vector<double> capWeights;
     const int* indices = table.GetPatchControlPoints() + p.firstControlPoint;
     // The local points of a biseptic cap are rows over the few first-stage
     // points of its 2-ring: each of those is summed once (a small open
@@ -308,9 +340,23 @@ void patchPointsRelativeTo(const far::PatchTable& table, int patch, const std::v
             std::fill(keys, keys + kSlots, -1);
             anyLocal = true;
         }
+        // A local point's row, or a spectral cap point's dense row.
+        const int* rowIndices = stencils.indices.data();
+        const double* rowWeights = stencils.weights.data();
+        int begin = 0, end = 0;
+        if (s < stencils.GetNumStencils()) {
+            begin = stencils.offsets[s];
+            end = begin + stencils.sizes[s];
+        } else {
+            capIndices.clear();
+            capWeights.clear();
+            stencils.caps.AppendRow(s - stencils.caps.firstPoint, capIndices, capWeights);
+            rowIndices = capIndices.data();
+            rowWeights = capWeights.data();
+            end = static_cast<int>(capIndices.size());
+        }
         PointLong sum = PointLong::Zero();
-        for (int e = stencils.offsets[s]; e < stencils.offsets[s] + stencils.sizes[s]; ++e)
-            sum += static_cast<long double>(stencils.weights[e]) * sharedPoint(stencils.indices[e]);
+        for (int e = begin; e < end; ++e) sum += static_cast<long double>(rowWeights[e]) * sharedPoint(rowIndices[e]);
         points[k] = sum.template cast<Real>();
     }
 }

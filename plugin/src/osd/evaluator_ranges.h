@@ -24,6 +24,12 @@ template <class REAL>
 void evaluateStencilRange(const REAL* src, int srcStride, REAL* dst, int dstStride, int length,
                           const far::StencilTable& stencils, int begin, int end);
 
+// The spectral caps [begin, end) of stencils.caps (far::SpectralCaps), from
+// their 2-rings in dst (offset applied): after both row stages.
+template <class REAL>
+void evaluateSpectralCapRange(REAL* dst, int dstStride, int length, const far::SpectralCaps& caps, int begin,
+                              int end);
+
 template <class REAL>
 struct PatchEvaluation {
     const REAL* source = nullptr;  // srcDesc.offset applied

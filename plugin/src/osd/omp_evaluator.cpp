@@ -62,6 +62,11 @@ bool OmpEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& sr
                                    first + static_cast<int>(end));
                            });
     }
+    // Then the spectral caps, a cap per task.
+    detail::ompParallelFor(static_cast<std::size_t>(stencils.caps.GetNumCaps()), 1, [&](std::size_t begin, std::size_t end) {
+        detail::evaluateSpectralCapRange<REAL>(dst + dstDesc.offset, dstDesc.stride, dstDesc.length, stencils.caps,
+                                               static_cast<int>(begin), static_cast<int>(end));
+    });
     return true;
 }
 

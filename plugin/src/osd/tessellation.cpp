@@ -111,6 +111,10 @@ TessellationPattern tessellationPattern(const far::PatchTable& table, int sample
 Eigen::Vector3d patchAnchor(const far::PatchTable& table, int patch, const std::vector<Eigen::Vector3d>& basePositions) {
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
     int point = table.GetPatchControlPoints()[table.GetPatch(patch).firstControlPoint];
+    if (point >= stencils.GetNumStencils()) {  // a spectral cap's point: its a00
+        const int cap = stencils.caps.CapOfPoint(point - stencils.caps.firstPoint);
+        point = stencils.caps.ringPoints[stencils.caps.ringOffsets[cap]];
+    }
     while (stencils.sizes[point] > 0 && point >= stencils.numCopies) point = stencils.indices[stencils.offsets[point]];
     return point < stencils.numCopies ? basePositions[point] : Eigen::Vector3d::Zero();
 }

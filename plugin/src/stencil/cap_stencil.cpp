@@ -15,6 +15,7 @@
 
 #include "cap_construction.h"
 #include "osdg2/stencil/bernstein.h"
+#include "table_cache.h"
 
 #include <cmath>
 #include <map>
@@ -531,36 +532,12 @@ CapModes computeCapModes(int valence, Variant variant) {
     return solveModes(valence, variant);
 }
 
-namespace {
-// One cache per table kind: computed on first use, shared afterwards. The
-// value is computed outside the map lock so that other keys proceed
-// meanwhile; an exception leaves the flag unset and the next caller retries.
-template <class Table, class Compute>
-std::shared_ptr<const Table> cached(int valence, Variant variant, Compute&& compute) {
-    struct Entry {
-        std::once_flag once;
-        std::shared_ptr<const Table> table;
-    };
-    static std::mutex mutex;
-    static std::map<std::pair<int, Variant>, std::shared_ptr<Entry>> cache;
-    std::shared_ptr<Entry> entry;
-    {
-        std::lock_guard<std::mutex> lock(mutex);
-        auto& slot = cache[{valence, variant}];
-        if (!slot) slot = std::make_shared<Entry>();
-        entry = slot;
-    }
-    std::call_once(entry->once, [&] { entry->table = std::make_shared<const Table>(compute()); });
-    return entry->table;
-}
-}  // namespace
-
 std::shared_ptr<const CapModes> capModes(int valence, Variant variant) {
-    return cached<CapModes>(valence, variant, [&] { return computeCapModes(valence, variant); });
+    return detail::cached<CapModes>(valence, variant, [&] { return computeCapModes(valence, variant); });
 }
 
 std::shared_ptr<const CapStencil> capStencil(int valence, Variant variant) {
-    return cached<CapStencil>(valence, variant, [&] {
+    return detail::cached<CapStencil>(valence, variant, [&] {
         return variant == Variant::Proxy ? computeCapStencil(valence, variant)
                                          : stencilFromModes(*capModes(valence, variant));
     });

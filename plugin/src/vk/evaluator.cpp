@@ -134,7 +134,12 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
     precision_ = precision == Precision::Automatic ? (context_->supportsFloat64() ? Precision::Double : Precision::Float)
                                                    : precision;
     const bool useDouble = precision_ == Precision::Double;
-    const far::StencilTable& stencils = table.GetControlPointStencilTable();
+    // The interior caps as second-stage rows (far::denseCapStencils): the
+    // local points shader applies rows only.
+    const far::StencilTable& twoStage = table.GetControlPointStencilTable();
+    const far::StencilTable withRows =
+        twoStage.caps.GetNumPoints() > 0 ? far::denseCapStencils(twoStage) : far::StencilTable();
+    const far::StencilTable& stencils = twoStage.caps.GetNumPoints() > 0 ? withRows : twoStage;
     numPatches_ = table.GetNumPatches();
     numControlPoints_ = stencils.GetNumStencils();
     numBaseVertices_ = stencils.numBaseVertices;

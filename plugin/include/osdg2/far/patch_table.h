@@ -6,12 +6,14 @@
 #pragma once
 
 #include "osdg2/stencil/cap_stencil.h"
+#include "osdg2/stencil/spectral_cap.h"
 
 #include <opensubdiv/far/patchMap.h>
 #include <opensubdiv/far/patchTable.h>
 #include <opensubdiv/far/topologyRefiner.h>
 
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +28,30 @@ enum class PatchKind { Regular, Biseptic, Gregory };
 // "regular", "biseptic", "gregory".
 const char* patchKindName(PatchKind kind);
 
+// Stage 2's interior caps, evaluated per vertex in the frequency domain
+// (stencil::SpectralCap) instead of stored as rows: O(n) numbers per cap
+// and per valence, where rows take O(n^2) per cap. Cap c has valence n =
+// tables[tableOf[c]]->valence(), its 2-ring is ringPoints[ringOffsets[c] ..
+// + 6n+1) (stage-1 control points in CapStencil's column order), and its
+// points are numbered firstPoint + pointOffsets[c] .. + pointOffsets[c+1];
+// point i is point sources[i] % 64 of the cap's patch sources[i] / 64.
+// Neighbouring patches share their common edge points (one number each),
+// so they meet bitwise.
+struct SpectralCaps {
+    int firstPoint = 0;  // the control point of sources[0]
+    std::vector<std::shared_ptr<const stencil::SpectralCap>> tables;  // one per valence in use
+    std::vector<int> tableOf, ringOffsets, ringPoints, pointOffsets, sources;
+
+    int GetNumCaps() const { return static_cast<int>(tableOf.size()); }
+    int GetNumPoints() const { return static_cast<int>(sources.size()); }
+    // The cap of point i (0 <= i < GetNumPoints()).
+    int CapOfPoint(int i) const;
+    // Point i as a row over stage-1 control points (the dense weights of
+    // its valence's CapStencil, rotated to its patch): appended to indices
+    // and weights, zero weights left out.
+    void AppendRow(int i, std::vector<int>& indices, std::vector<double>& weights) const;
+};
+
 // Every control point as a stencil, in Far::StencilTable's flat form:
 // stencil s has sizes[s] entries starting at offsets[s] in indices and
 // weights. Two stages, as Far's vertex and local point stencil tables:
@@ -35,10 +61,13 @@ const char* patchKindName(PatchKind kind);
 // - the last numLocalPoints stencils are local points over the control
 //   points below FirstLocalPoint() (the refined vertices at their level): the
 //   Gregory points of the end caps that stay (Far's local point stencils)
-//   and the biseptic caps' points (the cap stencils of their 2-rings).
+//   and the points of boundary and crease fans (their cap stencils);
+// - then the interior caps' points, caps.GetNumPoints() of them, after the
+//   GetNumStencils() rows (SpectralCaps): GetNumControlPoints() in all.
 // Evaluate the first stage from the base cage, then the second from the
-// first (osd::CpuEvaluator::EvalStencils does both). baseCageStencils()
-// composes the second stage into a single one over the base cage.
+// first (osd::CpuEvaluator::EvalStencils does both). denseCapStencils()
+// writes the caps as rows, baseCageStencils() composes everything into a
+// single stage over the base cage (both on request: O(n^2) per cap).
 struct StencilTable {
     int numBaseVertices = 0;
     // The first numCopies stencils are the identity (stencil s = base vertex
@@ -47,18 +76,26 @@ struct StencilTable {
     // their place in the numbering but no patch uses them: their stencils are
     // empty (value 0).
     int numCopies = 0;
-    // 0 for a single-stage table.
+    // Rows of the second stage; 0 for a single-stage table.
     int numLocalPoints = 0;
     std::vector<int> sizes, offsets, indices;
     std::vector<double> weights;
     std::vector<float> weightsFloat;
+    SpectralCaps caps;
 
+    // Rows (Far's meaning); the control points are GetNumControlPoints().
     int GetNumStencils() const { return static_cast<int>(sizes.size()); }
+    int GetNumControlPoints() const { return GetNumStencils() + caps.GetNumPoints(); }
     int FirstLocalPoint() const { return GetNumStencils() - numLocalPoints; }
 };
 
+// The same control points with the interior caps as second-stage rows over
+// their 2-rings (caps empty, numLocalPoints grown by their points): the
+// form of Far's local point stencils, for evaluators that apply rows only.
+StencilTable denseCapStencils(const StencilTable& table);
+
 // The same control points as one stage over the base cage (numLocalPoints =
-// 0): each local point's stencil composed with the stencils it
+// 0, no caps): each local point's stencil composed with the stencils it
 // refers to, summed with compensation (two-sum) so that every weight is
 // rounded once. This is the form of Far's single stencil table, for
 // consumers that apply stencils to the base cage only.
@@ -124,7 +161,7 @@ public:
     const Patch& GetPatch(int patch) const { return patches_[patch]; }
     // Control point indices of patch p: GetPatchControlPoints() + GetPatch(p).firstControlPoint.
     const int* GetPatchControlPoints() const { return controlPointIndices_.data(); }
-    int GetNumControlPoints() const { return stencils_.GetNumStencils(); }
+    int GetNumControlPoints() const { return stencils_.GetNumControlPoints(); }
     // Base cage -> every control point (refined vertices, Gregory points, biseptic points).
     const StencilTable& GetControlPointStencilTable() const { return stencils_; }
 
@@ -207,6 +244,28 @@ int countDividingEdges(const Far::TopologyLevel& level, Far::Index vertex);
 // The fans of a vertex with dividing edges (boundary_cap_stencil.h's layout:
 // each starts after a dividing edge and ends at the next), or why not.
 std::string gatherBoundaryFans(const Far::TopologyLevel& level, Far::Index vertex, std::vector<TwoRing>& fans);
+
+// Bytes of a table's parts (vectors' sizes, not capacities). The stencil
+// parts count sizes, offsets, indices and float weights; the double weights
+// are doubleWeights.
+struct TableMemory {
+    std::size_t baseCopies = 0;        // identity rows of the base vertices
+    std::size_t stage1Stencils = 0;    // the refined vertices' rows (Far's stencils)
+    std::size_t localPointRows = 0;    // second-stage rows: Gregory points, boundary and crease fans
+    std::size_t capTables = 0;         // spectral caps, per vertex: 2-ring and point sources
+    std::size_t capValenceTables = 0;  // per valence in use: mode matrices and the dense sector-0 stencil
+    std::size_t controlPoints = 0;     // GetPatchControlPoints()
+    std::size_t patchArrays = 0;       // the per-patch records (GetPatch)
+    // The OpenSubdiv table kept for basis evaluation and PatchMap: its control
+    // vertex and patch parameter arrays and its local point stencils.
+    std::size_t farTable = 0;
+    std::size_t doubleWeights = 0;
+    std::size_t total() const {
+        return baseCopies + stage1Stencils + localPointRows + capTables + capValenceTables + controlPoints +
+               patchArrays + farTable + doubleWeights;
+    }
+};
+TableMemory measureMemory(const PatchTable& table);
 
 // Far::PatchMap over a PatchTable: the patch containing ptex coordinates.
 class PatchMap {

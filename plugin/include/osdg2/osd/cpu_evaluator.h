@@ -21,7 +21,9 @@ public:
     // Control points from the base cage: dst[s] = sum of the stencil's weights
     // times src, over the first desc.length components, for the stencils
     // below stencils.FirstLocalPoint(); then the local points from those, in
-    // dst. Returns false on mismatched descriptors.
+    // dst, and the spectral caps' points (stencils.caps) from their 2-rings:
+    // dst holds stencils.GetNumControlPoints() points. Returns false on
+    // mismatched descriptors.
     template <class REAL>
     static bool EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
                              const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils);

@@ -1,0 +1,73 @@
+// A valence-n cap evaluated in the frequency domain (Loop 2004, Sections 2, 3
+// and 11): the DFT of the 2-ring's six sector columns gives the mode data
+// x^l, the mode matrices give the mode patches C^l = M^l x^l, and the inverse
+// DFT of the 64 point layers gives the n patches. Per vertex O(n log n)
+// (an FFT above a small valence, a direct DFT below), from O(n) numbers per
+// valence (the n/2 + 1 matrices M^l), where the dense stencil takes
+// O(n^2) of both.
+#pragma once
+
+#include "osdg2/stencil/cap_stencil.h"
+
+#include <complex>
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+namespace osdg2::stencil {
+
+class SpectralCap {
+public:
+    // Scratch space of evaluate(), reused across calls (not thread-safe: one per thread).
+    class Workspace;
+
+    // From the mode solutions and the dense sector-0 table made of them (both
+    // of one valence and variant). Throws std::invalid_argument otherwise.
+    SpectralCap(std::shared_ptr<const CapModes> modes, std::shared_ptr<const CapStencil> dense);
+
+    int valence() const { return valence_; }
+    Variant variant() const { return dense_->variant; }
+    // The dense sector-0 stencil (64 x (6n+1)), for rows on request and for
+    // long double reference sums.
+    const CapStencil& dense() const { return *dense_; }
+    // Bytes of the mode matrices evaluate() reads.
+    std::size_t modeBytes() const { return modes_.size() * sizeof(std::complex<double>); }
+
+    // The n patches' 64 control points of one scalar component: ring[stride * c]
+    // is 2-ring column c (6n+1 columns, CapStencil's order); out[64 k + r]
+    // receives point r of patch k. Relative to a00 (column 0): translating
+    // the ring translates every point exactly, and the rounding is at the
+    // scale of the cap. Summed in double for either Real.
+    template <class Real>
+    void evaluate(const Real* ring, std::ptrdiff_t stride, Real* out, Workspace& workspace) const;
+
+private:
+    int valence_ = 0;
+    std::shared_ptr<const CapStencil> dense_;
+    // M^l without the a00 column (it vanishes relative to a00): entry
+    // [(l * 6 + m) * 64 + r], l = 0..n/2, m the six sector labels.
+    std::vector<std::complex<double>> modes_;
+};
+
+class SpectralCap::Workspace {
+public:
+    Workspace();
+    ~Workspace();
+    Workspace(const Workspace&) = delete;
+    Workspace& operator=(const Workspace&) = delete;
+
+private:
+    friend class SpectralCap;
+    struct Fft;
+    std::unique_ptr<Fft> fft_;
+    std::vector<double> sequence_, layer_, cosines_, sines_;
+    std::vector<std::complex<double>> data_, patches_;
+    int phaseValence_ = 0;
+};
+
+// The cached evaluator of a biseptic variant (capModes() and capStencil()
+// shared); std::invalid_argument for Proxy or a valence outside
+// [kMinValence, kMaxValence].
+std::shared_ptr<const SpectralCap> spectralCap(int valence, Variant variant = kDefaultVariant);
+
+}  // namespace osdg2::stencil

@@ -1,0 +1,139 @@
+// Spectral evaluation of a cap (Loop 2004, Sections 2, 3 and 11): patch k is
+// c^k = sum_{l=0}^{n-1} E^(k l) M^l x^l, x^l_m = (1/n) sum_k conj(E)^(k l) a^k_m,
+// E = e^(2 pi i / n), with mode n-l the conjugate of mode l. The transforms
+// are Eigen's FFT (kissfft) above kDirectValence and direct sums with one
+// phase table below, where the FFT's per-call cost is the larger.
+#include "osdg2/stencil/spectral_cap.h"
+
+#include "table_cache.h"
+
+#include <unsupported/Eigen/FFT>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace osdg2::stencil {
+
+namespace {
+constexpr int kLabels = 6;  // sector labels (1,0),(2,0),(1,1),(1,2),(2,1),(2,2)
+constexpr int kPoints = 64;
+// Up to this valence the transforms are direct sums (measured: the FFT's
+// per-call cost is larger than the n^2/2 sums there).
+constexpr int kDirectValence = 16;
+}  // namespace
+
+struct SpectralCap::Workspace::Fft {
+    Fft() {
+        fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
+        fft.SetFlag(Eigen::FFT<double>::Unscaled);
+    }
+    Eigen::FFT<double> fft;
+};
+
+SpectralCap::Workspace::Workspace() : fft_(std::make_unique<Fft>()) {}
+SpectralCap::Workspace::~Workspace() = default;
+
+SpectralCap::SpectralCap(std::shared_ptr<const CapModes> modes, std::shared_ptr<const CapStencil> dense)
+    : dense_(std::move(dense)) {
+    if (!modes || !dense_ || modes->valence != dense_->valence || modes->variant != dense_->variant ||
+        dense_->degree != kBisepticDegree)
+        throw std::invalid_argument("SpectralCap: the mode solutions and the dense table differ");
+    valence_ = modes->valence;
+    const int modeCount = valence_ / 2 + 1;
+    if (static_cast<int>(modes->modes.size()) != modeCount)
+        throw std::invalid_argument("SpectralCap: " + std::to_string(modes->modes.size()) + " modes for valence " +
+                                    std::to_string(valence_));
+    modes_.resize(static_cast<std::size_t>(modeCount) * kLabels * kPoints);
+    for (int l = 0; l < modeCount; ++l)
+        for (int m = 0; m < kLabels; ++m)
+            for (int r = 0; r < kPoints; ++r) {
+                const std::complex<long double> value = modes->modes[l](r, 1 + m);
+                modes_[(static_cast<std::size_t>(l) * kLabels + m) * kPoints + r] =
+                    std::complex<double>(static_cast<double>(value.real()), static_cast<double>(value.imag()));
+            }
+}
+
+template <class Real>
+void SpectralCap::evaluate(const Real* ring, std::ptrdiff_t stride, Real* out, Workspace& workspace) const {
+    const int n = valence_, modeCount = n / 2 + 1;
+    const bool direct = n <= kDirectValence;
+    Workspace& w = workspace;
+    if (direct && w.phaseValence_ != n) {
+        // E^j = cos + i sin of 2 pi j / n, j = (k l) mod n.
+        w.cosines_.resize(n);
+        w.sines_.resize(n);
+        const long double pi = std::acos(-1.0L);
+        for (int j = 0; j < n; ++j) {
+            w.cosines_[j] = static_cast<double>(std::cos(2.0L * pi * j / n));
+            w.sines_[j] = static_cast<double>(std::sin(2.0L * pi * j / n));
+        }
+        w.phaseValence_ = n;
+    }
+    const double a00 = static_cast<double>(ring[0]);
+    // === Forward DFT of the six sector columns, relative to a00: data_[l * 6 + m] = n x^l_m.
+    w.data_.resize(static_cast<std::size_t>(modeCount) * kLabels);
+    w.sequence_.resize(n);
+    w.patches_.resize(static_cast<std::size_t>(modeCount) * kPoints);
+    for (int m = 0; m < kLabels; ++m) {
+        for (int k = 0; k < n; ++k) w.sequence_[k] = static_cast<double>(ring[stride * (1 + kLabels * k + m)]) - a00;
+        if (direct) {
+            for (int l = 0; l < modeCount; ++l) {
+                double re = 0.0, im = 0.0;
+                for (int k = 0; k < n; ++k) {
+                    const int j = static_cast<int>((static_cast<long>(k) * l) % n);
+                    re += w.sequence_[k] * w.cosines_[j];
+                    im -= w.sequence_[k] * w.sines_[j];
+                }
+                w.data_[l * kLabels + m] = {re, im};
+            }
+        } else {
+            w.fft_->fft.fwd(w.patches_.data(), w.sequence_.data(), n);  // half spectrum, l = 0..n/2
+            for (int l = 0; l < modeCount; ++l) w.data_[l * kLabels + m] = w.patches_[l];
+        }
+    }
+    // === Mode patches: n C^l_r = sum_m M^l_rm (n x^l_m).
+    const double scale = 1.0 / n;
+    for (int l = 0; l < modeCount; ++l) {
+        std::complex<double>* patch = w.patches_.data() + static_cast<std::size_t>(l) * kPoints;
+        for (int r = 0; r < kPoints; ++r) patch[r] = 0.0;
+        for (int m = 0; m < kLabels; ++m) {
+            const std::complex<double> x = w.data_[l * kLabels + m] * scale;
+            const std::complex<double>* column = modes_.data() + (static_cast<std::size_t>(l) * kLabels + m) * kPoints;
+            for (int r = 0; r < kPoints; ++r) patch[r] += column[r] * x;
+        }
+    }
+    // === Inverse DFT of each point layer: c^k_r = sum_l E^(k l) C^l_r, real.
+    w.layer_.resize(n);
+    for (int r = 0; r < kPoints; ++r) {
+        if (direct) {
+            // C^0 + 2 Re sum_{0 < l < n/2} C^l E^(k l) + Re C^(n/2) (-1)^k for even n.
+            for (int k = 0; k < n; ++k) {
+                double sum = w.patches_[r].real();
+                for (int l = 1; l < modeCount; ++l) {
+                    const std::complex<double> c = w.patches_[static_cast<std::size_t>(l) * kPoints + r];
+                    const int j = static_cast<int>((static_cast<long>(k) * l) % n);
+                    const double term = c.real() * w.cosines_[j] - c.imag() * w.sines_[j];
+                    sum += 2 * l == n ? term : 2.0 * term;
+                }
+                w.layer_[k] = sum;
+            }
+        } else {
+            for (int l = 0; l < modeCount; ++l) w.data_[l] = w.patches_[static_cast<std::size_t>(l) * kPoints + r];
+            w.fft_->fft.inv(w.layer_.data(), w.data_.data(), n);
+        }
+        for (int k = 0; k < n; ++k) out[kPoints * k + r] = static_cast<Real>(a00 + w.layer_[k]);
+    }
+}
+
+template void SpectralCap::evaluate<float>(const float*, std::ptrdiff_t, float*, Workspace&) const;
+template void SpectralCap::evaluate<double>(const double*, std::ptrdiff_t, double*, Workspace&) const;
+
+std::shared_ptr<const SpectralCap> spectralCap(int valence, Variant variant) {
+    return detail::cached<SpectralCap>(valence, variant, [&] {
+        if (variant == Variant::Proxy) throw std::invalid_argument("the proxy variant has no mode patches");
+        return SpectralCap(capModes(valence, variant), capStencil(valence, variant));
+    });
+}
+
+}  // namespace osdg2::stencil
