@@ -384,10 +384,10 @@ void benchStencilUpdate(PatchBench& bench) {
                                                    g2Stencils);
         });
     bench.rows.push_back({"stencil update (EvalStencils)", "ms", 1e3 * update.first, 1e3 * update.second, false});
-    std::printf("stencils: OpenSubdiv %d (+ %d base vertices copied), %zu weights; osdg2 %d (base vertices "
-                "included), %zu weights\n",
+    std::printf("stencils: OpenSubdiv %d (+ %d base vertices copied), %zu weights; osdg2 %d rows (base vertices "
+                "included), %zu weights, and %d points of %d spectral caps\n",
                 osdStencils.GetNumStencils(), numBase, osdStencils.GetWeights().size(), g2Stencils.GetNumStencils(),
-                g2Stencils.weights.size());
+                g2Stencils.weights.size(), g2Stencils.caps.GetNumPoints(), g2Stencils.caps.GetNumCaps());
 }
 
 // The two evaluators' outputs (P, du, dv, duu, duv, dvv), 3 floats per point.
@@ -646,27 +646,38 @@ void benchTessellation(PatchBench& bench) {
 void benchMemory(PatchBench& bench, const Osd::CpuPatchTable& osdPatches) {
     const Far::StencilTable& s = *bench.osd.stencils;
     const far::PatchTable& g2 = *bench.g2;
-    const far::StencilTable& g2Stencils = g2.GetControlPointStencilTable();
     const std::size_t osdStencilBytes =
         bytesOf(s.GetSizes()) + bytesOf(s.GetOffsets()) + bytesOf(s.GetControlIndices()) + bytesOf(s.GetWeights());
     const std::size_t osdPatchBytes = osdPatches.GetNumPatchArrays() * sizeof(Osd::PatchArray) +
                                       osdPatches.GetPatchIndexSize() * sizeof(int) +
                                       osdPatches.GetPatchParamSize() * sizeof(Osd::PatchParam);
-    const std::size_t g2StencilBytes = bytesOf(g2Stencils.sizes) + bytesOf(g2Stencils.offsets) +
-                                       bytesOf(g2Stencils.indices) + bytesOf(g2Stencils.weightsFloat);
-    const Far::PatchTable& embeddedFar = g2.GetFarPatchTable();
-    int g2IndexCount = 0;  // the biseptic points are appended last
-    for (int p = 0; p < g2.GetNumPatches(); ++p)
-        g2IndexCount = std::max(g2IndexCount, g2.GetPatch(p).firstControlPoint + g2.GetPatch(p).numControlPoints);
-    const std::size_t g2PatchBytes =
-        static_cast<std::size_t>(g2.GetNumPatches()) * sizeof(far::PatchTable::Patch) +
-        static_cast<std::size_t>(g2IndexCount) * sizeof(int) +
-        static_cast<std::size_t>(embeddedFar.GetPatchControlVerticesTable().size()) * sizeof(Far::Index) +
-        embeddedFar.GetPatchParamTable().size() * sizeof(Far::PatchParam);
+    // osdg2's parts (far::measureMemory): the stencils in float as
+    // OpenSubdiv's, the patch tables with the OpenSubdiv table it keeps.
+    const far::TableMemory g2Memory = far::measureMemory(g2);
+    const std::size_t g2StencilBytes = g2Memory.baseCopies + g2Memory.stage1Stencils + g2Memory.localPointRows +
+                                       g2Memory.capTables + g2Memory.capValenceTables;
+    const std::size_t g2PatchBytes = g2Memory.controlPoints + g2Memory.patchArrays + g2Memory.farTable;
     bench.rows.push_back({"memory: stencil table (float weights)", "MB", 1e-6 * osdStencilBytes, 1e-6 * g2StencilBytes, false});
     bench.rows.push_back({"memory: patch tables", "MB", 1e-6 * osdPatchBytes, 1e-6 * g2PatchBytes, false});
     bench.rows.push_back({"memory: total", "MB", 1e-6 * (osdStencilBytes + osdPatchBytes),
                           1e-6 * (g2StencilBytes + g2PatchBytes), false});
+}
+
+// Where the memory goes, part by part (far::measureMemory) beside OpenSubdiv's.
+void printMemoryParts(const PatchBench& bench, const Osd::CpuPatchTable& osdPatches) {
+    const far::TableMemory memory = far::measureMemory(*bench.g2);
+    const Far::StencilTable& s = *bench.osd.stencils;
+    const std::size_t osdStencilBytes =
+        bytesOf(s.GetSizes()) + bytesOf(s.GetOffsets()) + bytesOf(s.GetControlIndices()) + bytesOf(s.GetWeights());
+    std::printf("osdg2 also keeps double weights (%.1f MB).\n", 1e-6 * memory.doubleWeights);
+    std::printf("memory by part (MB): OpenSubdiv: stencils %.2f, patch index buffer %.2f, patch params %.2f; osdg2: "
+                "base copies %.2f, stage-1 stencils %.2f, local point rows %.2f, spectral caps %.3f + per valence "
+                "%.3f, control point indices %.2f, patch records %.2f, OpenSubdiv table kept %.2f\n",
+                1e-6 * osdStencilBytes, 1e-6 * osdPatches.GetPatchIndexSize() * sizeof(int),
+                1e-6 * osdPatches.GetPatchParamSize() * sizeof(Osd::PatchParam), 1e-6 * memory.baseCopies,
+                1e-6 * memory.stage1Stencils, 1e-6 * memory.localPointRows, 1e-6 * memory.capTables,
+                1e-6 * memory.capValenceTables, 1e-6 * memory.controlPoints, 1e-6 * memory.patchArrays,
+                1e-6 * memory.farTable);
 }
 
 int benchPatches(const std::vector<std::string>& args) {
@@ -680,8 +691,7 @@ int benchPatches(const std::vector<std::string>& args) {
     benchEvalPatches(bench, *osdPatches, points);
     benchMemory(bench, *osdPatches);
     printRows(bench.rows);
-    std::printf("osdg2 also keeps double weights (%.1f MB).\n",
-                1e-6 * bytesOf(bench.g2->GetControlPointStencilTable().weights));
+    printMemoryParts(bench, *osdPatches);
     benchThreadedEvalPatches(bench, *osdPatches, points);  // the points are sorted by now
     benchTessellation(bench);
     return 0;

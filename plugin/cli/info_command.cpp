@@ -6,7 +6,11 @@
 #include "command.h"
 #include "surface.h"
 
+#include "osdg2/osd/cpu_evaluator.h"
 #include "osdg2/osd/edge_continuity.h"
+
+#include <algorithm>
+#include <chrono>
 
 #include <cstdio>
 #include <iostream>
@@ -58,6 +62,38 @@ void writeContinuity(std::ostream& out, const Surface& surface, const SurfaceOpt
         row("cap edges on boundaries and creases", std::to_string(curves.edges), "");
         row("distance to the limit curve", formatGap(curves.distance), "");
     }
+}
+
+// Construction and update time, and the table's memory part by part.
+void writeCost(std::ostream& out, const Surface& surface) {
+    const far::PatchTable& table = *surface.table;
+    const std::vector<Eigen::Vector3d>& base = surface.mesh.positions;
+    std::vector<Eigen::Vector3d> points(table.GetNumControlPoints());
+    double update = 1e30;
+    if (!base.empty() && !points.empty())
+        for (int repeat = 0; repeat < 3; ++repeat) {
+            const auto start = std::chrono::steady_clock::now();
+            const osd::Osd::BufferDescriptor desc(0, 3, 3);
+            osd::CpuEvaluator::EvalStencils<double>(base.front().data(), desc, points.front().data(), desc,
+                                                    table.GetControlPointStencilTable());
+            update = std::min(update, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        }
+    char line[400];
+    std::snprintf(line, sizeof line, "construction: %.3f s (PatchTableFactory::Create)\n", surface.buildSeconds);
+    out << line;
+    std::snprintf(line, sizeof line, "stencil update: %.3f ms (EvalStencils, double, best of 3)\n",
+                  points.empty() ? 0.0 : 1e3 * update);
+    out << line;
+    const far::TableMemory memory = far::measureMemory(table);
+    std::snprintf(line, sizeof line,
+                  "memory: %.2f MB (base copies %.2f, stage-1 stencils %.2f, local point rows %.2f, spectral caps "
+                  "%.3f + per valence %.3f, control point indices %.2f, patch records %.2f, OpenSubdiv table %.2f, "
+                  "double weights %.2f)\n",
+                  1e-6 * memory.total(), 1e-6 * memory.baseCopies, 1e-6 * memory.stage1Stencils,
+                  1e-6 * memory.localPointRows, 1e-6 * memory.capTables, 1e-6 * memory.capValenceTables,
+                  1e-6 * memory.controlPoints, 1e-6 * memory.patchArrays, 1e-6 * memory.farTable,
+                  1e-6 * memory.doubleWeights);
+    out << line;
 }
 
 }  // namespace
@@ -125,6 +161,7 @@ int runInfo(const std::vector<std::string>& args) {
         }
         out << ")\n"
             << "control points: " << table.GetNumControlPoints() << "\n";
+        writeCost(out, surface);
         if (continuity) writeContinuity(out, surface, options);
     });
     return 0;

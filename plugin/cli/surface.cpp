@@ -2,6 +2,7 @@
 
 #include "command.h"
 
+#include <chrono>
 #include <cstdio>
 
 namespace osdg2::cli {
@@ -44,7 +45,9 @@ Surface loadSurface(const SurfaceOptions& options) {
     Surface surface;
     surface.mesh = options.defaultMesh ? far::defaultMesh() : far::readObj(options.meshPath);
     surface.refiner = far::createTopologyRefiner(surface.mesh);
+    const auto start = std::chrono::steady_clock::now();
     surface.table = far::PatchTableFactory::Create(*surface.refiner, options.table);
+    surface.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!surface.table) throw std::runtime_error(surface.mesh.name + ": could not build a patch table");
     return surface;
 }

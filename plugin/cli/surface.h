@@ -28,6 +28,7 @@ struct Surface {
     far::Mesh mesh;
     std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner;  // the base cage (unrefined), its UVs as channel 0
     std::unique_ptr<far::PatchTable> table;
+    double buildSeconds = 0;  // far::PatchTableFactory::Create
 };
 
 // Reads the OBJ (or takes the embedded default mesh) and builds the patch
