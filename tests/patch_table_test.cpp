@@ -532,3 +532,46 @@ TEST(PatchTable, RejectsTheProxyVariant) {
 }
 
 }  // namespace
+
+namespace {
+// Stage 1 is Far's: the refined vertices' rows equal Far::StencilTableFactory's
+// stencils (intermediate levels) on the table's own refiner, entry by entry.
+TEST(PatchTable, StageOneRowsAreFarsStencils) {
+    for (const char* name : {"catmark_cube", "catmark_car", "catmark_pole64", "catmark_cubes_semisharp", "catmark_helmet"}) {
+        const Built built = build(shape(name));  // with its topology
+        const far::StencilTable& stencils = built.table->GetControlPointStencilTable();
+        Far::StencilTableFactoryReal<double>::Options stencilOptions;
+        stencilOptions.generateIntermediateLevels = true;
+        stencilOptions.generateControlVerts = false;
+        stencilOptions.generateOffsets = true;
+        const std::unique_ptr<const Far::StencilTableReal<double>> farStencils(
+            Far::StencilTableFactoryReal<double>::Create(built.table->GetRefiner(), stencilOptions));
+        ASSERT_EQ(stencils.numCopies + farStencils->GetNumStencils(), stencils.FirstLocalPoint()) << name;
+        double worst = 0.0, shifted = 0.0;
+        int mismatchedSupports = 0;
+        for (int s = 0; s < farStencils->GetNumStencils(); ++s) {
+            const int row = stencils.numCopies + s;
+            auto value = [&](int r, const Eigen::Vector3d* positions) {
+                Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+                for (int e = stencils.offsets[r]; e < stencils.offsets[r] + stencils.sizes[r]; ++e)
+                    sum += stencils.weights[e] * positions[stencils.indices[e]];
+                return sum;
+            };
+            const Far::StencilReal<double> farStencil = farStencils->GetStencil(s);
+            if (farStencil.GetSize() != stencils.sizes[row]) ++mismatchedSupports;
+            Eigen::Vector3d farValue = Eigen::Vector3d::Zero();
+            for (int e = 0; e < farStencil.GetSize(); ++e)
+                farValue += farStencil.GetWeights()[e] * built.mesh.positions[farStencil.GetVertexIndices()[e]];
+            worst = std::max(worst, (value(row, built.mesh.positions.data()) - farValue).norm());
+            if (s + 1 < farStencils->GetNumStencils())
+                shifted = std::max(shifted, (value(row + 1, built.mesh.positions.data()) - farValue).norm());
+        }
+        Eigen::AlignedBox3d box;
+        for (const Eigen::Vector3d& position : built.mesh.positions) box.extend(position);
+        const double diagonal = box.diagonal().norm();
+        EXPECT_EQ(mismatchedSupports, 0) << name;
+        EXPECT_LE(worst, 1e-14 * diagonal) << name;
+        EXPECT_GT(shifted, 1e-3 * diagonal) << name;  // control: the next vertex's row is another point
+    }
+}
+}  // namespace

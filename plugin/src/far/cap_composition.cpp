@@ -27,18 +27,17 @@ void PatchTableBuilder::composeCap(const Cover& cover) {
     const TwoRing& ring = cover.ring;
     const int n = ring.valence, columns = static_cast<int>(ring.points.size());
     const FaceLocator& isolation = *out_.locator_;
-    // Weight of 2-ring column `column` (its label, for sector k of an
-    // interior cap the rotated one) in point r of patch k.
+    // A fan's weight of 2-ring column `column` in point r of patch k.
     auto weight = [&](int k, int r, int column) {
-        return cover.fanCap ? cover.fanCap->weights(64 * k + r, column) : cover.cap->sectorWeight(k, r, column);
+        return cover.fanCap->weights(64 * k + r, column);
     };
     // Neighbouring sectors share their common boundary: C^k(u,0) =
     // C^(k+1)(0,u), point (i,0) of patch k is point (0,i) of patch k+1, and
     // the centre is common to all. Those points get one stencil, so the caps
     // meet exactly (bitwise) and the update does not compute them twice.
     // Checked on the weights first.
-    double sharingGap = 0.0;
-    for (int k = 0; k + 1 < (cover.fanCap ? n : 2); ++k)
+    double sharingGap = cover.fanCap ? 0.0 : cover.cap->sharedEdgeGap();
+    for (int k = 0; cover.fanCap && k + 1 < n; ++k)
         for (int i = 0; i < 8; ++i)
             for (int column = 0; column < columns; ++column)
                 sharingGap = std::max(sharingGap, std::abs(weight(k, i * 8, column) - weight(k + 1, i, column)));
@@ -109,7 +108,7 @@ void PatchTableBuilder::beginSpectralCap(const Cover& cover, const std::vector<i
     const int valence = cover.ring.valence;
     int table = 0;
     while (table < static_cast<int>(caps.tables.size()) && caps.tables[table]->valence() != valence) ++table;
-    if (table == static_cast<int>(caps.tables.size())) caps.tables.push_back(stencil::spectralCap(valence, options_.variant));
+    if (table == static_cast<int>(caps.tables.size())) caps.tables.push_back(cover.cap);
     caps.tableOf.push_back(table);
     caps.ringPoints.insert(caps.ringPoints.end(), controlPointOf.begin(), controlPointOf.end());
     caps.ringOffsets.push_back(static_cast<int>(caps.ringPoints.size()));

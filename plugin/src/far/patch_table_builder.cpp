@@ -83,16 +83,11 @@ void PatchTableBuilder::refine(const Far::TopologyRefiner& source) {
 // valence 4). Only reserved (address space); the pages are touched as the
 // caps are written.
 void PatchTableBuilder::takeVertexStencils() {
-    Far::StencilTableFactoryReal<double>::Options stencilOptions;
-    stencilOptions.generateIntermediateLevels = true;
-    stencilOptions.generateControlVerts = false;  // flatten adds them as identity rows
-    stencilOptions.generateOffsets = true;
-    std::unique_ptr<const Far::StencilTableReal<double>> vertices(
-        Far::StencilTableFactoryReal<double>::Create(*refined_, stencilOptions));
+    const RefinedStencils vertices = refinedVertexStencils(*refined_);
     const std::size_t capRows = 64 * numGregory_, capEntries = 25 * capRows;
     const std::size_t localEntries = 20 * static_cast<std::size_t>(numLocalPoints_);
     const int numBase = refined_->GetLevel(0).GetNumVertices();
-    out_.stencils_ = flatten(*vertices, numBase, numLocalPoints_ + capRows, localEntries + capEntries);
+    out_.stencils_ = flatten(vertices, numBase, numLocalPoints_ + capRows, localEntries + capEntries);
 }
 
 // Patches in OpenSubdiv's global order; the control point indices start as

@@ -47,12 +47,19 @@ std::string featureAt(const Far::TopologyLevel& level, Far::Index vertex);
 // at least one per level, under both of Sdc's creasing methods); 0 if none.
 int semiSharpDecayLevel(const Far::TopologyRefiner& refiner);
 
-// vertex_stencils.cpp: the base vertices as identity stencils, then Far's
-// stencils of the refined vertices (indices counting the base vertices
-// first), with room reserved for `extraRows` and `extraEntries` more so that
-// the table does not move while they are appended. Throws std::runtime_error
-// when Far's table has fewer weights than indices.
-StencilTable flatten(const Far::StencilTableReal<double>& table, int numBaseVertices, std::size_t extraRows,
+// vertex_stencils.cpp: every refined vertex (levels 1.. in order, as
+// Far::StencilTableFactory with generateIntermediateLevels) as a stencil
+// over the base vertices, by Far::PrimvarRefiner's rules and order of
+// summation: Far's weights, in time linear in each stencil's size.
+struct RefinedStencils {
+    std::vector<int> sizes, indices;
+    std::vector<double> weights;
+};
+RefinedStencils refinedVertexStencils(const Far::TopologyRefiner& refiner);
+// The base vertices as identity stencils, then those, with room reserved
+// for `extraRows` and `extraEntries` more so that the table does not move
+// while they are appended.
+StencilTable flatten(const RefinedStencils& refined, int numBaseVertices, std::size_t extraRows,
                      std::size_t extraEntries);
 
 // Makes every non-empty row from `firstRow` on affine to the rounding of its
@@ -65,7 +72,7 @@ void makeRowsAffine(StencilTable& table, int firstRow);
 // A vertex's cap, or one fan's at a boundary or crease vertex: its stencil,
 // 2-ring and the patches it replaces.
 struct Cover {
-    std::shared_ptr<const stencil::CapStencil> cap;              // interior vertex
+    std::shared_ptr<const stencil::SpectralCap> cap;             // interior vertex
     std::shared_ptr<const stencil::BoundaryCapStencil> fanCap;  // boundary or crease fan
     TwoRing ring;
     int level = 0;

@@ -34,7 +34,7 @@ TableMemory measureMemory(const PatchTable& table) {
                        bytesOf(caps.pointOffsets) + bytesOf(caps.sources) +
                        caps.tables.size() * sizeof(caps.tables.front());
     for (const auto& valence : caps.tables)
-        memory.capValenceTables += valence->modeBytes() + valence->dense().weights.size() * sizeof(double);
+        memory.capValenceTables += valence->modeBytes();
     int entries = 0;
     for (int p = 0; p < table.GetNumPatches(); ++p)
         entries = std::max(entries, table.GetPatch(p).firstControlPoint + table.GetPatch(p).numControlPoints);

@@ -172,7 +172,7 @@ std::string PatchTableBuilder::interiorCover(const Candidate& candidate, std::ve
         return why;
     }
     if (std::string why = checkCapFaces(cover, {}); !why.empty()) return why;
-    cover.cap = stencil::capStencil(cover.ring.valence, options_.variant);
+    cover.cap = stencil::spectralCap(cover.ring.valence, options_.variant);
     covers.push_back(std::move(cover));
     return "";
 }

@@ -9,6 +9,7 @@
 
 #include <unsupported/Eigen/FFT>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -34,25 +35,35 @@ struct SpectralCap::Workspace::Fft {
 SpectralCap::Workspace::Workspace() : fft_(std::make_unique<Fft>()) {}
 SpectralCap::Workspace::~Workspace() = default;
 
-SpectralCap::SpectralCap(std::shared_ptr<const CapModes> modes, std::shared_ptr<const CapStencil> dense)
-    : dense_(std::move(dense)) {
-    if (!modes || !dense_ || modes->valence != dense_->valence || modes->variant != dense_->variant ||
-        dense_->degree != kBisepticDegree)
-        throw std::invalid_argument("SpectralCap: the mode solutions and the dense table differ");
-    valence_ = modes->valence;
+SpectralCap::SpectralCap(const CapModes& modes) : valence_(modes.valence), variant_(modes.variant) {
     const int modeCount = valence_ / 2 + 1;
-    if (static_cast<int>(modes->modes.size()) != modeCount)
-        throw std::invalid_argument("SpectralCap: " + std::to_string(modes->modes.size()) + " modes for valence " +
+    if (valence_ < kMinValence || static_cast<int>(modes.modes.size()) != modeCount)
+        throw std::invalid_argument("SpectralCap: " + std::to_string(modes.modes.size()) + " modes for valence " +
                                     std::to_string(valence_));
     modes_.resize(static_cast<std::size_t>(modeCount) * kLabels * kPoints);
     for (int l = 0; l < modeCount; ++l)
         for (int m = 0; m < kLabels; ++m)
             for (int r = 0; r < kPoints; ++r) {
-                const std::complex<long double> value = modes->modes[l](r, 1 + m);
+                const std::complex<long double> value = modes.modes[l](r, 1 + m);
                 modes_[(static_cast<std::size_t>(l) * kLabels + m) * kPoints + r] =
                     std::complex<double>(static_cast<double>(value.real()), static_cast<double>(value.imag()));
             }
+    // The common edges on a pseudo-random ring (values in [-0.5, 0.5)).
+    std::vector<double> ring(6 * static_cast<std::size_t>(valence_) + 1), patches(64 * static_cast<std::size_t>(valence_));
+    unsigned state = 12345u;
+    for (double& value : ring) {
+        state = state * 1664525u + 1013904223u;
+        value = static_cast<double>(state >> 8) / 16777216.0 - 0.5;
+    }
+    Workspace workspace;
+    evaluate(ring.data(), 1, patches.data(), workspace);
+    for (int k = 0; k < valence_; ++k)
+        for (int i = 0; i < 8; ++i)
+            sharedEdgeGap_ = std::max(sharedEdgeGap_, std::abs(patches[64 * k + 8 * i] -
+                                                               patches[64 * ((k + 1) % valence_) + i]));
 }
+
+const CapStencil& SpectralCap::dense() const { return *capStencil(valence_, variant_); }
 
 template <class Real>
 void SpectralCap::evaluate(const Real* ring, std::ptrdiff_t stride, Real* out, Workspace& workspace) const {
@@ -132,7 +143,7 @@ template void SpectralCap::evaluate<double>(const double*, std::ptrdiff_t, doubl
 std::shared_ptr<const SpectralCap> spectralCap(int valence, Variant variant) {
     return detail::cached<SpectralCap>(valence, variant, [&] {
         if (variant == Variant::Proxy) throw std::invalid_argument("the proxy variant has no mode patches");
-        return SpectralCap(capModes(valence, variant), capStencil(valence, variant));
+        return SpectralCap(*capModes(valence, variant));
     });
 }
 

@@ -253,7 +253,7 @@ struct TableMemory {
     std::size_t stage1Stencils = 0;    // the refined vertices' rows (Far's stencils)
     std::size_t localPointRows = 0;    // second-stage rows: Gregory points, boundary and crease fans
     std::size_t capTables = 0;         // spectral caps, per vertex: 2-ring and point sources
-    std::size_t capValenceTables = 0;  // per valence in use: mode matrices and the dense sector-0 stencil
+    std::size_t capValenceTables = 0;  // per valence in use: the mode matrices (shared by tables, cached)
     std::size_t controlPoints = 0;     // GetPatchControlPoints()
     std::size_t patchArrays = 0;       // the per-patch records (GetPatch)
     // The OpenSubdiv table kept for basis evaluation and PatchMap: its control

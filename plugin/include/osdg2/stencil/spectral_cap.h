@@ -21,15 +21,19 @@ public:
     // Scratch space of evaluate(), reused across calls (not thread-safe: one per thread).
     class Workspace;
 
-    // From the mode solutions and the dense sector-0 table made of them (both
-    // of one valence and variant). Throws std::invalid_argument otherwise.
-    SpectralCap(std::shared_ptr<const CapModes> modes, std::shared_ptr<const CapStencil> dense);
+    // From the mode solutions of one valence and variant; std::invalid_argument
+    // when they are incomplete.
+    explicit SpectralCap(const CapModes& modes);
 
     int valence() const { return valence_; }
-    Variant variant() const { return dense_->variant; }
-    // The dense sector-0 stencil (64 x (6n+1)), for rows on request and for
-    // long double reference sums.
-    const CapStencil& dense() const { return *dense_; }
+    Variant variant() const { return variant_; }
+    // The dense sector-0 stencil (64 x (6n+1), capStencil()), for rows on
+    // request and long double reference sums: computed on first use (O(n^2)).
+    const CapStencil& dense() const;
+    // Largest |patch k point (i,0) - patch k+1 point (0,i)| on a fixed
+    // pseudo-random 2-ring of unit extent: the patches' common edges, which
+    // the construction makes equal (Section 5), so that they may share points.
+    double sharedEdgeGap() const { return sharedEdgeGap_; }
     // Bytes of the mode matrices evaluate() reads.
     std::size_t modeBytes() const { return modes_.size() * sizeof(std::complex<double>); }
 
@@ -43,7 +47,8 @@ public:
 
 private:
     int valence_ = 0;
-    std::shared_ptr<const CapStencil> dense_;
+    Variant variant_ = kDefaultVariant;
+    double sharedEdgeGap_ = 0.0;
     // M^l without the a00 column (it vanishes relative to a00): entry
     // [(l * 6 + m) * 64 + r], l = 0..n/2, m the six sector labels.
     std::vector<std::complex<double>> modes_;
