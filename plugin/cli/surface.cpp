@@ -4,6 +4,7 @@
 
 #include "osdg2/far/resource_limits.h"
 
+#include <chrono>
 #include <cstdio>
 
 namespace osdg2::cli {
@@ -46,11 +47,13 @@ Surface loadSurface(const SurfaceOptions& options) {
     Surface surface;
     surface.mesh = options.defaultMesh ? far::defaultMesh() : far::readObj(options.meshPath);
     surface.refiner = far::createTopologyRefiner(surface.mesh);
+    const auto start = std::chrono::steady_clock::now();
     try {
         surface.table = far::PatchTableFactory::Create(*surface.refiner, options.table);
     } catch (const far::LimitError& error) {
         throw far::InputError(surface.mesh.name + ": " + error.what());
     }
+    surface.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!surface.table) throw std::runtime_error(surface.mesh.name + ": could not build a patch table");
     return surface;
 }

@@ -15,6 +15,7 @@
 
 #include "cap_construction.h"
 #include "osdg2/stencil/bernstein.h"
+#include "table_cache.h"
 
 #include <cmath>
 #include <map>
@@ -385,18 +386,28 @@ MatrixLong solveMode(int n, int l, Variant variant, ModeDiagnostics& diagnostics
 
 // === Spatial stencils
 
-CapStencil computeBiseptic(int n, Variant variant) {
+CapModes solveModes(int n, Variant variant) {
+    CapModes solved;
+    solved.valence = n;
+    solved.variant = variant;
+    for (int l = 0; l <= n / 2; ++l) {
+        ModeDiagnostics diagnostics;
+        solved.modes.push_back(solveMode(n, l, variant, diagnostics, solved.tangentScale));
+        solved.diagnostics.push_back(diagnostics);
+    }
+    return solved;
+}
+
+CapStencil stencilFromModes(const CapModes& solved) {
+    const int n = solved.valence;
+    const std::vector<MatrixLong>& modes = solved.modes;
+    const int modeCount = static_cast<int>(modes.size());
     CapStencil stencil;
     stencil.valence = n;
-    stencil.variant = variant;
+    stencil.variant = solved.variant;
     stencil.degree = kBisepticDegree;
-    const int modeCount = n / 2 + 1;
-    std::vector<MatrixLong> modes(modeCount);
-    for (int l = 0; l < modeCount; ++l) {
-        ModeDiagnostics diagnostics;
-        modes[l] = solveMode(n, l, variant, diagnostics, stencil.tangentScale);
-        stencil.modes.push_back(diagnostics);
-    }
+    stencil.modes = solved.diagnostics;
+    stencil.tangentScale = solved.tangentScale;
     // Inverse DFT (Section 2) with mode n-l the conjugate of mode l:
     // c^0_ij = sum_l M^l x^l, x^l_m = (1/n) sum_k conj(E)^(k l) a^k_m.
     // Summed in long double, rounded once. Phases by (k l) mod n from one table.
@@ -510,29 +521,26 @@ CapStencil computeCapStencil(int valence, Variant variant) {
     if (valence < kMinValence || valence > kMaxValence)
         throw std::invalid_argument("valence " + std::to_string(valence) + " outside " +
                                     std::to_string(kMinValence) + ".." + std::to_string(kMaxValence));
-    return variant == Variant::Proxy ? computeProxy(valence) : computeBiseptic(valence, variant);
+    return variant == Variant::Proxy ? computeProxy(valence) : stencilFromModes(computeCapModes(valence, variant));
+}
+
+CapModes computeCapModes(int valence, Variant variant) {
+    if (valence < kMinValence || valence > kMaxValence)
+        throw std::invalid_argument("valence " + std::to_string(valence) + " outside " +
+                                    std::to_string(kMinValence) + ".." + std::to_string(kMaxValence));
+    if (variant == Variant::Proxy) throw std::invalid_argument("the proxy variant has no mode patches");
+    return solveModes(valence, variant);
+}
+
+std::shared_ptr<const CapModes> capModes(int valence, Variant variant) {
+    return detail::cached<CapModes>(valence, variant, [&] { return computeCapModes(valence, variant); });
 }
 
 std::shared_ptr<const CapStencil> capStencil(int valence, Variant variant) {
-    struct Entry {
-        std::once_flag once;
-        std::shared_ptr<const CapStencil> table;
-    };
-    static std::mutex mutex;
-    static std::map<std::pair<int, Variant>, std::shared_ptr<Entry>> cache;
-    std::shared_ptr<Entry> entry;
-    {
-        std::lock_guard<std::mutex> lock(mutex);
-        auto& slot = cache[{valence, variant}];
-        if (!slot) slot = std::make_shared<Entry>();
-        entry = slot;
-    }
-    // Computed outside the map lock so that other valences proceed meanwhile;
-    // an exception leaves the flag unset and the next caller retries.
-    std::call_once(entry->once, [&] {
-        entry->table = std::make_shared<const CapStencil>(computeCapStencil(valence, variant));
+    return detail::cached<CapStencil>(valence, variant, [&] {
+        return variant == Variant::Proxy ? computeCapStencil(valence, variant)
+                                         : stencilFromModes(*capModes(valence, variant));
     });
-    return entry->table;
 }
 
 std::vector<std::vector<Eigen::Vector3d>> applyCapStencil(const CapStencil& stencil,
