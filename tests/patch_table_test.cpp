@@ -516,7 +516,7 @@ namespace {
 // stencils (intermediate levels) on the table's own refiner, entry by entry.
 TEST(PatchTable, StageOneRowsAreFarsStencils) {
     for (const char* name : {"catmark_cube", "catmark_car", "catmark_pole64", "catmark_cubes_semisharp", "catmark_helmet"}) {
-        const Built built = build(shape(name));  // with its topology
+        const Built built = test::build(shape(name), test::keepTopology());
         const far::StencilTable& stencils = built.table->GetControlPointStencilTable();
         Far::StencilTableFactoryReal<double>::Options stencilOptions;
         stencilOptions.generateIntermediateLevels = true;
