@@ -136,7 +136,7 @@ TEST(G2OnShapes, EveryVariantIsG2) {
         std::printf("[ %-10s ] %d biseptic edges (Gregory table: %d), curvature gap %.2e, normal %.2e\n",
                     stencil::variantName(variant), gap.edges, gregoryEdges.edges, gap.curvature, gap.normalAngle);
         EXPECT_TRUE(isG2(gap, gregoryEdges.edges)) << stencil::variantName(variant);
-        tables.insert(g2.table->GetControlPointStencilTable().weights);
+        tables.insert(far::denseCapStencils(g2.table->GetControlPointStencilTable()).weights);
     }
     EXPECT_EQ(tables.size(), 3u);
     const osd::EdgeGap none = osd::measureEdgeContinuity(*gregory.table, gregory.mesh.positions, far::PatchKind::Biseptic);

@@ -186,20 +186,16 @@ TEST(ViewerScreenshot, CpuAndVulkanTessellatorsAgree) {
     // evaluated by osd::tessellate or the compute shaders: the same picture,
     // and the Vulkan one really from the compute shaders.
     const std::string args = kMeshDir + "/catmark_bishop.obj --level 3 --up z --shading mean --range 8 --tess 6";
-    std::string cpuLog, vulkanLog, fallbackLog;
+    std::string cpuLog, vulkanLog;
     const Image cpu = screenshot(args + " --tessellator cpu", "tessellator_cpu", 160, 120, &cpuLog);
     const Image vulkan = screenshot(args + " --tessellator vulkan", "tessellator_vulkan", 160, 120, &vulkanLog);
     EXPECT_GT(coverage(cpu), 0.08);
     EXPECT_TRUE(tessellatedOnVulkan(vulkanLog)) << vulkanLog;
+    // Negative control: the CPU tessellator's picture fails the check. (The
+    // renderer and the compute context share one device selection, so a
+    // missing compute device can no longer be forced while the renderer runs.)
     EXPECT_FALSE(tessellatedOnVulkan(cpuLog)) << cpuLog;
     EXPECT_LE(shareOfPixelsOff(cpu, vulkan), kGoldenTolerance);
-    // Negative control: a compute device that does not exist forces the CPU
-    // fallback, which the check above must catch (the picture is the same).
-    const Image fallback = screenshot(args + " --tessellator vulkan", "tessellator_fallback", 160, 120, &fallbackLog,
-                                      "OSDG2_VK_DEVICE=no-such-device ");
-    EXPECT_NE(fallbackLog.find("tessellating on the CPU"), std::string::npos) << fallbackLog;
-    EXPECT_FALSE(tessellatedOnVulkan(fallbackLog)) << fallbackLog;
-    EXPECT_LE(shareOfPixelsOff(cpu, fallback), kGoldenTolerance);
 }
 
 // The screenshot is written whole or not at all: a read-only folder, a full
