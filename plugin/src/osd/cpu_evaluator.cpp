@@ -3,6 +3,7 @@
 #include "evaluator_ranges.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <type_traits>
 #include <vector>
@@ -114,6 +115,59 @@ void evaluateSpectralCapRange(REAL* dst, int dstStride, int length, const far::S
 
 template void evaluateSpectralCapRange<float>(float*, int, int, const far::SpectralCaps&, int, int);
 template void evaluateSpectralCapRange<double>(double*, int, int, const far::SpectralCaps&, int, int);
+
+namespace {
+// Chunks of rows or points per scheduling step: small enough to balance two
+// cores when one is shared, large enough that sorted points stay together.
+constexpr std::size_t kGrain = 4096;
+}  // namespace
+
+template <class REAL>
+bool evalStencilsInParallel(ParallelFor parallelFor, const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                            const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
+    if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
+    // Two stages: the rows over the base cage, then the local points over them.
+    const int stages[3] = {0, stencils.FirstLocalPoint(), stencils.GetNumStencils()};
+    for (int stage = 0; stage < 2; ++stage) {
+        const int first = stages[stage];
+        parallelFor(static_cast<std::size_t>(stages[stage + 1] - first), kGrain, [&](std::size_t begin, std::size_t end) {
+            evaluateStencilRange<REAL>(src + srcDesc.offset, srcDesc.stride, dst + dstDesc.offset, dstDesc.stride,
+                                       srcDesc.length, stencils, first + static_cast<int>(begin),
+                                       first + static_cast<int>(end));
+        });
+    }
+    // Then the spectral caps, a cap per task.
+    parallelFor(static_cast<std::size_t>(stencils.caps.GetNumCaps()), 1, [&](std::size_t begin, std::size_t end) {
+        evaluateSpectralCapRange<REAL>(dst + dstDesc.offset, dstDesc.stride, dstDesc.length, stencils.caps,
+                                       static_cast<int>(begin), static_cast<int>(end));
+    });
+    return true;
+}
+
+template <class REAL>
+bool evalPatchesInParallel(ParallelFor parallelFor, const REAL* src, const Osd::BufferDescriptor& srcDesc,
+                           REAL* const outputs[6], const Osd::BufferDescriptor* const descriptors[6],
+                           int numPatchCoords, const Osd::PatchCoord* patchCoords, const far::PatchTable& table) {
+    PatchEvaluation<REAL> evaluation;
+    if (!preparePatchEvaluation<REAL>(src, srcDesc, outputs, descriptors, numPatchCoords, patchCoords, table,
+                                      evaluation))
+        return false;
+    std::atomic<bool> ok{true};
+    parallelFor(static_cast<std::size_t>(numPatchCoords), kGrain, [&](std::size_t begin, std::size_t end) {
+        if (!evaluatePatchRange<REAL>(evaluation, static_cast<int>(begin), static_cast<int>(end))) ok = false;
+    });
+    return ok;
+}
+
+#define OSDG2_INSTANTIATE(REAL)                                                                                    \
+    template bool evalStencilsInParallel<REAL>(ParallelFor, const REAL*, const Osd::BufferDescriptor&, REAL*,      \
+                                               const Osd::BufferDescriptor&, const far::StencilTable&);            \
+    template bool evalPatchesInParallel<REAL>(ParallelFor, const REAL*, const Osd::BufferDescriptor&, REAL* const[6], \
+                                              const Osd::BufferDescriptor* const[6], int, const Osd::PatchCoord*,  \
+                                              const far::PatchTable&);
+OSDG2_INSTANTIATE(float)
+OSDG2_INSTANTIATE(double)
+#undef OSDG2_INSTANTIATE
 
 }  // namespace detail
 

@@ -58,5 +58,16 @@ bool evaluatePatchRange(const PatchEvaluation<REAL>& evaluation, int begin, int 
 // the counts set by OmpEvaluator::SetNumThreads / TbbEvaluator::SetNumThreads.
 void ompParallelFor(std::size_t count, std::size_t grain, const std::function<void(std::size_t, std::size_t)>& body);
 void tbbParallelFor(std::size_t count, std::size_t grain, const std::function<void(std::size_t, std::size_t)>& body);
+using ParallelFor = decltype(&ompParallelFor);
+
+// The threaded evaluators' EvalStencils and EvalPatches: the ranges above in
+// chunks on `parallelFor`'s threads (both row stages, then a cap per task).
+template <class REAL>
+bool evalStencilsInParallel(ParallelFor parallelFor, const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                            const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils);
+template <class REAL>
+bool evalPatchesInParallel(ParallelFor parallelFor, const REAL* src, const Osd::BufferDescriptor& srcDesc,
+                           REAL* const outputs[6], const Osd::BufferDescriptor* const descriptors[6],
+                           int numPatchCoords, const Osd::PatchCoord* patchCoords, const far::PatchTable& table);
 
 }  // namespace osdg2::osd::detail

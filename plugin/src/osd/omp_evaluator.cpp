@@ -15,10 +15,6 @@ namespace {
 
 std::atomic<int> requestedThreads{0};
 
-// Chunks of rows or points per scheduling step: small enough to balance two
-// cores when one is shared, large enough that sorted points stay together.
-constexpr std::size_t kGrain = 4096;
-
 }  // namespace
 
 namespace detail {
@@ -49,25 +45,7 @@ int OmpEvaluator::GetNumThreads() {
 template <class REAL>
 bool OmpEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
                                 const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
-    if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
-    // Two stages: the rows over the base cage, then the local points over them.
-    const int stages[3] = {0, stencils.FirstLocalPoint(), stencils.GetNumStencils()};
-    for (int stage = 0; stage < 2; ++stage) {
-        const int first = stages[stage];
-        detail::ompParallelFor(static_cast<std::size_t>(stages[stage + 1] - first), kGrain,
-                           [&](std::size_t begin, std::size_t end) {
-                               detail::evaluateStencilRange<REAL>(
-                                   src + srcDesc.offset, srcDesc.stride, dst + dstDesc.offset, dstDesc.stride,
-                                   srcDesc.length, stencils, first + static_cast<int>(begin),
-                                   first + static_cast<int>(end));
-                           });
-    }
-    // Then the spectral caps, a cap per task.
-    detail::ompParallelFor(static_cast<std::size_t>(stencils.caps.GetNumCaps()), 1, [&](std::size_t begin, std::size_t end) {
-        detail::evaluateSpectralCapRange<REAL>(dst + dstDesc.offset, dstDesc.stride, dstDesc.length, stencils.caps,
-                                               static_cast<int>(begin), static_cast<int>(end));
-    });
-    return true;
+    return detail::evalStencilsInParallel<REAL>(detail::ompParallelFor, src, srcDesc, dst, dstDesc, stencils);
 }
 
 template <class REAL>
@@ -79,15 +57,8 @@ bool OmpEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& src
                                const Osd::PatchCoord* patchCoords, const far::PatchTable& table) {
     REAL* const outputs[6] = {dst, du, dv, duu, duv, dvv};
     const Osd::BufferDescriptor* const descriptors[6] = {&dstDesc, &duDesc, &dvDesc, &duuDesc, &duvDesc, &dvvDesc};
-    detail::PatchEvaluation<REAL> evaluation;
-    if (!detail::preparePatchEvaluation<REAL>(src, srcDesc, outputs, descriptors, numPatchCoords, patchCoords, table,
-                                              evaluation))
-        return false;
-    std::atomic<bool> ok{true};
-    detail::ompParallelFor(static_cast<std::size_t>(numPatchCoords), kGrain, [&](std::size_t begin, std::size_t end) {
-        if (!detail::evaluatePatchRange<REAL>(evaluation, static_cast<int>(begin), static_cast<int>(end))) ok = false;
-    });
-    return ok;
+    return detail::evalPatchesInParallel<REAL>(detail::ompParallelFor, src, srcDesc, outputs, descriptors, numPatchCoords,
+                                               patchCoords, table);
 }
 
 #define OSDG2_INSTANTIATE(REAL)                                                                                \
