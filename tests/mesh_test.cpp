@@ -130,7 +130,9 @@ TEST(MeshShapes, EveryShapeRefinesOrThrowsNamingTheFile) {
             EXPECT_LE(surfaces.worst, 1e-12);
             EXPECT_TRUE(surfaces.finite);
             // Negative control: the neighbouring ptex face's surface is not it.
-            if (table->GetNumPtexFaces() > 1) EXPECT_GT(surfaces.worstOnWrongFace, 1e-6) << surfaces.compared;
+            if (table->GetNumPtexFaces() > 1) {
+                EXPECT_GT(surfaces.worstOnWrongFace, 1e-6) << surfaces.compared;
+            }
             ++compared;
         } catch (const InputError& error) {
             const std::string message = error.what();
