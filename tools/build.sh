@@ -4,7 +4,10 @@
 #   --sanitize:  ASan + UBSan build in build-asan/
 #   --thread:    ThreadSanitizer build in build-tsan/: the CPU libraries and
 #                thread_safety_test only (no Vulkan, viewer, CLI or install)
+#   Prints the build folder as its only line on stdout; the set-up and build
+#   logs go to stderr, so a caller that reads the folder still shows a failure.
 set -euo pipefail
+exec 3>&1 1>&2
 cd "$(dirname "$0")/.."
 bash tools/install-deps.sh
 
@@ -23,4 +26,4 @@ case "${1:-}" in
 esac
 cmake -S . -B "$build_dir" -G Ninja "${options[@]}" >/dev/null
 ninja -C "$build_dir" "${targets[@]}"
-echo "$build_dir"
+echo "$build_dir" >&3

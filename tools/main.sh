@@ -6,5 +6,7 @@
 # caps on the same mesh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash tools/build.sh >/dev/null
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+bash tools/build.sh >/dev/null 2>"$log" || { cat "$log" >&2; echo "main: the build failed (log above)" >&2; exit 1; }
 ./build/bin/osdg2 info --default --continuity

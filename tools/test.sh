@@ -5,7 +5,7 @@
 #   --thread:    the tests labelled tsan, ThreadSanitizer build (build-tsan/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build_dir=$(bash tools/build.sh "$@" | tail -n 1)
+build_dir=$(bash tools/build.sh "$@")
 cd "$build_dir"
 labels=()
 [ "${1:-}" = "--thread" ] && labels=(-L tsan)

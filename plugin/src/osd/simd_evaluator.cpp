@@ -13,8 +13,10 @@
 #include <type_traits>
 
 // One clone per instruction set, chosen when the library is loaded; the
-// kernels below are inlined into each (flatten).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// kernels below are inlined into each (flatten). Not under ThreadSanitizer:
+// GCC instruments the clones' resolver, which the dynamic loader runs before
+// the sanitizer's runtime exists, so the program would crash at load.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #define OSDG2_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), flatten))
 #else
 #define OSDG2_VECTOR_CLONES
