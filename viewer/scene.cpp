@@ -114,7 +114,7 @@ void Scene::initVulkan() {
 Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh)), options_(options) {
     if (options_.samples < 2 || options_.samples > 64) throw std::invalid_argument("tessellation samples must lie in 2..64");
     positions_ = mesh_.positions;
-    std::unique_ptr<far::Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh_);
+    std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh_);
 
     far::PatchTableOptions tableOptions;
     tableOptions.isolationLevel = options_.isolationLevel;
@@ -128,12 +128,12 @@ Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh
         gregory_ = far::PatchTableFactory::Create(*refiner, tableOptions);
     }
 
-    const far::Far::TopologyLevel& base = refiner->GetLevel(0);
+    const OpenSubdiv::Far::TopologyLevel& base = refiner->GetLevel(0);
     for (int v = 0; v < base.GetNumVertices(); ++v) {
         const int valence = base.GetVertexEdges(v).size();
         if (base.IsVertexBoundary(v) || valence == 4 || base.GetVertexFaces(v).size() == 0) continue;
         bool onCrease = base.GetVertexSharpness(v) > 0;
-        for (far::Far::Index e : base.GetVertexEdges(v)) onCrease = onCrease || base.GetEdgeSharpness(e) > 0;
+        for (OpenSubdiv::Far::Index e : base.GetVertexEdges(v)) onCrease = onCrease || base.GetEdgeSharpness(e) > 0;
         extraordinary_.push_back({v, valence, onCrease});
     }
     if (options_.tessellator == Tessellator::Vulkan) initVulkan();

@@ -61,7 +61,7 @@ std::string headerJson(const Surface& surface) {
 void writeBezierJson(std::ostream& out, const Surface& surface, const far::ExportTable& exported) {
     std::vector<Eigen::Vector3d> points(exported.stencils.GetNumStencils());
     if (!points.empty()) {
-        const osd::Osd::BufferDescriptor desc(0, 3, 3);
+        const OpenSubdiv::Osd::BufferDescriptor desc(0, 3, 3);
         osd::CpuEvaluator::EvalStencils<double>(surface.mesh.positions.front().data(), desc, points.front().data(),
                                                 desc, exported.stencils);
     }

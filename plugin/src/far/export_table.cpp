@@ -14,6 +14,8 @@
 
 namespace osdg2::far {
 
+namespace Far = OpenSubdiv::Far;
+
 PtexRange ptexRange(const Far::PatchParam& param) {
     PtexRange range;
     range.face = param.GetFaceId();

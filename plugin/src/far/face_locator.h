@@ -12,6 +12,8 @@
 
 namespace osdg2::far {
 
+namespace Far = OpenSubdiv::Far;
+
 using Index = Far::Index;
 using PtexDomain = PatchTable::FaceDomain;
 

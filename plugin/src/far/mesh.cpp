@@ -24,6 +24,8 @@
 
 namespace osdg2::far {
 
+namespace Far = OpenSubdiv::Far;
+
 namespace {
 
 using OpenSubdiv::Far::TopologyDescriptor;

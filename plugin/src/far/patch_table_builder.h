@@ -20,6 +20,8 @@
 
 namespace osdg2::far {
 
+namespace Far = OpenSubdiv::Far;
+
 // === Steps used by the builder, each in its own file
 
 // patch_table_builder.cpp: the options of Far's table that the caps replace

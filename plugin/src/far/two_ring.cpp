@@ -9,6 +9,8 @@
 
 namespace osdg2::far {
 
+namespace Far = OpenSubdiv::Far;
+
 namespace {
 
 using Index = Far::Index;

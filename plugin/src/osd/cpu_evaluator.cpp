@@ -8,6 +8,8 @@
 
 namespace osdg2::osd {
 
+namespace Osd = OpenSubdiv::Osd;
+
 namespace detail {
 
 template <class REAL>

@@ -15,8 +15,8 @@
 
 namespace osdg2::osd {
 
-LimitReference::LimitReference(const far::Far::TopologyRefiner& refiner, const std::vector<Eigen::Vector3d>& basePositions,
-                               int isolationLevel) {
+LimitReference::LimitReference(const OpenSubdiv::Far::TopologyRefiner& refiner,
+                               const std::vector<Eigen::Vector3d>& basePositions, int isolationLevel) {
     far::PatchTableOptions options;
     options.isolationLevel = isolationLevel;
     options.g2EndCaps = false;
@@ -111,7 +111,7 @@ FairnessReport measureFairness(const far::PatchTable& capTable, const far::Patch
         if (!coverage.covered) continue;
         // The cyclic 2-ring of an interior vertex, else the fans of a
         // boundary or crease vertex that took caps.
-        const far::Far::TopologyLevel& level = capTable.GetRefiner().GetLevel(coverage.level);
+        const OpenSubdiv::Far::TopologyLevel& level = capTable.GetRefiner().GetLevel(coverage.level);
         rings.assign(1, far::TwoRing());
         if (!far::gatherTwoRing(level, coverage.levelVertex, rings[0]).empty() &&
             !far::gatherBoundaryFans(level, coverage.levelVertex, rings).empty())
@@ -140,7 +140,8 @@ FairnessReport measureFairness(const far::PatchTable& capTable, const far::Patch
                     pool.pointOffset,
                     (evaluate(table, points, patch, u, v).position - reference.position(d.ptexFace, u, v)).norm() / diagonal);
                 integrate(table, patch, points, caps);
-                for (far::Far::Index face : ring.around[k]) integrate(table, table.FindPatchOnFace(coverage.level, face), points, neighbours);
+                for (OpenSubdiv::Far::Index face : ring.around[k])
+                    integrate(table, table.FindPatchOnFace(coverage.level, face), points, neighbours);
             }
             const double range = neighbours.kMax - neighbours.kMin;
             const double excess = std::max({0.0, caps.kMax - neighbours.kMax, neighbours.kMin - caps.kMin});

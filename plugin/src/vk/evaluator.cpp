@@ -22,6 +22,7 @@
 namespace osdg2::vk {
 
 namespace Far = OpenSubdiv::Far;
+namespace Osd = OpenSubdiv::Osd;
 
 namespace {
 

@@ -19,7 +19,7 @@ struct PtexRange {
     int face = -1;
     double u0 = 0, v0 = 0, size = 1;
 };
-PtexRange ptexRange(const Far::PatchParam& param);
+PtexRange ptexRange(const OpenSubdiv::Far::PatchParam& param);
 
 // The bicubic Bezier points of a bicubic patch given by its basis:
 // bezier[b] = sum_k M(b, k) cv[k], b = i*4 + j with i the s index, from
@@ -67,6 +67,6 @@ ExportTable buildExportTable(const PatchTable& table);
 struct PtexFaceOrigin {
     int baseFace, corner;
 };
-std::vector<PtexFaceOrigin> ptexFaceOrigins(const Far::TopologyRefiner& refiner);
+std::vector<PtexFaceOrigin> ptexFaceOrigins(const OpenSubdiv::Far::TopologyRefiner& refiner);
 
 }  // namespace osdg2::far

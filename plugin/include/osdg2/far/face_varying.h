@@ -24,7 +24,7 @@ public:
     // values. Linear channels only (Sdc FVAR_LINEAR_ALL, OpenSubdiv's
     // default): std::invalid_argument for others, and when the channels do
     // not match `values`.
-    FaceVaryingTable(const Far::TopologyRefiner& base, const PatchTable& table,
+    FaceVaryingTable(const OpenSubdiv::Far::TopologyRefiner& base, const PatchTable& table,
                      const std::vector<std::vector<Eigen::Vector2d>>& values);
     ~FaceVaryingTable();
 
@@ -39,7 +39,7 @@ public:
 
 private:
     const PatchTable& table_;
-    std::unique_ptr<const Far::PatchTable> farTable_;
+    std::unique_ptr<const OpenSubdiv::Far::PatchTable> farTable_;
     std::vector<std::vector<Eigen::Vector2d>> values_;  // per channel: refined values of every level, then local points
 };
 

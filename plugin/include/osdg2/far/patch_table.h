@@ -18,8 +18,6 @@
 
 namespace osdg2::far {
 
-namespace Far = OpenSubdiv::Far;
-
 class FaceLocator;
 
 enum class PatchKind { Regular, Biseptic, Gregory };
@@ -113,8 +111,8 @@ public:
         int degree;  // 3 (regular, B-spline basis), 7 (biseptic, Bezier), -1 (Gregory basis)
         int firstControlPoint;  // into GetPatchControlPoints()
         int numControlPoints;   // 16, 64 or 20
-        Far::PatchParam param;  // ptex face and sub-domain, as in Far::PatchTable
-        Far::PatchTable::PatchHandle farHandle;  // the OpenSubdiv patch it takes the place of
+        OpenSubdiv::Far::PatchParam param;  // ptex face and sub-domain, as in Far::PatchTable
+        OpenSubdiv::Far::PatchTable::PatchHandle farHandle;  // the OpenSubdiv patch it takes the place of
         // The refined face the patch covers, for the patches on and around the
         // extraordinary vertices the factory examined; -1 elsewhere.
         int level = -1, levelFace = -1;
@@ -158,14 +156,15 @@ public:
 
     // The OpenSubdiv table (Gregory end caps) this one extends; its global
     // patch indices equal this table's.
-    const Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
+    const OpenSubdiv::Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
     // The adaptively refined refiner (needs Options::keepTopology).
-    const Far::TopologyRefiner& GetRefiner() const;
+    const OpenSubdiv::Far::TopologyRefiner& GetRefiner() const;
 
 private:
     friend class PatchTableBuilder;
-    std::unique_ptr<Far::TopologyRefiner> refiner_;  // adaptively refined copy of the caller's base level, or null
-    std::unique_ptr<const Far::PatchTable> farTable_;
+    // Adaptively refined copy of the caller's base level, or null.
+    std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner_;
+    std::unique_ptr<const OpenSubdiv::Far::PatchTable> farTable_;
     std::shared_ptr<const FaceLocator> locator_;
     std::vector<Patch> patches_;
     std::vector<int> controlPointIndices_;
@@ -184,7 +183,8 @@ public:
     // table; the table does not refer to `refiner` afterwards.
     // Throws std::invalid_argument for the Proxy variant, std::runtime_error
     // when OpenSubdiv cannot build a patch table.
-    static std::unique_ptr<PatchTable> Create(const Far::TopologyRefiner& refiner, Options options = Options());
+    static std::unique_ptr<PatchTable> Create(const OpenSubdiv::Far::TopologyRefiner& refiner,
+                                              Options options = Options());
 };
 
 // The 2-ring of a vertex at one refinement level in CapStencil's labels (or,
@@ -193,20 +193,21 @@ public:
 struct TwoRing {
     int valence = 0;  // sectors: n around an interior vertex, k in a fan
     bool fan = false;  // a boundary or crease fan
-    std::vector<Far::Index> points;               // 6n+1 (fan: 6k+3) level vertices in column order
-    std::vector<Far::Index> faces;                // F_k = [a00, a^k_10, a^k_11, a^k_01]
+    std::vector<OpenSubdiv::Far::Index> points;               // 6n+1 (fan: 6k+3) level vertices in column order
+    std::vector<OpenSubdiv::Far::Index> faces;                // F_k = [a00, a^k_10, a^k_11, a^k_01]
     std::vector<int> corners;                     // local index of a00 in F_k
-    std::vector<std::array<Far::Index, 3>> around;  // faces across u = 1, across v = 1, at the corner (1,1)
+    std::vector<std::array<OpenSubdiv::Far::Index, 3>> around;  // faces across u = 1, across v = 1, at the corner (1,1)
 };
 // Gathers it, or returns why it cannot (non-quad faces, incomplete or
 // non-grid 2-ring); an empty string on success.
-std::string gatherTwoRing(const Far::TopologyLevel& level, Far::Index vertex, TwoRing& ring);
+std::string gatherTwoRing(const OpenSubdiv::Far::TopologyLevel& level, OpenSubdiv::Far::Index vertex, TwoRing& ring);
 // The edges at the vertex that split its faces into fans: boundary edges and
 // infinitely sharp ones.
-int countDividingEdges(const Far::TopologyLevel& level, Far::Index vertex);
+int countDividingEdges(const OpenSubdiv::Far::TopologyLevel& level, OpenSubdiv::Far::Index vertex);
 // The fans of a vertex with dividing edges (boundary_cap_stencil.h's layout:
 // each starts after a dividing edge and ends at the next), or why not.
-std::string gatherBoundaryFans(const Far::TopologyLevel& level, Far::Index vertex, std::vector<TwoRing>& fans);
+std::string gatherBoundaryFans(const OpenSubdiv::Far::TopologyLevel& level, OpenSubdiv::Far::Index vertex,
+                               std::vector<TwoRing>& fans);
 
 // Far::PatchMap over a PatchTable: the patch containing ptex coordinates.
 class PatchMap {
@@ -214,12 +215,12 @@ public:
     explicit PatchMap(const PatchTable& table) : map_(table.GetFarPatchTable()) {}
     // Patch index containing (u, v) of ptex face `ptexFace`, or -1.
     int FindPatch(int ptexFace, double u, double v) const {
-        const Far::PatchMap::Handle* handle = map_.FindPatch(ptexFace, u, v);
+        const OpenSubdiv::Far::PatchMap::Handle* handle = map_.FindPatch(ptexFace, u, v);
         return handle ? handle->patchIndex : -1;
     }
 
 private:
-    Far::PatchMap map_;
+    OpenSubdiv::Far::PatchMap map_;
 };
 
 }  // namespace osdg2::far

@@ -14,7 +14,10 @@
 
 namespace osdg2::osd {
 
-namespace Osd = OpenSubdiv::Osd;
+// OpenSubdiv's buffer layout and patch coordinate, by the names an Osd program
+// uses (the same types).
+using OpenSubdiv::Osd::BufferDescriptor;
+using OpenSubdiv::Osd::PatchCoord;
 
 class CpuEvaluator {
 public:
@@ -23,8 +26,8 @@ public:
     // below stencils.FirstLocalPoint(); then the local points from those, in
     // dst. Returns false on mismatched descriptors.
     template <class REAL>
-    static bool EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
-                             const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils);
+    static bool EvalStencils(const REAL* src, const BufferDescriptor& srcDesc, REAL* dst,
+                             const BufferDescriptor& dstDesc, const far::StencilTable& stencils);
 
     // Limit values at patch coordinates. `src` holds every control point of
     // the table (EvalStencils output). Derivative outputs may be null; their
@@ -32,12 +35,12 @@ public:
     // handle.patchIndex is the osdg2 patch index, (s, t) ptex coordinates as
     // returned by far::PatchMap.
     template <class REAL>
-    static bool EvalPatches(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
-                            const Osd::BufferDescriptor& dstDesc, REAL* du, const Osd::BufferDescriptor& duDesc,
-                            REAL* dv, const Osd::BufferDescriptor& dvDesc, REAL* duu,
-                            const Osd::BufferDescriptor& duuDesc, REAL* duv, const Osd::BufferDescriptor& duvDesc,
-                            REAL* dvv, const Osd::BufferDescriptor& dvvDesc, int numPatchCoords,
-                            const Osd::PatchCoord* patchCoords, const far::PatchTable& table);
+    static bool EvalPatches(const REAL* src, const BufferDescriptor& srcDesc, REAL* dst,
+                            const BufferDescriptor& dstDesc, REAL* du, const BufferDescriptor& duDesc,
+                            REAL* dv, const BufferDescriptor& dvDesc, REAL* duu,
+                            const BufferDescriptor& duuDesc, REAL* duv, const BufferDescriptor& duvDesc,
+                            REAL* dvv, const BufferDescriptor& dvvDesc, int numPatchCoords,
+                            const PatchCoord* patchCoords, const far::PatchTable& table);
 };
 
 // Position and derivatives at one point of a surface (double).

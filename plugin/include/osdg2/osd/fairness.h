@@ -34,7 +34,7 @@ struct FairnessReport {
 // isolation level, where its Gregory end caps are 2^-level of a base face.
 class LimitReference {
 public:
-    LimitReference(const far::Far::TopologyRefiner& refiner, const std::vector<Eigen::Vector3d>& basePositions,
+    LimitReference(const OpenSubdiv::Far::TopologyRefiner& refiner, const std::vector<Eigen::Vector3d>& basePositions,
                    int isolationLevel = 8);
     // Closest point on the limit surface to `point`, starting from ptex
     // coordinates (face, u, v) (Gauss-Newton within the ptex face).

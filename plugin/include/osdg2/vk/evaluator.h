@@ -25,8 +25,6 @@
 
 namespace osdg2::vk {
 
-namespace Osd = OpenSubdiv::Osd;
-
 // One output sample, the shaders' record layout (shaders/patch_eval.glsl):
 // derivatives with respect to the ptex face's (u, v); normal du x dv
 // normalized; H, K with respect to that normal; principal curvatures
@@ -85,7 +83,7 @@ public:
     // far::PatchMap. Needs EvalStencils first. Throws std::invalid_argument for
     // a patch index out of range. Dispatched in chunks whose buffers fit the
     // device's storage buffer range. Returns the device seconds.
-    double EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results);
+    double EvalPatches(const OpenSubdiv::Osd::PatchCoord* coords, int numCoords, PointRecord* results);
 
     // Evaluates osd::tessellationPattern(table, samples) (built once per N and
     // kept, with its samples on the device, until another N is asked for),
