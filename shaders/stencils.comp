@@ -2,7 +2,7 @@
 // control point c is base vertex c for the first numCopies stencils (the
 // table's identity rows, copied), else sum_k weights[k] * base[indices[k]],
 // k over row r = c - numCopies, [offsets[r], offsets[r] + sizes[r]): the flat
-// rows after the identity ones (VkEvaluator uploads only those).
+// rows after the identity ones (vk::Evaluator uploads only those).
 //
 // Every control point is written as a pair (hi, lo), x = hi + lo, so that
 // the difference of two nearby control points (patch_eval.glsl evaluates a
@@ -15,7 +15,7 @@
 // Double (OSDG2_DOUBLE): the sum in double, hi + lo = first + sum by
 // two-sum. Float: base positions arrive as float-float pairs with hi on a
 // common grid (so that differences of hi are exact, see
-// VkEvaluator::EvalStencils), weights as float-float pairs, and the sum is
+// Evaluator::EvalStencils), weights as float-float pairs, and the sum is
 // taken with error-free transformations (Knuth's two-sum, Dekker's
 // two-product: not fma, which lavapipe does not fuse): about 44 bits.
 // `precise` stops the compiler from contracting or reassociating the

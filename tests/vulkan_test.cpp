@@ -212,7 +212,7 @@ std::array<Errors, kNumCategories> deviceErrors(const std::shared_ptr<vk::Contex
                                                  const std::string& label, std::array<int, kNumCategories>& counts) {
     const far::PatchTable& table = *built.table;
     const double diagonal = diagonalOf(built.mesh.positions);
-    vk::VkEvaluator evaluator(ctx, table, precision);
+    vk::Evaluator evaluator(ctx, table, precision);
     evaluator.EvalStencils(built.mesh.positions);
     std::vector<vk::PointRecord> records(coords.size());
     evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
@@ -278,7 +278,7 @@ TEST(VulkanEval, GregoryPatchesMatchCpu) {
         const Built built = build(name, options);
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
-        vk::VkEvaluator evaluator(ctx, table);
+        vk::Evaluator evaluator(ctx, table);
         evaluator.EvalStencils(built.mesh.positions);
         Reference reference(table, built.mesh.positions);
         std::mt19937 generator(5);
@@ -313,7 +313,7 @@ TEST(VulkanEval, StencilsFollowTheCage) {
     REQUIRE_VULKAN(ctx);
     Built built = build("catmark_pole8");
     const far::PatchTable& table = *built.table;
-    vk::VkEvaluator evaluator(ctx, table);
+    vk::Evaluator evaluator(ctx, table);
     evaluator.EvalStencils(built.mesh.positions);
     for (Eigen::Vector3d& p : built.mesh.positions) p = 2.0 * p + Eigen::Vector3d(10, -3, 1);
     evaluator.EvalStencils(built.mesh.positions);
@@ -384,7 +384,7 @@ double vulkanCurvatureGap(const std::shared_ptr<vk::Context>& ctx, const Built& 
             add(edge.patchB, edge.b[s]);
         }
     *numEdges = static_cast<int>(coords.size() / (2 * kSamples));
-    vk::VkEvaluator evaluator(ctx, table, precision);
+    vk::Evaluator evaluator(ctx, table, precision);
     evaluator.EvalStencils(built.mesh.positions);
     std::vector<vk::PointRecord> records(coords.size());
     evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
@@ -478,7 +478,7 @@ TEST(VulkanTessellation, MatchesCpuAndIsWatertight) {
         const bool closed = std::string(name) != "catmark_car";
         for (const vk::Precision precision : {vk::Precision::Automatic, vk::Precision::Float}) {
             constexpr int kSamples = 5;
-            vk::VkEvaluator evaluator(ctx, table, precision);
+            vk::Evaluator evaluator(ctx, table, precision);
             evaluator.EvalStencils(built.mesh.positions);
             vk::Tessellation gpu;
             evaluator.Tessellate(kSamples, gpu);
@@ -526,7 +526,7 @@ TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
     const Built built = build("catmark_cube");
     const far::PatchTable& table = *built.table;
     constexpr int kSamples = 120;  // 96 patches x 14400 samples = 1.38 M
-    vk::VkEvaluator evaluator(ctx, table);
+    vk::Evaluator evaluator(ctx, table);
     evaluator.EvalStencils(built.mesh.positions);
     vk::Tessellation gpu;
     evaluator.Tessellate(kSamples, gpu);

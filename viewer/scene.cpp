@@ -107,8 +107,8 @@ void Scene::initVulkan() {
         options_.tessellator = Tessellator::Cpu;
         return;
     }
-    evaluators_[0] = std::make_unique<vk::VkEvaluator>(compute_, *g2_);
-    if (gregory_) evaluators_[1] = std::make_unique<vk::VkEvaluator>(compute_, *gregory_);
+    evaluators_[0] = std::make_unique<vk::Evaluator>(compute_, *g2_);
+    if (gregory_) evaluators_[1] = std::make_unique<vk::Evaluator>(compute_, *gregory_);
 }
 
 Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh)), options_(options) {

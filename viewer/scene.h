@@ -2,7 +2,7 @@
 // G2 end caps and OpenSubdiv's Gregory end caps at the same level), their
 // tessellations (osd::tessellationPattern, watertight) as vertex arrays, the
 // cage lines and the extraordinary-vertex markers. The tessellation runs on
-// Vulkan compute (vk::VkEvaluator, its own compute context, separate from the
+// Vulkan compute (vk::Evaluator, its own compute context, separate from the
 // renderer's graphics device, read back into these arrays) or on the CPU
 // (osd::tessellate), the fallback when there is no Vulkan.
 #pragma once
@@ -14,7 +14,7 @@
 
 namespace osdg2::vk {
 class Context;
-class VkEvaluator;
+class Evaluator;
 }  // namespace osdg2::vk
 namespace osdg2::osd {
 struct TessellationPattern;
@@ -124,7 +124,7 @@ private:
     std::vector<Eigen::Vector3d> positions_;
     std::unique_ptr<far::PatchTable> g2_, gregory_;
     std::shared_ptr<vk::Context> compute_;
-    std::array<std::unique_ptr<vk::VkEvaluator>, 2> evaluators_;
+    std::array<std::unique_ptr<vk::Evaluator>, 2> evaluators_;
     std::array<TriangleMesh, 2> surfaces_;
     // The tessellation pattern of each surface (osd::tessellationPattern): the
     // (patch, s, t) of every vertex.

@@ -177,7 +177,7 @@ void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int 
     for (const vk::Precision precision : {vk::Precision::Float, vk::Precision::Double}) {
         if (precision == vk::Precision::Double && !context->supportsFloat64()) continue;
         start = std::chrono::steady_clock::now();
-        vk::VkEvaluator evaluator(context, *table, precision);
+        vk::Evaluator evaluator(context, *table, precision);
         evaluator.EvalStencils(mesh.positions);  // first use compiles the shaders (llvmpipe: at first dispatch)
         std::vector<vk::PointRecord> records(numPoints);
         evaluator.EvalPatches(coords.data(), std::min(numPoints, 64), records.data());

@@ -76,7 +76,7 @@ int evalOnVulkan(const Surface& surface, const std::vector<EvalPoint>& points, c
     const far::PatchTable& table = *surface.table;
     std::vector<vk::PointRecord> records(points.size());
     try {
-        vk::VkEvaluator evaluator(vk::Context::create(), table);
+        vk::Evaluator evaluator(vk::Context::create(), table);
         std::vector<Osd::PatchCoord> coords(points.size());
         for (std::size_t p = 0; p < points.size(); ++p) {
             coords[p].handle.patchIndex = patches[p];

@@ -1,7 +1,7 @@
 // osdg2 tessellate: every patch sampled on an N x N grid of its own (s, t),
 // plus the midpoints of its edges to finer neighbours (osd::tessellationPattern,
 // watertight), evaluated by osd::tessellateVertices on the CPU (one thread,
-// or OpenMP or oneTBB threads: the same values) or vk::VkEvaluator::Tessellate
+// or OpenMP or oneTBB threads: the same values) or vk::Evaluator::Tessellate
 // on Vulkan, written as OBJ (positions, UVs, normals), binary PLY (positions,
 // normals, H, K, k1, k2) or glTF 2.0 (.glb/.gltf: positions, normals, UVs,
 // _MEAN_CURVATURE, _GAUSSIAN_CURVATURE).
@@ -106,13 +106,13 @@ bool addTextureCoordinates(const Surface& surface, const std::vector<osd::Tessel
     return true;
 }
 #if OSDG2_VULKAN
-// vk::VkEvaluator::Tessellate; 3 (after one line) without a Vulkan device, else 0.
+// vk::Evaluator::Tessellate; 3 (after one line) without a Vulkan device, else 0.
 int tessellateOnVulkan(const Surface& surface, int samples, std::vector<OutputVertex>& vertices,
                        std::vector<std::uint32_t>& indices, std::vector<osd::TessellationSample>& tessellationSamples) {
     const far::PatchTable& table = *surface.table;
     vk::Tessellation tessellation;
     try {
-        vk::VkEvaluator evaluator(vk::Context::create(), table);
+        vk::Evaluator evaluator(vk::Context::create(), table);
         evaluator.EvalStencils(surface.mesh.positions);
         evaluator.Tessellate(samples, tessellation);
     } catch (const vk::Unavailable& error) {

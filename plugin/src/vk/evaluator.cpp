@@ -48,8 +48,8 @@ std::unique_ptr<Buffer> upload(const std::shared_ptr<Context>& context, const st
 
 // Rows [begin, end) of `stencils`: the span of their entries, offsets from
 // its start, every index checked against `indexLimit`.
-VkEvaluator::StencilRows VkEvaluator::uploadRows(const far::StencilTable& stencils, int begin, int end,
-                                                 int indexLimit, bool useDouble, const char* what) const {
+Evaluator::StencilRows Evaluator::uploadRows(const far::StencilTable& stencils, int begin, int end,
+                                             int indexLimit, bool useDouble, const char* what) const {
     StencilRows out;
     out.count = end - begin;
     const std::size_t rows = static_cast<std::size_t>(out.count);
@@ -58,7 +58,7 @@ VkEvaluator::StencilRows VkEvaluator::uploadRows(const far::StencilTable& stenci
         const std::size_t first = static_cast<std::size_t>(stencils.offsets[r]);
         const std::size_t last = first + static_cast<std::size_t>(stencils.sizes[r]);
         if (stencils.offsets[r] < 0 || stencils.sizes[r] < 0 || last > stencils.indices.size())
-            throw std::invalid_argument("VkEvaluator: " + std::string(what) + " " + std::to_string(r) +
+            throw std::invalid_argument("vk::Evaluator: " + std::string(what) + " " + std::to_string(r) +
                                         " out of its table");
         firstEntry = std::min(firstEntry, first);
         lastEntry = std::max(lastEntry, last);
@@ -69,7 +69,7 @@ VkEvaluator::StencilRows VkEvaluator::uploadRows(const far::StencilTable& stenci
     for (std::size_t r = 0; r < rows; ++r) offsets[r] = stencils.offsets[begin + r] - static_cast<int>(firstEntry);
     for (std::size_t k = firstEntry; k < lastEntry; ++k)
         if (stencils.indices[k] < 0 || stencils.indices[k] >= indexLimit)
-            throw std::invalid_argument("VkEvaluator: " + std::string(what) + " entry on point " +
+            throw std::invalid_argument("vk::Evaluator: " + std::string(what) + " entry on point " +
                                         std::to_string(stencils.indices[k]) + " out of range");
     // Buffers need at least one element.
     const int none = 0;
@@ -128,7 +128,7 @@ const char* precisionName(Precision precision) {
     return "?";
 }
 
-VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& table, Precision precision)
+Evaluator::Evaluator(std::shared_ptr<Context> context, const far::PatchTable& table, Precision precision)
     : context_(std::move(context)), table_(&table) {
     if (precision == Precision::Double && !context_->supportsFloat64())
         throw Error("vulkan: " + context_->deviceName() + " has no shaderFloat64 (use float precision)");
@@ -142,7 +142,7 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
     numCopies_ = stencils.numCopies;
     firstLocalPoint_ = stencils.FirstLocalPoint();
     if (numCopies_ < 0 || numCopies_ > firstLocalPoint_ || firstLocalPoint_ < 0)
-        throw std::invalid_argument("VkEvaluator: inconsistent stencil table stages");
+        throw std::invalid_argument("vk::Evaluator: inconsistent stencil table stages");
     // The rows after the identity ones (copied by the shader) over base
     // vertices, then the local points over the control points before them.
     stages_[0] = uploadRows(stencils, numCopies_, firstLocalPoint_, numBaseVertices_, useDouble, "stencil");
@@ -169,7 +169,7 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
         numEntries = std::max(numEntries, table.GetPatch(p).firstControlPoint + table.GetPatch(p).numControlPoints);
     for (int k = 0; k < numEntries; ++k)
         if (table.GetPatchControlPoints()[k] < 0 || table.GetPatchControlPoints()[k] >= numControlPoints_)
-            throw std::invalid_argument("VkEvaluator: control point index " +
+            throw std::invalid_argument("vk::Evaluator: control point index " +
                                         std::to_string(table.GetPatchControlPoints()[k]) + " out of range");
     patches_ = upload(context_, patchWords, "patch");
     ranges_ = upload(context_, ranges, "patch range");
@@ -196,9 +196,9 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
 #undef OSDG2_PIPELINE
 }
 
-VkEvaluator::~VkEvaluator() = default;
+Evaluator::~Evaluator() = default;
 
-Buffer& VkEvaluator::scratch(std::unique_ptr<Buffer>& buffer, std::size_t bytes) {
+Buffer& Evaluator::scratch(std::unique_ptr<Buffer>& buffer, std::size_t bytes) {
     if (!buffer || buffer->size() < bytes) {
         buffer.reset();
         buffer = std::make_unique<Buffer>(context_, bytes);
@@ -206,13 +206,13 @@ Buffer& VkEvaluator::scratch(std::unique_ptr<Buffer>& buffer, std::size_t bytes)
     return *buffer;
 }
 
-void VkEvaluator::requireControlPoints() const {
-    if (!haveControlPoints_) throw std::logic_error("VkEvaluator: EvalStencils must run before evaluation");
+void Evaluator::requireControlPoints() const {
+    if (!haveControlPoints_) throw std::logic_error("vk::Evaluator: EvalStencils must run before evaluation");
 }
 
-double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositions) {
+double Evaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositions) {
     if (static_cast<int>(basePositions.size()) != numBaseVertices_)
-        throw std::invalid_argument("VkEvaluator::EvalStencils: " + std::to_string(basePositions.size()) +
+        throw std::invalid_argument("vk::Evaluator::EvalStencils: " + std::to_string(basePositions.size()) +
                                     " base positions, the table has " + std::to_string(numBaseVertices_));
     if (precision_ == Precision::Double) {
         double* positions = static_cast<double*>(basePositions_->data());
@@ -256,11 +256,11 @@ double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositio
     return seconds;
 }
 
-double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results) {
+double Evaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results) {
     requireControlPoints();
     for (int i = 0; i < numCoords; ++i)
         if (coords[i].handle.patchIndex < 0 || coords[i].handle.patchIndex >= numPatches_)
-            throw std::invalid_argument("VkEvaluator::EvalPatches: patch index " +
+            throw std::invalid_argument("vk::Evaluator::EvalPatches: patch index " +
                                         std::to_string(coords[i].handle.patchIndex) + " out of range");
     // Chunks that fit the device's storage buffer range.
     const std::size_t recordBytes = sizeof(PointRecord);
@@ -287,9 +287,9 @@ double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, Po
     return seconds;
 }
 
-double VkEvaluator::Tessellate(int samples, Tessellation& out) {
+double Evaluator::Tessellate(int samples, Tessellation& out) {
     requireControlPoints();
-    if (samples < 2 || samples > 1024) throw std::invalid_argument("VkEvaluator::Tessellate: samples must lie in 2..1024");
+    if (samples < 2 || samples > 1024) throw std::invalid_argument("vk::Evaluator::Tessellate: samples must lie in 2..1024");
     if (!pattern_ || pattern_->samples != samples) {
         // A new N: the pattern on the CPU, its samples on the device in
         // chunks whose records and samples fit the storage buffer range.

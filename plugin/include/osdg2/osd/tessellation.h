@@ -2,7 +2,7 @@
 // with its triangles for every back end (tessellationPattern), evaluated on
 // the CPU in double here (tessellate, tessellateVertices: each patch's grid
 // by tensor products; tessellatePerPoint: every vertex on its own, the
-// reference) and on the device by vk::VkEvaluator::Tessellate, and by
+// reference) and on the device by vk::Evaluator::Tessellate, and by
 // `osdg2 tessellate`.
 //
 // Watertight at T-junctions: where a patch borders patches one level finer
@@ -84,7 +84,7 @@ enum class CpuThreads { Serial, Omp, Tbb };
 // pattern's parameters computed once per call (the boundary rule of regular
 // patches applied to C); its transition midpoints and Gregory patches are
 // evaluated point by point. Equal to tessellatePerPoint to rounding
-// (tests/tessellation_test.cpp). The reference for vk::VkEvaluator::Tessellate.
+// (tests/tessellation_test.cpp). The reference for vk::Evaluator::Tessellate.
 // Throws std::invalid_argument when the pattern is not the table's.
 CpuTessellation tessellate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
                            std::shared_ptr<const TessellationPattern> pattern, CpuThreads threads = CpuThreads::Serial);

@@ -59,7 +59,7 @@ enum class Precision {
 };
 const char* precisionName(Precision precision);  // "automatic", "float", "double"
 
-class VkEvaluator {
+class Evaluator {
 public:
     // Uploads the flat tables of `table` as they are (the control point
     // stencil table without its identity rows, the patches' control point
@@ -69,9 +69,9 @@ public:
     // when the device cannot hold a table (a buffer over its
     // maxStorageBufferRange, out of memory), std::invalid_argument for a
     // control point index out of range.
-    VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& table,
-                Precision precision = Precision::Automatic);
-    ~VkEvaluator();
+    Evaluator(std::shared_ptr<Context> context, const far::PatchTable& table,
+              Precision precision = Precision::Automatic);
+    ~Evaluator();
 
     // Control points from base positions (the stencil table's
     // numBaseVertices of them, else std::invalid_argument). Returns the
