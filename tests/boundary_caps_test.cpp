@@ -29,7 +29,7 @@ Built withTopology(far::Mesh mesh, far::PatchTableOptions options = {}) {
 
 int countKind(const far::PatchTable& table, far::PatchKind kind) {
     int total = 0;
-    for (int p = 0; p < table.GetNumPatches(); ++p) total += table.GetPatch(p).kind == kind;
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) total += table.GetPatch(p).kind == kind;
     return total;
 }
 

@@ -22,7 +22,7 @@ struct Built {
 inline Built build(far::Mesh mesh, far::PatchTableOptions options = {}) {
     Built built;
     built.mesh = std::move(mesh);
-    built.table = far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh), options);
+    built.table.reset(far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh), options));
     return built;
 }
 

@@ -22,7 +22,7 @@ struct Built {
 Built build(far::Mesh mesh) {
     Built built;
     built.mesh = std::move(mesh);
-    built.table = far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh));
+    built.table.reset(far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh)));
     return built;
 }
 
@@ -41,7 +41,7 @@ TEST_P(CageUpdate, StencilsOnMovedVerticesEqualRebuilding) {
     const Built original = build(far::readObj(std::string(OSDG2_MESH_DIR) + "/" + GetParam() + ".obj"));
     ASSERT_TRUE(original.table);
     int biseptic = 0;
-    for (int p = 0; p < original.table->GetNumPatches(); ++p)
+    for (int p = 0; p < original.table->GetNumPatchesTotal(); ++p)
         biseptic += original.table->GetPatch(p).kind == far::PatchKind::Biseptic;
     ASSERT_GT(biseptic, 0) << "the shape should exercise the G2 caps";
 
@@ -56,7 +56,7 @@ TEST_P(CageUpdate, StencilsOnMovedVerticesEqualRebuilding) {
     const Built rebuilt = build(moved);
     const std::vector<Eigen::Vector3d> fresh = osd::controlPoints(*rebuilt.table, moved.positions);
     ASSERT_EQ(rebuilt.table->GetNumControlPoints(), original.table->GetNumControlPoints());
-    ASSERT_EQ(rebuilt.table->GetNumPatches(), original.table->GetNumPatches());
+    ASSERT_EQ(rebuilt.table->GetNumPatchesTotal(), original.table->GetNumPatchesTotal());
     ASSERT_EQ(updated.size(), fresh.size());
     double worst = 0;
     for (std::size_t i = 0; i < updated.size(); ++i) worst = std::max(worst, (updated[i] - fresh[i]).norm());
@@ -70,9 +70,11 @@ TEST_P(CageUpdate, StencilsOnMovedVerticesEqualRebuilding) {
     for (int sample = 0; sample < 2000; ++sample) {
         const int f = face(random);
         const double u = parameter(random), v = parameter(random);
-        const int patch = originalMap.FindPatch(f, u, v);
-        ASSERT_GE(patch, 0);
-        ASSERT_EQ(rebuiltMap.FindPatch(f, u, v), patch);
+        const far::PatchMap::Handle* originalHandle = originalMap.FindPatch(f, u, v);
+        const far::PatchMap::Handle* rebuiltHandle = rebuiltMap.FindPatch(f, u, v);
+        ASSERT_TRUE(originalHandle && rebuiltHandle);
+        const int patch = originalHandle->patchIndex;
+        ASSERT_EQ(rebuiltHandle->patchIndex, patch);
         onBiseptic += original.table->GetPatch(patch).kind == far::PatchKind::Biseptic;
         const osd::LimitSample a = osd::evaluate(*original.table, updated, patch, u, v);
         const osd::LimitSample b = osd::evaluate(*rebuilt.table, fresh, patch, u, v);

@@ -174,7 +174,7 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
         SCOPED_TRACE(shape + " " + backend);
         const bool threaded = backend != "cpu";
         const far::Mesh mesh = far::readObj(meshPath(shape));
-        const auto table = far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh));
+        const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh)));
         const auto controlPoints = osd::controlPoints(*table, mesh.positions);
         const far::PatchMap map(*table);
         std::mt19937 random(3);
@@ -250,7 +250,7 @@ TEST(TessellateCommand, CpuBackendsWriteTheSameFile) {
     EXPECT_EQ(files["cpu"], files["omp"]);
     EXPECT_EQ(files["cpu"], files["tbb"]);
     const far::Mesh cage = far::readObj(mesh);
-    const auto table = far::PatchTableFactory::Create(*far::createTopologyRefiner(cage));
+    const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*far::createTopologyRefiner(cage)));
     const osd::CpuTessellation reference = osd::tessellate(*table, cage.positions, 3);
     const std::string& ply = files["cpu"];
     const std::size_t header = ply.find("end_header\n") + 11;

@@ -49,8 +49,8 @@ std::vector<Osd::PatchCoord> pointsOn(const far::PatchTable& table, int perPatch
     std::mt19937 random(17);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
     std::vector<Osd::PatchCoord> coords;
-    const int stride = std::max(1, table.GetNumPatches() / 8000);
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    const int stride = std::max(1, table.GetNumPatchesTotal() / 8000);
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         const far::PatchTable::Patch& patch = table.GetPatch(p);
         if (patch.kind == far::PatchKind::Regular && !patch.param.GetBoundary() && p % stride != 0) continue;
         const OpenSubdiv::Far::PatchParam& param = patch.param;
@@ -231,7 +231,7 @@ TEST(SimdEvaluator, OtherLengthsAndBadInput) {
     EXPECT_FALSE(osd::SimdEvaluator::EvalPatches<double>(points3.data(), desc3, simd.data(), desc4, nullptr, none,
                                                          nullptr, none, nullptr, none, nullptr, none, nullptr, none,
                                                          static_cast<int>(coords.size()), coords.data(), table));
-    coords[1000].handle.patchIndex = table.GetNumPatches();
+    coords[1000].handle.patchIndex = table.GetNumPatchesTotal();
     for (const bool threaded : {false, true}) {
         const auto eval = threaded ? osd::OmpEvaluator::EvalPatches<double> : osd::SimdEvaluator::EvalPatches<double>;
         EXPECT_FALSE(eval(points3.data(), desc3, simd.data(), desc3, nullptr, none, nullptr, none, nullptr, none,

@@ -130,7 +130,7 @@ Worst compareEverywhere(const Reference& reference, const osdg2_export::Table& t
     const std::vector<double> points = table.controlPoints(reference.base);
     std::mt19937 random(7);
     Worst worst;
-    for (int p = 0; p < reference.table().GetNumPatches(); ++p) {
+    for (int p = 0; p < reference.table().GetNumPatchesTotal(); ++p) {
         const bool derivatives = reference.table().GetPatch(p).kind != far::PatchKind::Gregory;
         for (int sample = 0; sample < 3; ++sample) {
             const auto [u, v] = reference.randomPoint(p, random);
@@ -151,9 +151,9 @@ TEST(ExportCommand, StencilFilesReadBackToTheSameSurface) {
             SCOPED_TRACE(shape + extension + " " + options);
             const osdg2_export::Table table = exportAndRead(shape, options, extension);
             ASSERT_TRUE(table.doublePrecision);
-            ASSERT_EQ(static_cast<int>(table.patches.size()), reference.table().GetNumPatches());
+            ASSERT_EQ(static_cast<int>(table.patches.size()), reference.table().GetNumPatchesTotal());
             EXPECT_EQ(table.numBaseVertices, static_cast<int>(reference.built.mesh.positions.size()));
-            for (int p = 0; p < reference.table().GetNumPatches(); ++p) {
+            for (int p = 0; p < reference.table().GetNumPatchesTotal(); ++p) {
                 const far::PatchTable::Patch& patch = reference.table().GetPatch(p);
                 ASSERT_EQ(static_cast<int>(table.patches[p].kind), static_cast<int>(patch.kind));
                 ASSERT_EQ(table.patches[p].face, patch.param.GetFaceId());
@@ -352,10 +352,10 @@ TEST(ExportCommand, BezierJsonEvaluatesToTheSameSurface) {
         ASSERT_EQ(runTool("export " + meshPath(shape) + levelArgument(shape) + " --bezier " + path).exitCode, 0);
         const test::Json json = test::parseJson(readFile(path));
         const test::Json& patches = json["patches"];
-        ASSERT_EQ(static_cast<int>(patches.size()), reference.table().GetNumPatches());
+        ASSERT_EQ(static_cast<int>(patches.size()), reference.table().GetNumPatchesTotal());
         std::mt19937 random(11);
         double worst = 0;
-        for (int p = 0; p < reference.table().GetNumPatches(); ++p) {
+        for (int p = 0; p < reference.table().GetNumPatchesTotal(); ++p) {
             const test::Json& entry = patches[p];
             const far::PatchTable::Patch& patch = reference.table().GetPatch(p);
             ASSERT_EQ(entry["kind"].string, far::patchKindName(patch.kind));
@@ -394,7 +394,7 @@ TEST(ExportCommand, BezierJsonEvaluatesToTheSameSurface) {
 TEST(ExportTable, RegularToBezierReproducesBoundaryPatches) {
     const Reference reference("catmark_edgecorner");
     int boundary = 0;
-    for (int p = 0; p < reference.table().GetNumPatches(); ++p) {
+    for (int p = 0; p < reference.table().GetNumPatchesTotal(); ++p) {
         const far::PatchTable::Patch& patch = reference.table().GetPatch(p);
         if (patch.kind != far::PatchKind::Regular) continue;
         boundary += patch.param.GetBoundary() != 0;

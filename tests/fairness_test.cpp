@@ -23,13 +23,13 @@ Comparison compare(const std::string& name) {
     far::PatchTableOptions options;
     options.variant = stencil::Variant::FairLimit;
     options.keepTopology = true;  // measureFairness walks the refined faces
-    const auto fairLimit = far::PatchTableFactory::Create(*refiner, options);
+    const std::unique_ptr<far::PatchTable> fairLimit(far::PatchTableFactory::Create(*refiner, options));
     options.variant = stencil::Variant::Loop04;
     options.isolationLevel = fairLimit->GetIsolationLevel();
     options.secondaryLevel = fairLimit->GetSecondaryLevel();
-    const auto loop04 = far::PatchTableFactory::Create(*refiner, options);
+    const std::unique_ptr<far::PatchTable> loop04(far::PatchTableFactory::Create(*refiner, options));
     options.g2EndCaps = false;
-    const auto gregory = far::PatchTableFactory::Create(*refiner, options);
+    const std::unique_ptr<far::PatchTable> gregory(far::PatchTableFactory::Create(*refiner, options));
     const osd::LimitReference reference(*refiner, mesh.positions);
     Comparison c;
     c.fairLimit = osd::measureFairness(*fairLimit, *fairLimit, mesh.positions, reference, "fair-limit");

@@ -84,10 +84,10 @@ TEST(MeshShapes, EveryShapeRefinesOrThrowsNamingTheFile) {
             EXPECT_GT(refiner->GetLevel(2).GetNumFaces(), refiner->GetLevel(0).GetNumFaces());
             // The G2 patch table builds on every shape that reads (fallbacks
             // where the caps do not apply) and evaluates to finite points.
-            const auto table = osdg2::far::PatchTableFactory::Create(*osdg2::far::createTopologyRefiner(mesh));
-            ASSERT_GT(table->GetNumPatches(), 0);
+            const std::unique_ptr<osdg2::far::PatchTable> table(osdg2::far::PatchTableFactory::Create(*osdg2::far::createTopologyRefiner(mesh)));
+            ASSERT_GT(table->GetNumPatchesTotal(), 0);
             const auto points = osdg2::osd::controlPoints(*table, mesh.positions);
-            for (int p = 0; p < table->GetNumPatches(); p += std::max(1, table->GetNumPatches() / 50)) {
+            for (int p = 0; p < table->GetNumPatchesTotal(); p += std::max(1, table->GetNumPatchesTotal() / 50)) {
                 double u = 0.5, v = 0.5;
                 table->GetPatch(p).param.Unnormalize(u, v);
                 const auto sample = osdg2::osd::evaluate(*table, points, p, u, v);

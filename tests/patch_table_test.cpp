@@ -40,7 +40,7 @@ Built build(far::Mesh mesh, far::PatchTableOptions options = {}) {
     Built built;
     built.mesh = std::move(mesh);
     built.refiner = far::createTopologyRefiner(built.mesh);
-    built.table = far::PatchTableFactory::Create(*built.refiner, options);
+    built.table.reset(far::PatchTableFactory::Create(*built.refiner, options));
     return built;
 }
 
@@ -54,7 +54,7 @@ far::Mesh jittered(far::Mesh mesh, unsigned seed, double amount) {
 
 int count(const far::PatchTable& table, far::PatchKind kind) {
     int total = 0;
-    for (int p = 0; p < table.GetNumPatches(); ++p) total += table.GetPatch(p).kind == kind;
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) total += table.GetPatch(p).kind == kind;
     return total;
 }
 
@@ -177,7 +177,8 @@ TEST(PatchTable, RegularPatchesEqualOpenSubdiv) {
         for (int sample = 0; sample < 4000; ++sample) {
             const int face = std::uniform_int_distribution<int>(0, g2.table->GetNumPtexFaces() - 1)(generator);
             const double u = uniform(generator), v = uniform(generator);
-            const int patch = map.FindPatch(face, u, v);
+            const far::PatchMap::Handle* found = map.FindPatch(face, u, v);
+            const int patch = found ? found->patchIndex : -1;
             if (patch < 0 || g2.table->GetPatch(patch).kind != far::PatchKind::Regular) continue;
             const Far::PatchTable::PatchHandle* handle = osdMap.FindPatch(face, u, v);
             ASSERT_NE(handle, nullptr);
@@ -232,7 +233,7 @@ TEST(PatchTable, ClosedMeshesAreWatertight) {
             const double s[4] = {t, 1.0, 1.0 - t, 0.0}, r[4] = {0.0, t, 1.0, 1.0 - t};
             return osd::evaluate(*g2.table, points, patch, u0 + size * s[edge], v0 + size * r[edge]).position;
         };
-        for (int patch = 0; patch < g2.table->GetNumPatches(); ++patch)
+        for (int patch = 0; patch < g2.table->GetNumPatchesTotal(); ++patch)
             for (int edge = 0; edge < 4; ++edge)
                 for (int k = 0; k <= 64; ++k) {
                     auto& owners = grid[key(boundaryPoint(patch, edge, k / 64.0))];
@@ -240,7 +241,7 @@ TEST(PatchTable, ClosedMeshesAreWatertight) {
                 }
         int unmatched = 0;
         int boundaryEdges = 0;
-        for (int patch = 0; patch < g2.table->GetNumPatches(); ++patch)
+        for (int patch = 0; patch < g2.table->GetNumPatchesTotal(); ++patch)
             for (int edge = 0; edge < 4; ++edge) {
                 // Edges on the mesh boundary (PatchParam's boundary bits, edge
                 // 0 at v = 0, then counterclockwise) have no neighbour.
@@ -338,7 +339,7 @@ TEST(PatchTable, CapsShareTheirCommonBoundaryPoints) {
         int expected = 0;
         for (const auto& c : table.GetCoverage())
             if (c.covered) expected += 56 * c.valence + 1;
-        for (int p = 0; p < table.GetNumPatches(); ++p) {
+        for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
             const far::PatchTable::Patch& patch = table.GetPatch(p);
             if (patch.kind != far::PatchKind::Biseptic) continue;
             points.insert(table.GetPatchControlPoints() + patch.firstControlPoint,
@@ -358,17 +359,17 @@ TEST(PatchTable, TablesOnlyWithoutTopologyAreTheSame) {
     std::unique_ptr<far::PatchTable> table;
     {
         const auto refiner = far::createTopologyRefiner(mesh);
-        table = far::PatchTableFactory::Create(*refiner, lean);
+        table.reset(far::PatchTableFactory::Create(*refiner, lean));
     }  // the caller's refiner is gone; the table must not refer to it
     const Built full = build(mesh);
     const far::StencilTable& a = table->GetControlPointStencilTable();
     const far::StencilTable& b = full.table->GetControlPointStencilTable();
     EXPECT_EQ(a.indices, b.indices);
     EXPECT_EQ(a.weights, b.weights);
-    ASSERT_EQ(table->GetNumPatches(), full.table->GetNumPatches());
+    ASSERT_EQ(table->GetNumPatchesTotal(), full.table->GetNumPatchesTotal());
     const std::vector<Eigen::Vector3d> pointsA = osd::controlPoints(*table, mesh.positions);
     const std::vector<Eigen::Vector3d> pointsB = osd::controlPoints(*full.table, mesh.positions);
-    for (int p = 0; p < table->GetNumPatches(); p += 7) {
+    for (int p = 0; p < table->GetNumPatchesTotal(); p += 7) {
         EXPECT_EQ(table->GetPatch(p).kind, full.table->GetPatch(p).kind);
         const Far::PatchParam param = table->GetPatch(p).param;
         double u = 0.3, v = 0.6;
@@ -411,7 +412,7 @@ TEST(PatchTable, StencilTableFeedsOsdCpuEvaluator) {
     // Every stencil sums to 1 (affine invariance) but those of the Gregory
     // points of the end caps the biseptic caps replaced: empty, and unused.
     std::vector<char> used(stencils.GetNumStencils(), 0);
-    for (int p = 0; p < car.table->GetNumPatches(); ++p) {
+    for (int p = 0; p < car.table->GetNumPatchesTotal(); ++p) {
         const far::PatchTable::Patch& patch = car.table->GetPatch(p);
         for (int k = 0; k < patch.numControlPoints; ++k)
             used[car.table->GetPatchControlPoints()[patch.firstControlPoint + k]] = 1;
@@ -478,7 +479,7 @@ TEST(PatchTable, EvalPatchesFloatMatchesDouble) {
     for (int face = 0; face < built.table->GetNumPtexFaces(); ++face)
         for (double u : {0.1, 0.5, 0.93}) {
             OpenSubdiv::Osd::PatchCoord coord;
-            coord.handle.patchIndex = map.FindPatch(face, u, 0.37);
+            coord.handle.patchIndex = map.FindPatch(face, u, 0.37)->patchIndex;
             coord.handle.arrayIndex = coord.handle.vertIndex = 0;
             coord.s = static_cast<float>(u);
             coord.t = 0.37f;

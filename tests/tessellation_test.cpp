@@ -31,7 +31,7 @@ Built build(const std::string& name, far::PatchTableOptions options = {}) {
 
 int transitionEdges(const far::PatchTable& table) {
     int edges = 0;
-    for (int p = 0; p < table.GetNumPatches(); ++p)
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p)
         edges += __builtin_popcount(static_cast<unsigned>(table.GetPatch(p).param.GetTransition()));
     return edges;
 }
@@ -85,9 +85,9 @@ TEST(TessellationPattern, LayoutAndOrientation) {
     const far::PatchTable& table = *built.table;
     constexpr int kSamples = 4;
     const osd::TessellationPattern pattern = osd::tessellationPattern(table, kSamples);
-    ASSERT_EQ(pattern.patchVertices.size(), static_cast<std::size_t>(table.GetNumPatches()) + 1);
+    ASSERT_EQ(pattern.patchVertices.size(), static_cast<std::size_t>(table.GetNumPatchesTotal()) + 1);
     std::size_t triangles = 0;
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         const int edges = __builtin_popcount(static_cast<unsigned>(table.GetPatch(p).param.GetTransition()));
         ASSERT_EQ(pattern.patchVertices[p + 1] - pattern.patchVertices[p],
                   static_cast<std::uint32_t>(kSamples * kSamples + edges * (kSamples - 1)));
@@ -117,8 +117,8 @@ TEST(TessellationPattern, LayoutAndOrientation) {
     }
     // The plain grid: N^2 vertices and 2 (N-1)^2 triangles per patch.
     const osd::TessellationPattern plain = osd::tessellationPattern(table, kSamples, osd::TransitionEdges::Ignore);
-    EXPECT_EQ(plain.vertices.size(), static_cast<std::size_t>(table.GetNumPatches()) * kSamples * kSamples);
-    EXPECT_EQ(plain.indices.size(), static_cast<std::size_t>(table.GetNumPatches()) * 6 * (kSamples - 1) * (kSamples - 1));
+    EXPECT_EQ(plain.vertices.size(), static_cast<std::size_t>(table.GetNumPatchesTotal()) * kSamples * kSamples);
+    EXPECT_EQ(plain.indices.size(), static_cast<std::size_t>(table.GetNumPatchesTotal()) * 6 * (kSamples - 1) * (kSamples - 1));
     EXPECT_THROW(osd::tessellationPattern(table, 1), std::invalid_argument);
 }
 
@@ -249,7 +249,7 @@ TEST(TessellationPattern, PatchRanges) {
     const osd::TessellationPattern part = osd::tessellationPattern(table, 4, osd::TransitionEdges::Split, first, end);
     const std::uint32_t offset = whole.patchVertices[first];
     ASSERT_EQ(part.vertices.size(), whole.patchVertices[end] - offset);
-    for (int p = 0; p <= table.GetNumPatches(); ++p) {
+    for (int p = 0; p <= table.GetNumPatchesTotal(); ++p) {
         const int clamped = std::min(std::max(p, first), end);
         EXPECT_EQ(part.patchVertices[p], whole.patchVertices[clamped] - offset);
     }
@@ -261,6 +261,6 @@ TEST(TessellationPattern, PatchRanges) {
     const osd::TessellationVertices a = osd::tessellateVertices(table, built.mesh.positions, whole);
     const osd::TessellationVertices b = osd::tessellateVertices(table, built.mesh.positions, part);
     EXPECT_TRUE(std::equal(b.positions.begin(), b.positions.end(), a.positions.begin() + 3 * offset));
-    EXPECT_THROW(osd::tessellationPattern(table, 4, osd::TransitionEdges::Split, 5, table.GetNumPatches() + 1),
+    EXPECT_THROW(osd::tessellationPattern(table, 4, osd::TransitionEdges::Split, 5, table.GetNumPatchesTotal() + 1),
                  std::invalid_argument);
 }

@@ -189,7 +189,7 @@ std::vector<Osd::PatchCoord> testCoords(const far::PatchTable& table, int numRan
         coord.t = static_cast<float>(v);
         coords.push_back(coord);
     };
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
         const double st[][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.5, 0}, {1, 0.5}, {0.5, 1}, {0, 0.5},
                                 {unit(generator), unit(generator)}, {unit(generator), unit(generator)}};
@@ -199,8 +199,7 @@ std::vector<Osd::PatchCoord> testCoords(const far::PatchTable& table, int numRan
     for (int i = 0; i < numRandom; ++i) {
         const int face = static_cast<int>(unit(generator) * table.GetNumPtexFaces()) % table.GetNumPtexFaces();
         const double u = unit(generator), v = unit(generator);
-        const int patch = map.FindPatch(face, u, v);
-        if (patch >= 0) add(patch, u, v);
+        if (const far::PatchMap::Handle* handle = map.FindPatch(face, u, v)) add(handle->patchIndex, u, v);
     }
     return coords;
 }
@@ -284,7 +283,7 @@ TEST(VulkanEval, GregoryPatchesMatchCpu) {
         std::mt19937 generator(5);
         std::uniform_real_distribution<double> unit(0.0, 1.0);
         std::vector<Osd::PatchCoord> coords;
-        for (int p = 0; p < table.GetNumPatches(); ++p) {
+        for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
             if (table.GetPatch(p).kind != far::PatchKind::Gregory) continue;
             const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
             for (int k = 0; k < 50; ++k) {
@@ -318,8 +317,8 @@ TEST(VulkanEval, StencilsFollowTheCage) {
     for (Eigen::Vector3d& p : built.mesh.positions) p = 2.0 * p + Eigen::Vector3d(10, -3, 1);
     evaluator.EvalStencils(built.mesh.positions);
     Reference reference(table, built.mesh.positions);
-    std::vector<Osd::PatchCoord> coords(table.GetNumPatches());
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    std::vector<Osd::PatchCoord> coords(table.GetNumPatchesTotal());
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
         coords[p].handle.patchIndex = p;
         coords[p].s = static_cast<float>(range.u0 + 0.3 * range.size);
@@ -328,7 +327,7 @@ TEST(VulkanEval, StencilsFollowTheCage) {
     std::vector<vk::PointRecord> records(coords.size());
     evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
     Errors e;
-    for (int p = 0; p < table.GetNumPatches(); ++p)
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p)
         e.add(compare(records[p], reference(p, coords[p].s, coords[p].t), diagonalOf(built.mesh.positions)));
     for (int a = 0; a < Errors::kCount; ++a) EXPECT_LE(e.value[a], kTolerance) << Errors::name(a);
 }

@@ -119,13 +119,13 @@ Scene::Scene(far::Mesh mesh, const SceneOptions& options) : mesh_(std::move(mesh
     far::PatchTableOptions tableOptions;
     tableOptions.isolationLevel = options_.isolationLevel;
     tableOptions.variant = options_.variant;
-    g2_ = far::PatchTableFactory::Create(*refiner, tableOptions);
+    g2_.reset(far::PatchTableFactory::Create(*refiner, tableOptions));
     if (options_.needGregory) {
         // The same isolation level, so that the two differ only in the caps.
         tableOptions.isolationLevel = g2_->GetIsolationLevel();
         tableOptions.secondaryLevel = g2_->GetSecondaryLevel();
         tableOptions.g2EndCaps = false;
-        gregory_ = far::PatchTableFactory::Create(*refiner, tableOptions);
+        gregory_.reset(far::PatchTableFactory::Create(*refiner, tableOptions));
     }
 
     const OpenSubdiv::Far::TopologyLevel& base = refiner->GetLevel(0);
@@ -292,7 +292,7 @@ void Scene::limitFrame(int vertex, Eigen::Vector3d& position, Eigen::Vector3d& n
 std::array<int, 3> Scene::patchesByKind(Surface surface) const {
     std::array<int, 3> counts{0, 0, 0};
     const far::PatchTable& t = table(surface);
-    for (int p = 0; p < t.GetNumPatches(); ++p) ++counts[static_cast<int>(t.GetPatch(p).kind)];
+    for (int p = 0; p < t.GetNumPatchesTotal(); ++p) ++counts[static_cast<int>(t.GetPatch(p).kind)];
     return counts;
 }
 

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
         // Cage -> Far::TopologyRefiner -> G2 patch table (biseptic end caps).
         const osdg2::far::Mesh mesh = osdg2::far::readObj(argv[1]);
         const auto refiner = osdg2::far::createTopologyRefiner(mesh);
-        const auto table = osdg2::far::PatchTableFactory::Create(*refiner);
+        const std::unique_ptr<osdg2::far::PatchTable> table(osdg2::far::PatchTableFactory::Create(*refiner));
 
         // Every control point of the table from the cage's positions.
         const Osd::BufferDescriptor xyz(0, 3, 3);
@@ -43,14 +43,10 @@ int main(int argc, char** argv) {
             int face;
             double u, v;
             if (!(fields >> face)) continue;
-            const int patch = fields >> u >> v && face >= 0 && face < table->GetNumPtexFaces()
-                                  ? patchMap.FindPatch(face, u, v) : -1;
-            if (patch < 0) throw std::runtime_error(std::string(argv[2]) + ":" + std::to_string(number) + ": no patch");
-            Osd::PatchCoord coord;
-            coord.handle.patchIndex = patch;
-            coord.s = static_cast<float>(u);
-            coord.t = static_cast<float>(v);
-            coords.push_back(coord);
+            const osdg2::far::PatchMap::Handle* handle =
+                fields >> u >> v ? patchMap.FindPatch(face, u, v) : nullptr;
+            if (!handle) throw std::runtime_error(std::string(argv[2]) + ":" + std::to_string(number) + ": no patch");
+            coords.emplace_back(*handle, static_cast<float>(u), static_cast<float>(v));
         }
 
         // Limit positions and first derivatives; the normal is du x dv.

@@ -165,14 +165,10 @@ PointSet randomPoints(int count, int numPtexFaces, const Far::PatchTable& openSu
         const int f = face(random);
         const float u = parameter(random), v = parameter(random);
         const Far::PatchTable::PatchHandle* handle = openSubdivMap.FindPatch(f, u, v);
-        const int patch = osdg2Map.FindPatch(f, u, v);
-        if (!handle || patch < 0) continue;  // a hole
+        const far::PatchMap::Handle* patch = osdg2Map.FindPatch(f, u, v);
+        if (!handle || !patch) continue;  // a hole
         points.openSubdiv.emplace_back(*handle, u, v);
-        Far::PatchTable::PatchHandle own;
-        own.arrayIndex = 0;
-        own.patchIndex = patch;
-        own.vertIndex = 0;
-        points.osdg2.emplace_back(own, u, v);
+        points.osdg2.emplace_back(*patch, u, v);
     }
     return points;
 }
@@ -305,23 +301,23 @@ void benchConstruction(PatchBench& bench) {
     g2Options.isolationLevel = isolation;
     const auto build = bestOfAlternating(
         repeats, [&] { bench.osd = buildOpenSubdiv(baseRefiner, isolation); },
-        [&] { bench.g2 = far::PatchTableFactory::Create(baseRefiner, g2Options); });
+        [&] { bench.g2.reset(far::PatchTableFactory::Create(baseRefiner, g2Options)); });
     bench.rows.push_back({"construction, level " + std::to_string(isolation), "s", build.first, build.second, false});
     {
         far::PatchTableOptions keeping = g2Options;
         keeping.keepTopology = true;
         const auto kept = bestOfAlternating(
             repeats, [&] { buildOpenSubdiv(baseRefiner, isolation); },
-            [&] { far::PatchTableFactory::Create(baseRefiner, keeping); });
+            [&] { std::unique_ptr<far::PatchTable>(far::PatchTableFactory::Create(baseRefiner, keeping)); });
         bench.rows.push_back({"construction, level " + std::to_string(isolation) + ", keepTopology", "s", kept.first,
                               kept.second, false});
     }
     {
         // The level osdg2 picks by itself, and OpenSubdiv at that level.
-        int level = far::PatchTableFactory::Create(baseRefiner)->GetIsolationLevel();
+        int level = std::unique_ptr<far::PatchTable>(far::PatchTableFactory::Create(baseRefiner))->GetIsolationLevel();
         const auto automatic = bestOfAlternating(
             repeats, [&] { buildOpenSubdiv(baseRefiner, level); },
-            [&] { level = far::PatchTableFactory::Create(baseRefiner)->GetIsolationLevel(); });
+            [&] { level = std::unique_ptr<far::PatchTable>(far::PatchTableFactory::Create(baseRefiner))->GetIsolationLevel(); });
         bench.rows.push_back({"construction, osdg2 automatic (level " + std::to_string(level) + ")", "s",
                               automatic.first, automatic.second, false});
     }
@@ -330,7 +326,7 @@ void benchConstruction(PatchBench& bench) {
         // topology (the same call for both), then the tables.
         const auto fromMesh = bestOfAlternating(
             repeats, [&] { buildOpenSubdiv(*far::createTopologyRefiner(bench.cage), isolation); },
-            [&] { far::PatchTableFactory::Create(*far::createTopologyRefiner(bench.cage), g2Options); });
+            [&] { std::unique_ptr<far::PatchTable>(far::PatchTableFactory::Create(*far::createTopologyRefiner(bench.cage), g2Options)); });
         bench.rows.push_back(
             {"construction from the mesh (refiner + tables)", "s", fromMesh.first, fromMesh.second, false});
     }
@@ -346,7 +342,7 @@ void benchConstruction(PatchBench& bench) {
             ++fallbacks[vertex.reason];
     }
     std::map<far::PatchKind, int> byKind;
-    for (int p = 0; p < g2.GetNumPatches(); ++p) ++byKind[g2.GetPatch(p).kind];
+    for (int p = 0; p < g2.GetNumPatchesTotal(); ++p) ++byKind[g2.GetPatch(p).kind];
     std::printf("osdg2 at level %d: %zu extraordinary vertices examined, %d covered (biseptic), %zu fell back",
                 isolation, g2.GetCoverage().size(), covered, g2.GetCoverage().size() - covered);
     const char* separator = " (";
@@ -355,7 +351,7 @@ void benchConstruction(PatchBench& bench) {
         separator = "; ";
     }
     std::printf("%s\n", fallbacks.empty() ? "" : ")");
-    std::printf("patches: %d (regular %d, biseptic %d, gregory %d); OpenSubdiv: %d\n", g2.GetNumPatches(),
+    std::printf("patches: %d (regular %d, biseptic %d, gregory %d); OpenSubdiv: %d\n", g2.GetNumPatchesTotal(),
                 byKind[far::PatchKind::Regular], byKind[far::PatchKind::Biseptic], byKind[far::PatchKind::Gregory],
                 bench.osd.patchTable->GetNumPatchesTotal());
 }
@@ -579,7 +575,7 @@ void benchThreadedEvalPatches(PatchBench& bench, const Osd::CpuPatchTable& osdPa
 void benchTessellation(PatchBench& bench) {
     const far::PatchTable& table = *bench.g2;
     const int n = bench.options.tessellationLevel, repeats = bench.options.repeats;
-    const int numPatches = table.GetNumPatches();
+    const int numPatches = table.GetNumPatchesTotal();
     constexpr int kRange = 16384;
     const std::vector<Eigen::Vector3d>& base = bench.cage.positions;
     osd::OmpEvaluator::SetNumThreads(bench.options.threads);
@@ -656,10 +652,10 @@ void benchMemory(PatchBench& bench, const Osd::CpuPatchTable& osdPatches) {
                                        bytesOf(g2Stencils.indices) + bytesOf(g2Stencils.weightsFloat);
     const Far::PatchTable& embeddedFar = g2.GetFarPatchTable();
     int g2IndexCount = 0;  // the biseptic points are appended last
-    for (int p = 0; p < g2.GetNumPatches(); ++p)
+    for (int p = 0; p < g2.GetNumPatchesTotal(); ++p)
         g2IndexCount = std::max(g2IndexCount, g2.GetPatch(p).firstControlPoint + g2.GetPatch(p).numControlPoints);
     const std::size_t g2PatchBytes =
-        static_cast<std::size_t>(g2.GetNumPatches()) * sizeof(far::PatchTable::Patch) +
+        static_cast<std::size_t>(g2.GetNumPatchesTotal()) * sizeof(far::PatchTable::Patch) +
         static_cast<std::size_t>(g2IndexCount) * sizeof(int) +
         static_cast<std::size_t>(embeddedFar.GetPatchControlVerticesTable().size()) * sizeof(Far::Index) +
         embeddedFar.GetPatchParamTable().size() * sizeof(Far::PatchParam);

@@ -58,15 +58,15 @@ void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int 
     const auto refiner = far::createTopologyRefiner(mesh);
     far::PatchTableOptions options;
     options.keepTopology = true;  // OpenSubdiv's baseline stencils come from the table's refiner
-    const std::unique_ptr<far::PatchTable> table = far::PatchTableFactory::Create(*refiner, options);
+    const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*refiner, options));
     const double buildSeconds = secondsSince(start);
     int kinds[3] = {0, 0, 0};
-    for (int p = 0; p < table->GetNumPatches(); ++p) ++kinds[static_cast<int>(table->GetPatch(p).kind)];
+    for (int p = 0; p < table->GetNumPatchesTotal(); ++p) ++kinds[static_cast<int>(table->GetPatch(p).kind)];
     const far::StencilTable& stencils = table->GetControlPointStencilTable();
     std::printf("\n%s: %d faces, %zu vertices; isolation level %d; %d patches (regular %d, biseptic %d, gregory %d); "
                 "%d control points (%d copies of base vertices, %zu stencil entries); tables built in %.2f s\n",
                 mesh.name.c_str(), mesh.faceCount(), mesh.positions.size(), table->GetIsolationLevel(),
-                table->GetNumPatches(), kinds[0], kinds[1], kinds[2], table->GetNumControlPoints(), stencils.numCopies,
+                table->GetNumPatchesTotal(), kinds[0], kinds[1], kinds[2], table->GetNumControlPoints(), stencils.numCopies,
                 stencils.indices.size(), buildSeconds);
 
     // The same random points for everybody: random ptex faces and (u, v).

@@ -175,8 +175,9 @@ int runEval(const std::vector<std::string>& args) {
     const far::PatchMap map(table);
     std::vector<int> patches(points.size());
     for (std::size_t p = 0; p < points.size(); ++p) {
-        patches[p] = map.FindPatch(points[p].face, points[p].u, points[p].v);
-        if (patches[p] < 0)
+        const far::PatchMap::Handle* handle = map.FindPatch(points[p].face, points[p].u, points[p].v);
+        patches[p] = handle ? handle->patchIndex : -1;
+        if (!handle)
             throw std::runtime_error(pointsPath + ":" + std::to_string(points[p].line) + ": no patch on ptex face " +
                                      std::to_string(points[p].face) + " (a hole)");
     }

@@ -43,7 +43,8 @@ int runFairness(const std::vector<std::string>& args) {
         tableOptions.keepTopology = true;
         tableOptions.isolationLevel = caps.GetIsolationLevel();
         tableOptions.secondaryLevel = caps.GetSecondaryLevel();
-        const auto table = variant == caps.GetVariant() ? nullptr : far::PatchTableFactory::Create(*base, tableOptions);
+        const std::unique_ptr<far::PatchTable> table(
+            variant == caps.GetVariant() ? nullptr : far::PatchTableFactory::Create(*base, tableOptions));
         reports.push_back(osd::measureFairness(caps, table ? *table : caps, surface.mesh.positions, reference,
                                                stencil::variantName(variant)));
     }
@@ -52,7 +53,7 @@ int runFairness(const std::vector<std::string>& args) {
     gregoryOptions.keepTopology = true;
     gregoryOptions.isolationLevel = caps.GetIsolationLevel();
     gregoryOptions.secondaryLevel = caps.GetSecondaryLevel();
-    const auto gregory = far::PatchTableFactory::Create(*base, gregoryOptions);
+    const std::unique_ptr<far::PatchTable> gregory(far::PatchTableFactory::Create(*base, gregoryOptions));
     reports.push_back(osd::measureFairness(caps, *gregory, surface.mesh.positions, reference, "gregory"));
 
     std::printf("fairness of %s: isolation level %d, limit surface from OpenSubdiv isolated to level %d;\n"

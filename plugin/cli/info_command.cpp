@@ -31,7 +31,7 @@ void writeContinuity(std::ostream& out, const Surface& surface, const SurfaceOpt
     gregoryOptions.table.isolationLevel = surface.table->GetIsolationLevel();
     gregoryOptions.table.secondaryLevel = surface.table->GetSecondaryLevel();
     const auto refiner = far::createTopologyRefiner(surface.mesh);
-    const auto gregory = far::PatchTableFactory::Create(*refiner, gregoryOptions.table);
+    const std::unique_ptr<far::PatchTable> gregory(far::PatchTableFactory::Create(*refiner, gregoryOptions.table));
     const osd::EdgeGap g2 =
         osd::measureEdgeContinuity(*surface.table, surface.mesh.positions, far::PatchKind::Biseptic);
     const osd::EdgeGap gregoryGap =
@@ -90,7 +90,7 @@ int runInfo(const std::vector<std::string>& args) {
         if (!vertex.note.empty()) ++notes[vertex.note];
     }
     std::map<far::PatchKind, int> byKind;
-    for (int p = 0; p < table.GetNumPatches(); ++p) ++byKind[table.GetPatch(p).kind];
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) ++byKind[table.GetPatch(p).kind];
 
     writeOutput("-", [&](std::ostream& out) {
         for (const std::string& warning : mesh.warnings) out << "warning: " << warning << "\n";
@@ -117,7 +117,7 @@ int runInfo(const std::vector<std::string>& args) {
         out
             << "fallback (Gregory end caps): " << table.GetCoverage().size() - covered << "\n";
         for (const auto& [reason, count] : fallbacks) out << "  " << reason << ": " << count << "\n";
-        out << "patches: " << table.GetNumPatches();
+        out << "patches: " << table.GetNumPatchesTotal();
         separator = " (";
         for (far::PatchKind kind : {far::PatchKind::Regular, far::PatchKind::Biseptic, far::PatchKind::Gregory}) {
             out << separator << far::patchKindName(kind) << " " << byKind[kind];

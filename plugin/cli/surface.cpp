@@ -44,7 +44,7 @@ Surface loadSurface(const SurfaceOptions& options) {
     Surface surface;
     surface.mesh = options.defaultMesh ? far::defaultMesh() : far::readObj(options.meshPath);
     surface.refiner = far::createTopologyRefiner(surface.mesh);
-    surface.table = far::PatchTableFactory::Create(*surface.refiner, options.table);
+    surface.table.reset(far::PatchTableFactory::Create(*surface.refiner, options.table));
     if (!surface.table) throw std::runtime_error(surface.mesh.name + ": could not build a patch table");
     return surface;
 }

@@ -207,7 +207,7 @@ int runTessellate(const std::vector<std::string>& args) {
         writeOutput(output, [&](std::ostream& out) {
             stats = writeGltf(out, std::move(gltfVertices), indices, withUvs, glb, "osdg2 tessellate");
         });
-        std::cerr << "osdg2 tessellate: " << table.GetNumPatches() << " patches, " << stats.inputVertices
+        std::cerr << "osdg2 tessellate: " << table.GetNumPatchesTotal() << " patches, " << stats.inputVertices
                   << " vertices (" << stats.vertices << " after merging equal ones), " << stats.triangles
                   << " triangles, vertex cache miss ratio " << stats.acmrBefore << " -> " << stats.acmrAfter
                   << (withUvs ? ", UVs" : "") << " -> " << output << "\n";
@@ -219,7 +219,7 @@ int runTessellate(const std::vector<std::string>& args) {
         else
             writeObj(out, vertices, indices, withUvs);
     });
-    std::cerr << "osdg2 tessellate: " << table.GetNumPatches() << " patches, " << vertices.size() << " vertices, "
+    std::cerr << "osdg2 tessellate: " << table.GetNumPatchesTotal() << " patches, " << vertices.size() << " vertices, "
               << indices.size() / 3 << " triangles" << (withUvs ? ", UVs" : "") << " -> " << output << "\n";
     return 0;
 }

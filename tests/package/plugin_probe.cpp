@@ -12,9 +12,10 @@ extern "C" int osdg2_probe_limit_point(int face, double u, double v, double out[
     using namespace osdg2;
     try {
         const far::Mesh mesh = far::defaultMesh();
-        const auto table = far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh));
-        const int patch = far::PatchMap(*table).FindPatch(face, u, v);
-        if (patch < 0) return -1;
+        const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh)));
+        const far::PatchMap::Handle* handle = far::PatchMap(*table).FindPatch(face, u, v);
+        if (!handle) return -1;
+        const int patch = handle->patchIndex;
         const osd::LimitSample sample = osd::evaluate(*table, osd::controlPoints(*table, mesh.positions), patch, u, v);
         const Eigen::Vector3d normal = osd::curvatureOf(sample).normal;
         for (int c = 0; c < 3; ++c) {
@@ -22,7 +23,7 @@ extern "C" int osdg2_probe_limit_point(int face, double u, double v, double out[
             out[3 + c] = normal[c];
         }
         int biseptic = 0;
-        for (int p = 0; p < table->GetNumPatches(); ++p) biseptic += table->GetPatch(p).kind == far::PatchKind::Biseptic;
+        for (int p = 0; p < table->GetNumPatchesTotal(); ++p) biseptic += table->GetPatch(p).kind == far::PatchKind::Biseptic;
         return biseptic;
     } catch (...) {
         return -1;

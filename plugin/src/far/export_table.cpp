@@ -76,7 +76,7 @@ ExportTable buildExportTable(const PatchTable& table) {
     const StencilTable source = baseCageStencils(table.GetControlPointStencilTable());
     // The points some patch uses, renumbered in the table's order.
     std::vector<int> renumbered(static_cast<std::size_t>(source.GetNumStencils()), -1);
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         const PatchTable::Patch& patch = table.GetPatch(p);
         for (int k = 0; k < patch.numControlPoints; ++k)
             renumbered[table.GetPatchControlPoints()[patch.firstControlPoint + k]] = 0;
@@ -91,7 +91,7 @@ ExportTable buildExportTable(const PatchTable& table) {
         out.stencils.indices.insert(out.stencils.indices.end(), source.indices.begin() + first, source.indices.begin() + last);
         out.stencils.weights.insert(out.stencils.weights.end(), source.weights.begin() + first, source.weights.begin() + last);
     }
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         const PatchTable::Patch& patch = table.GetPatch(p);
         ExportPatch exported;
         exported.kind = patch.kind;

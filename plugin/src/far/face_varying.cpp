@@ -69,7 +69,7 @@ FaceVaryingTable::FaceVaryingTable(const Far::TopologyRefiner& base, const Patch
     const Far::PatchTable& theirs = table.GetFarPatchTable();
     bool same = mine.GetNumPatchesTotal() == theirs.GetNumPatchesTotal() &&
                 mine.GetNumPatchArrays() == theirs.GetNumPatchArrays();
-    for (int p = 0; same && p < table.GetNumPatches(); ++p) {
+    for (int p = 0; same && p < table.GetNumPatchesTotal(); ++p) {
         const Far::PatchTable::PatchHandle& handle = table.GetPatch(p).farHandle;
         const Far::PatchParam a = mine.GetPatchParam(handle), b = theirs.GetPatchParam(handle);
         same = a.GetFaceId() == b.GetFaceId() && a.GetU() == b.GetU() && a.GetV() == b.GetV() &&
@@ -111,8 +111,8 @@ Eigen::Vector2d FaceVaryingTable::Evaluate(int channel, int patch, double u, dou
 
 std::vector<Eigen::Vector2d> FaceVaryingTable::ExportCorners(int channel) const {
     std::vector<Eigen::Vector2d> out;
-    out.reserve(4 * static_cast<std::size_t>(table_.GetNumPatches()));
-    for (int p = 0; p < table_.GetNumPatches(); ++p) {
+    out.reserve(4 * static_cast<std::size_t>(table_.GetNumPatchesTotal()));
+    for (int p = 0; p < table_.GetNumPatchesTotal(); ++p) {
         const PtexRange range = ptexRange(table_.GetPatch(p).param);
         for (const auto& [s, t] : {std::pair(0.0, 0.0), std::pair(1.0, 0.0), std::pair(1.0, 1.0), std::pair(0.0, 1.0)})
             out.push_back(Evaluate(channel, p, range.u0 + s * range.size, range.v0 + t * range.size));

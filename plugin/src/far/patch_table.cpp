@@ -54,6 +54,11 @@ template void PatchTable::EvaluateBasis<float>(int, float, float, float[], float
 template void PatchTable::EvaluateBasis<double>(int, double, double, double[], double[], double[], double[],
                                                 double[], double[]) const;
 
+const PatchTable::PatchParamTable& PatchTable::GetPatchParamTable() const {
+    // The caps take the place of Far's patches one for one: the same order and parameters.
+    return farTable_->GetPatchParamTable();
+}
+
 namespace {
 void requireTopology(bool kept, const char* call) {
     if (!kept)
@@ -78,7 +83,7 @@ int PatchTable::FindPatchOnFace(int level, int face) const {
     return handle ? handle->patchIndex : -1;
 }
 
-std::unique_ptr<PatchTable> PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Options options) {
+PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Options options) {
     if (options.variant == stencil::Variant::Proxy)
         throw std::invalid_argument("the patch table takes biseptic caps only (variant proxy is a stencil-level output)");
     if (options.isolationLevel < 0 || options.isolationLevel > Options::kMaxIsolationLevel ||
@@ -88,18 +93,19 @@ std::unique_ptr<PatchTable> PatchTableFactory::Create(const Far::TopologyRefiner
     if (options.isolationLevel > 0) {
         const int secondary =
             options.secondaryLevel > 0 ? std::min(options.secondaryLevel, options.isolationLevel) : options.isolationLevel;
-        return PatchTableBuilder::build(refiner, options.isolationLevel, secondary, options).table;
+        return PatchTableBuilder::build(refiner, options.isolationLevel, secondary, options).table.release();
     }
     const int decayLevel = std::min(semiSharpDecayLevel(refiner), static_cast<int>(Options::kMaxIsolationLevel));
     auto depthsFor = [&](int secondary) { return std::max(secondary, decayLevel); };
     if (options.secondaryLevel > 0)
-        return PatchTableBuilder::build(refiner, depthsFor(options.secondaryLevel), options.secondaryLevel, options).table;
+        return PatchTableBuilder::build(refiner, depthsFor(options.secondaryLevel), options.secondaryLevel, options)
+            .table.release();
     Attempt best;
     for (int secondary = 2; secondary <= Options::kMaxAutomaticLevel; ++secondary) {
         best = PatchTableBuilder::build(refiner, depthsFor(secondary), secondary, options);
         if (best.depthFixable == 0 || !options.g2EndCaps) break;
     }
-    return std::move(best.table);
+    return best.table.release();
 }
 
 }  // namespace osdg2::far

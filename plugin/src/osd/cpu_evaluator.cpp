@@ -128,17 +128,17 @@ bool CpuEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& src
     for (int i = 0; i < numPatchCoords; ++i) {
         const Osd::PatchCoord& coord = patchCoords[i];
         const int patchIndex = coord.handle.patchIndex;
-        if (patchIndex < 0 || patchIndex >= table.GetNumPatches()) return false;
+        if (patchIndex < 0 || patchIndex >= table.GetNumPatchesTotal()) return false;
         // Unsorted points are bound by memory latency: ask for the patch
         // records a few points ahead, and the control point indices of the
         // next point (its record was requested earlier).
         if (i + 8 < numPatchCoords) {
             const int ahead = patchCoords[i + 8].handle.patchIndex;
-            if (ahead >= 0 && ahead < table.GetNumPatches()) __builtin_prefetch(&table.GetPatch(ahead));
+            if (ahead >= 0 && ahead < table.GetNumPatchesTotal()) __builtin_prefetch(&table.GetPatch(ahead));
         }
         if (i + 2 < numPatchCoords) {
             const int next = patchCoords[i + 2].handle.patchIndex;
-            if (next >= 0 && next < table.GetNumPatches()) {
+            if (next >= 0 && next < table.GetNumPatchesTotal()) {
                 const far::PatchTable::Patch& nextPatch = table.GetPatch(next);
                 __builtin_prefetch(indices + nextPatch.firstControlPoint);
                 __builtin_prefetch(indices + nextPatch.firstControlPoint + nextPatch.numControlPoints - 1);

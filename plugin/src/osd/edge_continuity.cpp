@@ -94,7 +94,7 @@ std::vector<SharedEdge> sharedEdges(const far::PatchTable& table, far::PatchKind
     std::vector<SharedEdge> edges;
     const Far::TopologyRefiner& refiner = table.GetRefiner();
     static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
-    for (int patch = 0; patch < table.GetNumPatches(); ++patch) {
+    for (int patch = 0; patch < table.GetNumPatchesTotal(); ++patch) {
         const far::PatchTable::Patch& a = table.GetPatch(patch);
         if (a.levelFace < 0) continue;
         const Far::TopologyLevel& level = refiner.GetLevel(a.level);
@@ -208,7 +208,7 @@ BoundaryCurveGap measureBoundaryCurves(const far::PatchTable& table, const std::
     for (const Eigen::Vector3d& p : basePositions) box.extend(p);
     const double diagonal = std::max(box.diagonal().norm(), 1e-300);
     static const int cornerU[4] = {0, 1, 1, 0}, cornerV[4] = {0, 0, 1, 1};
-    for (int patch = 0; patch < table.GetNumPatches(); ++patch) {
+    for (int patch = 0; patch < table.GetNumPatchesTotal(); ++patch) {
         const far::PatchTable::Patch& p = table.GetPatch(patch);
         if (p.levelFace < 0 || p.kind != far::PatchKind::Biseptic) continue;
         const Far::TopologyLevel& level = refiner.GetLevel(p.level);

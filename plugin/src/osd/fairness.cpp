@@ -20,21 +20,19 @@ LimitReference::LimitReference(const OpenSubdiv::Far::TopologyRefiner& refiner,
     far::PatchTableOptions options;
     options.isolationLevel = isolationLevel;
     options.g2EndCaps = false;
-    table_ = far::PatchTableFactory::Create(refiner, options);
+    table_.reset(far::PatchTableFactory::Create(refiner, options));
     map_ = std::make_unique<far::PatchMap>(*table_);
     points_ = controlPoints(*table_, basePositions);
 }
 
 Eigen::Vector3d LimitReference::position(int ptexFace, double u, double v) const {
-    const int patch = map_->FindPatch(ptexFace, u, v);
-    return evaluate(*table_, points_, patch, u, v).position;
+    return evaluate(*table_, points_, map_->FindPatch(ptexFace, u, v)->patchIndex, u, v).position;
 }
 
 Eigen::Vector3d LimitReference::closestPoint(const Eigen::Vector3d& point, int ptexFace, double u, double v) const {
     LimitSample sample;
     for (int iteration = 0; iteration < 30; ++iteration) {
-        const int patch = map_->FindPatch(ptexFace, u, v);
-        sample = evaluate(*table_, points_, patch, u, v);
+        sample = evaluate(*table_, points_, map_->FindPatch(ptexFace, u, v)->patchIndex, u, v);
         Eigen::Matrix<double, 3, 2> jacobian;
         jacobian << sample.du, sample.dv;
         const Eigen::Vector2d step = (jacobian.transpose() * jacobian).ldlt().solve(

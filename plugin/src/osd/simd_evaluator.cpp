@@ -235,7 +235,7 @@ template <class REAL, bool FIRST, bool SECOND>
 bool evaluateBatches(const PatchEvaluation<REAL>& e, int begin, int end) {
     constexpr int W = kLanes<REAL>;
     const far::PatchTable& table = *e.table;
-    const int numPatches = table.GetNumPatches();
+    const int numPatches = table.GetNumPatchesTotal();
     const int* indices = table.GetPatchControlPoints();
     int regular[W], biseptic[W], numRegular = 0, numBiseptic = 0;
     const auto patchOf = [&](int i) { return e.coords[i].handle.patchIndex; };

@@ -23,7 +23,7 @@ float midParameter(int k, int samples) { return static_cast<float>((2.0 * k + 1.
 TessellationPattern tessellationPattern(const far::PatchTable& table, int samples, TransitionEdges transitions,
                                         int firstPatch, int endPatch) {
     if (samples < 2 || samples > 1024) throw std::invalid_argument("tessellation: samples must lie in 2..1024");
-    const int n = samples, numPatches = table.GetNumPatches();
+    const int n = samples, numPatches = table.GetNumPatchesTotal();
     if (endPatch < 0) endPatch = numPatches;
     if (firstPatch < 0 || firstPatch > endPatch || endPatch > numPatches)
         throw std::invalid_argument("tessellation: the patch range is not within the table");
@@ -404,7 +404,7 @@ struct PatchSpan {
 // edges, and nothing outside the span. Throws std::invalid_argument.
 PatchSpan checkPattern(const far::PatchTable& table, const TessellationPattern& pattern) {
     const auto bad = [] { throw std::invalid_argument("tessellate: the pattern is not the table's"); };
-    const std::size_t numPatches = static_cast<std::size_t>(table.GetNumPatches());
+    const std::size_t numPatches = static_cast<std::size_t>(table.GetNumPatchesTotal());
     const std::vector<std::uint32_t>& offsets = pattern.patchVertices;
     if (pattern.samples < 2 || pattern.samples > 1024 || offsets.size() != numPatches + 1 || offsets.front() != 0 ||
         offsets.back() != pattern.vertices.size())
@@ -527,12 +527,12 @@ TessellationVertices tessellateVertices(const far::PatchTable& table, const std:
 
 CpuTessellation tessellatePerPoint(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& basePositions,
                                    std::shared_ptr<const TessellationPattern> pattern) {
-    if (!pattern || pattern->patchVertices.size() != static_cast<std::size_t>(table.GetNumPatches()) + 1)
+    if (!pattern || pattern->patchVertices.size() != static_cast<std::size_t>(table.GetNumPatchesTotal()) + 1)
         throw std::invalid_argument("tessellate: the pattern is not the table's");
     CpuTessellation out;
     out.vertices.resize(pattern->vertices.size());
     out.curvature.resize(pattern->vertices.size());
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         if (pattern->patchVertices[p + 1] == pattern->patchVertices[p]) continue;
         const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
         const Eigen::Vector3d anchor = patchAnchor(table, p, basePositions);

@@ -136,7 +136,7 @@ Evaluator::Evaluator(std::shared_ptr<Context> context, const far::PatchTable& ta
                                                    : precision;
     const bool useDouble = precision_ == Precision::Double;
     const far::StencilTable& stencils = table.GetControlPointStencilTable();
-    numPatches_ = table.GetNumPatches();
+    numPatches_ = table.GetNumPatchesTotal();
     numControlPoints_ = stencils.GetNumStencils();
     numBaseVertices_ = stencils.numBaseVertices;
     numCopies_ = stencils.numCopies;

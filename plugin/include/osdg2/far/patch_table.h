@@ -106,20 +106,36 @@ struct VertexCoverage {
 
 class PatchTable {
 public:
+    // OpenSubdiv's handle: patchIndex is the patch's index in this table
+    // (GetPatch), arrayIndex and vertIndex those of the OpenSubdiv patch it
+    // takes the place of.
+    using PatchHandle = OpenSubdiv::Far::PatchTable::PatchHandle;
+    using PatchParam = OpenSubdiv::Far::PatchParam;
+    using PatchParamTable = OpenSubdiv::Far::PatchParamTable;
     struct Patch {
         PatchKind kind;
         int degree;  // 3 (regular, B-spline basis), 7 (biseptic, Bezier), -1 (Gregory basis)
         int firstControlPoint;  // into GetPatchControlPoints()
         int numControlPoints;   // 16, 64 or 20
-        OpenSubdiv::Far::PatchParam param;  // ptex face and sub-domain, as in Far::PatchTable
-        OpenSubdiv::Far::PatchTable::PatchHandle farHandle;  // the OpenSubdiv patch it takes the place of
+        PatchParam param;        // ptex face and sub-domain, as in Far::PatchTable
+        PatchHandle farHandle;   // the OpenSubdiv patch it takes the place of
         // The refined face the patch covers, for the patches on and around the
         // extraordinary vertices the factory examined; -1 elsewhere.
         int level = -1, levelFace = -1;
     };
 
-    int GetNumPatches() const { return static_cast<int>(patches_.size()); }
+    int GetNumPatchesTotal() const { return static_cast<int>(patches_.size()); }
     const Patch& GetPatch(int patch) const { return patches_[patch]; }
+    // Far::PatchTable's: one PatchParam per patch in patch order; a patch's
+    // PatchParam and control point indices by handle (handle.patchIndex).
+    const PatchParamTable& GetPatchParamTable() const;
+    PatchParam GetPatchParam(const PatchHandle& handle) const { return patches_[handle.patchIndex].param; }
+    OpenSubdiv::Far::ConstIndexArray GetPatchVertices(const PatchHandle& handle) const {
+        const Patch& patch = patches_[handle.patchIndex];
+        return {controlPointIndices_.data() + patch.firstControlPoint, patch.numControlPoints};
+    }
+    // The number of control point indices of all patches.
+    int GetNumControlVerticesTotal() const { return static_cast<int>(controlPointIndices_.size()); }
     // Control point indices of patch p: GetPatchControlPoints() + GetPatch(p).firstControlPoint.
     const int* GetPatchControlPoints() const { return controlPointIndices_.data(); }
     int GetNumControlPoints() const { return stencils_.GetNumStencils(); }
@@ -141,6 +157,13 @@ public:
     template <class REAL>
     void EvaluateBasis(int patch, REAL u, REAL v, REAL wP[], REAL wDu[] = nullptr, REAL wDv[] = nullptr,
                        REAL wDuu[] = nullptr, REAL wDuv[] = nullptr, REAL wDvv[] = nullptr) const;
+    // The same by handle, as Far::PatchTable::EvaluateBasis.
+    template <class REAL>
+    void EvaluateBasis(const PatchHandle& handle, REAL u, REAL v, REAL wP[], REAL wDu[] = nullptr,
+                       REAL wDv[] = nullptr, REAL wDuu[] = nullptr, REAL wDuv[] = nullptr,
+                       REAL wDvv[] = nullptr) const {
+        EvaluateBasis<REAL>(handle.patchIndex, u, v, wP, wDu, wDv, wDuu, wDuv, wDvv);
+    }
 
     // Ptex face and sub-domain of a face of the adaptively refined refiner;
     // quad splits keep the parent's orientation, so the face's vertex order is
@@ -180,11 +203,13 @@ class PatchTableFactory {
 public:
     using Options = PatchTableOptions;
     // Refines a copy of `refiner`'s base level adaptively and builds the
-    // table; the table does not refer to `refiner` afterwards.
+    // table; the table does not refer to `refiner` afterwards. The caller
+    // owns the table (delete it, or hold it in a std::unique_ptr), as
+    // Far::PatchTableFactory::Create's.
     // Throws std::invalid_argument for the Proxy variant, std::runtime_error
     // when OpenSubdiv cannot build a patch table.
-    static std::unique_ptr<PatchTable> Create(const OpenSubdiv::Far::TopologyRefiner& refiner,
-                                              Options options = Options());
+    [[nodiscard]] static PatchTable* Create(const OpenSubdiv::Far::TopologyRefiner& refiner,
+                                            Options options = Options());
 };
 
 // The 2-ring of a vertex at one refinement level in CapStencil's labels (or,
@@ -212,11 +237,15 @@ std::string gatherBoundaryFans(const OpenSubdiv::Far::TopologyLevel& level, Open
 // Far::PatchMap over a PatchTable: the patch containing ptex coordinates.
 class PatchMap {
 public:
+    using Handle = PatchTable::PatchHandle;
     explicit PatchMap(const PatchTable& table) : map_(table.GetFarPatchTable()) {}
-    // Patch index containing (u, v) of ptex face `ptexFace`, or -1.
-    int FindPatch(int ptexFace, double u, double v) const {
-        const OpenSubdiv::Far::PatchMap::Handle* handle = map_.FindPatch(ptexFace, u, v);
-        return handle ? handle->patchIndex : -1;
+    // The handle of the patch containing (u, v) of ptex face `ptexFace`, or
+    // null (a hole, a face out of range, u or v outside [0, 1]).
+    // handle->patchIndex is the table's patch index (OpenSubdiv's global
+    // index); the handle goes into Osd::PatchCoord as OpenSubdiv's does.
+    const Handle* FindPatch(int ptexFace, double u, double v) const {
+        if (!(u >= 0.0 && u <= 1.0 && v >= 0.0 && v <= 1.0)) return nullptr;
+        return map_.FindPatch(ptexFace, u, v);
     }
 
 private:

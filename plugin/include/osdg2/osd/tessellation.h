@@ -44,7 +44,7 @@ struct TessellationSample {
 struct TessellationPattern {
     int samples = 0;  // N
     std::vector<TessellationSample> vertices;
-    std::vector<std::uint32_t> patchVertices;  // GetNumPatches() + 1 offsets
+    std::vector<std::uint32_t> patchVertices;  // GetNumPatchesTotal() + 1 offsets
     std::vector<std::uint32_t> indices;        // 3 per triangle
 };
 

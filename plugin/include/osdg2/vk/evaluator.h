@@ -91,7 +91,7 @@ public:
     double Tessellate(int samples, Tessellation& out);
 
     Precision GetPrecision() const { return precision_; }  // Float or Double
-    int GetNumPatches() const { return numPatches_; }
+    int GetNumPatchesTotal() const { return numPatches_; }
     int GetNumControlPoints() const { return numControlPoints_; }
     Context& GetContext() const { return *context_; }
 
