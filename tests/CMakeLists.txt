@@ -42,6 +42,9 @@ add_dependencies(cli_mesh_test osdg2)
 osdg2_add_test(patch_table_test patch_table_test.cpp)
 target_link_libraries(patch_table_test PRIVATE osdg2_far)
 
+osdg2_add_test(drop_in_test drop_in_test.cpp)
+target_link_libraries(drop_in_test PRIVATE osdg2_far)
+
 osdg2_add_test(boundary_caps_test boundary_caps_test.cpp)
 target_link_libraries(boundary_caps_test PRIVATE osdg2_far)
 

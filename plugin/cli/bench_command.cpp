@@ -650,15 +650,17 @@ void benchMemory(PatchBench& bench, const Osd::CpuPatchTable& osdPatches) {
                                       osdPatches.GetPatchParamSize() * sizeof(Osd::PatchParam);
     const std::size_t g2StencilBytes = bytesOf(g2Stencils.sizes) + bytesOf(g2Stencils.offsets) +
                                        bytesOf(g2Stencils.indices) + bytesOf(g2Stencils.weightsFloat);
-    const Far::PatchTable& embeddedFar = g2.GetFarPatchTable();
     int g2IndexCount = 0;  // the biseptic points are appended last
-    for (int p = 0; p < g2.GetNumPatchesTotal(); ++p)
-        g2IndexCount = std::max(g2IndexCount, g2.GetPatch(p).firstControlPoint + g2.GetPatch(p).numControlPoints);
+    std::size_t embeddedFarIndices = 0;  // the embedded Far table's: 20 per Gregory patch a cap replaced
+    for (int p = 0; p < g2.GetNumPatchesTotal(); ++p) {
+        const far::PatchTable::Patch& patch = g2.GetPatch(p);
+        g2IndexCount = std::max(g2IndexCount, patch.firstControlPoint + patch.numControlPoints);
+        embeddedFarIndices += patch.kind == far::PatchKind::Biseptic ? 20 : patch.numControlPoints;
+    }
     const std::size_t g2PatchBytes =
         static_cast<std::size_t>(g2.GetNumPatchesTotal()) * sizeof(far::PatchTable::Patch) +
         static_cast<std::size_t>(g2IndexCount) * sizeof(int) +
-        static_cast<std::size_t>(embeddedFar.GetPatchControlVerticesTable().size()) * sizeof(Far::Index) +
-        embeddedFar.GetPatchParamTable().size() * sizeof(Far::PatchParam);
+        embeddedFarIndices * sizeof(Far::Index) + g2.GetPatchParamTable().size() * sizeof(Far::PatchParam);
     bench.rows.push_back({"memory: stencil table (float weights)", "MB", 1e-6 * osdStencilBytes, 1e-6 * g2StencilBytes, false});
     bench.rows.push_back({"memory: patch tables", "MB", 1e-6 * osdPatchBytes, 1e-6 * g2PatchBytes, false});
     bench.rows.push_back({"memory: total", "MB", 1e-6 * (osdStencilBytes + osdPatchBytes),

@@ -70,7 +70,13 @@ void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int 
                 stencils.indices.size(), buildSeconds);
 
     // The same random points for everybody: random ptex faces and (u, v).
-    const Far::PatchTable& farTable = table->GetFarPatchTable();
+    // OpenSubdiv's own table with Gregory end caps on the same refinement
+    // (the table's options: Far's global patch order is the table's).
+    Far::PatchTableFactory::Options farOptions(table->GetIsolationLevel());
+    farOptions.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
+    farOptions.useInfSharpPatch = true;
+    const std::unique_ptr<const Far::PatchTable> farTablePointer(Far::PatchTableFactory::Create(table->GetRefiner(), farOptions));
+    const Far::PatchTable& farTable = *farTablePointer;
     const Far::PatchMap farMap(farTable);
     std::mt19937 generator(7);
     std::uniform_real_distribution<double> unit(0.0, 1.0);

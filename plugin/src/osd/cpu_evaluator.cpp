@@ -4,13 +4,83 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
 #include <type_traits>
 
 namespace osdg2::osd {
 
 namespace Osd = OpenSubdiv::Osd;
 
+void requireFits(long long elements, const Osd::BufferDescriptor& desc, int count, const char* what) {
+    const long long needed =
+        count > 0 ? desc.offset + static_cast<long long>(count - 1) * desc.stride + desc.length : desc.offset;
+    if (desc.offset < 0 || desc.stride < desc.length || needed > elements)
+        throw std::invalid_argument(std::string(what) + " (offset " + std::to_string(desc.offset) + ", length " +
+                                    std::to_string(desc.length) + ", stride " + std::to_string(desc.stride) +
+                                    ") does not fit: " + std::to_string(count) + " points need " +
+                                    std::to_string(needed) + " values, the buffer holds " + std::to_string(elements));
+}
+
 namespace detail {
+
+
+// The element range [first, last) a buffer region of `count` points spans.
+template <class REAL>
+std::pair<std::uintptr_t, std::uintptr_t> spanOf(const REAL* base, const Osd::BufferDescriptor& desc, int count) {
+    const std::uintptr_t first = reinterpret_cast<std::uintptr_t>(base + desc.offset);
+    const std::size_t elements = count > 0 ? static_cast<std::size_t>(count - 1) * desc.stride + desc.length : 0;
+    return {first, first + elements * sizeof(REAL)};
+}
+
+// A destination in the source's buffer must put each stencil on its own
+// control point (that buffer is then the control point buffer); anything
+// else would overwrite base vertices or leave points where no patch reads them.
+template <class REAL>
+void checkStencilLayout(const REAL* src, const Osd::BufferDescriptor& srcDesc, const REAL* dst,
+                        const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
+    if (srcDesc.offset < 0 || dstDesc.offset < 0 || srcDesc.stride < srcDesc.length || dstDesc.stride < dstDesc.length)
+        throw std::invalid_argument("EvalStencils: a buffer descriptor has a negative offset or a stride below its length");
+    if constexpr (std::is_same_v<REAL, float>)
+        if (stencils.weightsFloat.size() != stencils.weights.size())
+            throw std::invalid_argument(
+                "EvalStencils<float>: the stencil table has no float weights (a double-only table, such as "
+                "buildExportTable's): evaluate it in double, or fill its weightsFloat");
+    if (stencils.numLocalPoints > 0 && stencils.FirstControlPoint() != 0)
+        throw std::invalid_argument("EvalStencils: a two-stage table must start with the base vertices' identity rows");
+    const auto [srcFirst, srcLast] = spanOf(src, srcDesc, stencils.numBaseVertices);
+    const auto [dstFirst, dstLast] = spanOf(dst, dstDesc, stencils.GetNumStencils());
+    // One buffer: the same base pointer (OpenSubdiv's calls pass the buffer
+    // and put the offsets in the descriptors), or overlapping ranges.
+    const bool oneBuffer = src == dst || (dstFirst < srcLast && srcFirst < dstLast);
+    if (!oneBuffer) return;
+    const int firstPoint = stencils.FirstControlPoint();
+    const std::uintptr_t expected =
+        srcFirst + static_cast<std::size_t>(firstPoint) * srcDesc.stride * sizeof(REAL);
+    if (dstFirst == expected && dstDesc.stride == srcDesc.stride) return;
+    // The destination's offset counted from the source buffer's start.
+    const long long offsetGiven =
+        dstDesc.offset + (static_cast<long long>(reinterpret_cast<std::uintptr_t>(dst)) -
+                          static_cast<long long>(reinterpret_cast<std::uintptr_t>(src))) /
+                             static_cast<long long>(sizeof(REAL));
+    throw std::invalid_argument(
+        "EvalStencils: the destination (offset " + std::to_string(offsetGiven) + ", stride " +
+        std::to_string(dstDesc.stride) + " in the source buffer) does not fit the table's layout: stencil 0 is control point " +
+        std::to_string(firstPoint) +
+        (stencils.numCopies > 0 ? " (the table starts with identity rows for the " +
+                                      std::to_string(stencils.numCopies) + " base vertices)"
+                                : std::string(" (the first point after the base vertices)")) +
+        ", so in the source buffer the destination must start at offset " +
+        std::to_string(srcDesc.offset + static_cast<long long>(firstPoint) * srcDesc.stride) + " with stride " +
+        std::to_string(srcDesc.stride) + "; or write to a separate buffer");
+}
+
+template void checkStencilLayout<float>(const float*, const Osd::BufferDescriptor&, const float*,
+                                        const Osd::BufferDescriptor&, const far::StencilTable&);
+template void checkStencilLayout<double>(const double*, const Osd::BufferDescriptor&, const double*,
+                                         const Osd::BufferDescriptor&, const far::StencilTable&);
 
 template <class REAL>
 void evaluateStencilRange(const REAL* src, int srcStride, REAL* dst, int dstStride, int length,
@@ -25,8 +95,9 @@ void evaluateStencilRange(const REAL* src, int srcStride, REAL* dst, int dstStri
     const int* indices = stencils.indices.data();
     // Identity stencils (the base vertices themselves): a copy, exact; one
     // block copy for packed buffers (on a large cage it is a third of the update).
+    // In place (dst == src) they are the base vertices already.
     const int copyEnd = std::min(end, stencils.numCopies);
-    if (begin < copyEnd) {
+    if (begin < copyEnd && src != dst) {
         if (srcStride == length && dstStride == length) {
             std::copy(src + static_cast<std::size_t>(begin) * length, src + static_cast<std::size_t>(copyEnd) * length,
                       dst + static_cast<std::size_t>(begin) * length);
@@ -95,6 +166,7 @@ template <class REAL>
 bool CpuEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
                                 const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
     if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
+    detail::checkStencilLayout(src, srcDesc, dst, dstDesc, stencils);
     detail::evaluateStencilRange<REAL>(src + srcDesc.offset, srcDesc.stride, dst + dstDesc.offset, dstDesc.stride,
                                        srcDesc.length, stencils, 0, stencils.GetNumStencils());
     return true;

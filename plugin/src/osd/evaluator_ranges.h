@@ -17,6 +17,13 @@ namespace osdg2::osd::detail {
 
 namespace Osd = OpenSubdiv::Osd;
 
+// CpuEvaluator::EvalStencils' checks (cpu_evaluator.h): throws
+// std::invalid_argument for float buffers on a table without float weights
+// and for a destination in the source's buffer off the table's layout.
+template <class REAL>
+void checkStencilLayout(const REAL* src, const Osd::BufferDescriptor& srcDesc, const REAL* dst,
+                        const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils);
+
 // CpuEvaluator::EvalStencils on rows [begin, end) (offsets applied to src and
 // dst). Local point rows (from StencilTable::FirstLocalPoint()) read the
 // control points below it from dst: those must be written first.

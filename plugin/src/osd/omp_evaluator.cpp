@@ -50,6 +50,7 @@ template <class REAL>
 bool OmpEvaluator::EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
                                 const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils) {
     if (srcDesc.length != dstDesc.length || srcDesc.length <= 0) return false;
+    detail::checkStencilLayout(src, srcDesc, dst, dstDesc, stencils);
     // Two stages: the rows over the base cage, then the local points over them.
     const int stages[3] = {0, stencils.FirstLocalPoint(), stencils.GetNumStencils()};
     for (int stage = 0; stage < 2; ++stage) {

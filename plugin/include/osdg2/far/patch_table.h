@@ -53,6 +53,10 @@ struct StencilTable {
 
     int GetNumStencils() const { return static_cast<int>(sizes.size()); }
     int FirstLocalPoint() const { return GetNumStencils() - numLocalPoints; }
+    // The control point stencil 0 computes: 0 when the table starts with the
+    // base vertices' identity rows, numBaseVertices for a Far-shaped table
+    // (Far::StencilTableFactory's default: the rows after the base vertices).
+    int FirstControlPoint() const { return numBaseVertices - numCopies; }
 };
 
 // The same control points as one stage over the base cage (numLocalPoints =
@@ -177,14 +181,19 @@ public:
     // The patch covering exactly that face, or -1.
     int FindPatchOnFace(int level, int face) const;
 
-    // The OpenSubdiv table (Gregory end caps) this one extends; its global
-    // patch indices equal this table's.
-    const OpenSubdiv::Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
     // The adaptively refined refiner (needs Options::keepTopology).
     const OpenSubdiv::Far::TopologyRefiner& GetRefiner() const;
 
 private:
     friend class PatchTableBuilder;
+    friend class PatchMap;
+    friend class FaceVaryingTable;
+    // The OpenSubdiv table (Gregory end caps) this one extends; its global
+    // patch indices equal this table's. Not public: its Gregory patches at
+    // the caps index points whose stencils are empty here, so
+    // Osd::CpuPatchTable over it with this table's control points would
+    // evaluate wrong surfaces there.
+    const OpenSubdiv::Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
     // Adaptively refined copy of the caller's base level, or null.
     std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner_;
     std::unique_ptr<const OpenSubdiv::Far::PatchTable> farTable_;

@@ -19,15 +19,45 @@ namespace osdg2::osd {
 using OpenSubdiv::Osd::BufferDescriptor;
 using OpenSubdiv::Osd::PatchCoord;
 
+// Throws std::invalid_argument unless a buffer of `elements` values holds
+// `count` points at `desc`; `what` names the buffer in the message.
+void requireFits(long long elements, const BufferDescriptor& desc, int count, const char* what);
+
 class CpuEvaluator {
 public:
     // Control points from the base cage: dst[s] = sum of the stencil's weights
     // times src, over the first desc.length components, for the stencils
     // below stencils.FirstLocalPoint(); then the local points from those, in
-    // dst. Returns false on mismatched descriptors.
+    // dst. Stencil s is written at dstDesc.offset + s * dstDesc.stride, as
+    // OpenSubdiv's evaluator writes it; it computes control point
+    // s + stencils.FirstControlPoint().
+    // Returns false on descriptors of different or zero length.
+    // Throws std::invalid_argument:
+    // - for float buffers when the table has no float weights (weightsFloat
+    //   empty, as buildExportTable's);
+    // - when the destination is in the source's buffer (dst == src, or
+    //   overlapping) but does not put every stencil on its control point
+    //   there. In place is supported:
+    //   one buffer holding the base vertices at srcDesc, the destination at
+    //   srcDesc.offset + FirstControlPoint() * stride with the same stride
+    //   (the same offset for a table that starts with the base vertices'
+    //   identity rows, which are then left as they are; OpenSubdiv's
+    //   dstDesc(numBase * stride, ...) for a Far-shaped table).
     template <class REAL>
     static bool EvalStencils(const REAL* src, const BufferDescriptor& srcDesc, REAL* dst,
                              const BufferDescriptor& dstDesc, const far::StencilTable& stencils);
+
+    // Osd::CpuEvaluator's buffer form: buffers with BindCpuBuffer() (REAL*),
+    // GetNumElements() and GetNumVertices(), such as Osd::CpuVertexBuffer.
+    // Also throws std::invalid_argument when the source does not hold the
+    // base vertices or the destination every stencil at its descriptor.
+    template <class SRC_BUFFER, class DST_BUFFER>
+    static bool EvalStencils(SRC_BUFFER* srcBuffer, const BufferDescriptor& srcDesc, DST_BUFFER* dstBuffer,
+                             const BufferDescriptor& dstDesc, const far::StencilTable* stencils) {
+        requireFits(elementsOf(srcBuffer), srcDesc, stencils->numBaseVertices, "EvalStencils: the source");
+        requireFits(elementsOf(dstBuffer), dstDesc, stencils->GetNumStencils(), "EvalStencils: the destination");
+        return EvalStencils(srcBuffer->BindCpuBuffer(), srcDesc, dstBuffer->BindCpuBuffer(), dstDesc, *stencils);
+    }
 
     // Limit values at patch coordinates. `src` holds every control point of
     // the table (EvalStencils output). Derivative outputs may be null; their
@@ -41,6 +71,12 @@ public:
                             const BufferDescriptor& duuDesc, REAL* duv, const BufferDescriptor& duvDesc,
                             REAL* dvv, const BufferDescriptor& dvvDesc, int numPatchCoords,
                             const PatchCoord* patchCoords, const far::PatchTable& table);
+
+private:
+    template <class BUFFER>
+    static long long elementsOf(BUFFER* buffer) {
+        return static_cast<long long>(buffer->GetNumVertices()) * buffer->GetNumElements();
+    }
 };
 
 // Position and derivatives at one point of a surface (double).

@@ -1,0 +1,154 @@
+// The OpenSubdiv program's calls on osdg2's tables (issue 13): each use that
+// used to compile and return wrong numbers now throws std::invalid_argument,
+// fails to compile, or gives the right result.
+#include "built.h"
+
+#include "osdg2/far/export_table.h"
+#include "osdg2/osd/cpu_evaluator.h"
+
+#include <opensubdiv/osd/cpuVertexBuffer.h>
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace osdg2 {
+namespace {
+
+using test::build;
+using test::Built;
+using test::shape;
+namespace Osd = OpenSubdiv::Osd;
+
+// Whether T has an accessible GetFarPatchTable() (access is checked during substitution).
+template <class T, class = void>
+struct HasFarPatchTable : std::false_type {};
+template <class T>
+struct HasFarPatchTable<T, std::void_t<decltype(std::declval<const T&>().GetFarPatchTable())>> : std::true_type {};
+struct PublicFarPatchTable {
+    int GetFarPatchTable() const { return 0; }
+};
+
+TEST(DropIn, FarPatchTableIsNotPublic) {
+    // Its Gregory patches at the caps index points with empty stencils, so
+    // Osd::CpuPatchTable::Create(&table->GetFarPatchTable()) must not compile.
+    EXPECT_FALSE(HasFarPatchTable<far::PatchTable>::value);
+    EXPECT_TRUE(HasFarPatchTable<PublicFarPatchTable>::value);  // control: the detector sees a public one
+}
+
+std::vector<double> flatPositions(const far::Mesh& mesh) {
+    std::vector<double> out;
+    for (const Eigen::Vector3d& p : mesh.positions) out.insert(out.end(), p.data(), p.data() + 3);
+    return out;
+}
+
+// The separate-buffer result every other layout is compared with.
+std::vector<double> separateBufferPoints(const Built& built) {
+    const far::StencilTable& stencils = built.table->GetControlPointStencilTable();
+    const std::vector<double> base = flatPositions(built.mesh);
+    std::vector<double> points(3 * static_cast<std::size_t>(stencils.GetNumStencils()));
+    const Osd::BufferDescriptor desc(0, 3, 3);
+    EXPECT_TRUE(osd::CpuEvaluator::EvalStencils<double>(base.data(), desc, points.data(), desc, stencils));
+    return points;
+}
+
+TEST(DropIn, DestinationInTheSourceBufferMustFitTheTable) {
+    const Built built = build(shape("catmark_car"));
+    const far::StencilTable& stencils = built.table->GetControlPointStencilTable();
+    const int numBase = static_cast<int>(built.mesh.positions.size());
+    ASSERT_EQ(stencils.FirstControlPoint(), 0);  // starts with the base vertices' identity rows
+    const std::vector<double> expected = separateBufferPoints(built);
+
+    // OpenSubdiv's usual layout: base vertices, then the stencils' output at
+    // numBase * 3 in the same buffer. This table's stencil 0 is base vertex 0,
+    // so that layout would move every point by numBase: refused.
+    std::vector<double> buffer(3 * (static_cast<std::size_t>(numBase) + stencils.GetNumStencils()));
+    const std::vector<double> base = flatPositions(built.mesh);
+    std::copy(base.begin(), base.end(), buffer.begin());
+    const Osd::BufferDescriptor srcDesc(0, 3, 3), osdDstDesc(3 * numBase, 3, 3);
+    try {
+        osd::CpuEvaluator::EvalStencils<double>(buffer.data(), srcDesc, buffer.data(), osdDstDesc, stencils);
+        ADD_FAILURE() << "OpenSubdiv's destination offset on a table with identity rows was accepted";
+    } catch (const std::invalid_argument& error) {
+        EXPECT_NE(std::string(error.what()).find("does not fit the table's layout"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("offset 0"), std::string::npos) << error.what();
+    }
+    // Another offset inside the buffer, and another stride, too.
+    EXPECT_THROW(osd::CpuEvaluator::EvalStencils<double>(buffer.data(), srcDesc, buffer.data(),
+                                                         Osd::BufferDescriptor(3, 3, 3), stencils),
+                 std::invalid_argument);
+    EXPECT_THROW(osd::CpuEvaluator::EvalStencils<double>(buffer.data(), Osd::BufferDescriptor(0, 3, 4), buffer.data(),
+                                                         Osd::BufferDescriptor(0, 3, 3), stencils),
+                 std::invalid_argument);
+
+    // In place (destination = source, the identity rows left as they are):
+    // supported, and identical to separate buffers.
+    std::vector<double> inPlace(expected.size());
+    std::copy(base.begin(), base.end(), inPlace.begin());
+    ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<double>(inPlace.data(), srcDesc, inPlace.data(), srcDesc, stencils));
+    EXPECT_EQ(inPlace, expected);
+}
+
+TEST(DropIn, BufferDestinationMustHoldEveryStencil) {
+    const Built built = build(shape("catmark_pole8"));
+    const far::StencilTable& stencils = built.table->GetControlPointStencilTable();
+    const int numBase = static_cast<int>(built.mesh.positions.size());
+    std::vector<float> base;
+    for (const Eigen::Vector3d& p : built.mesh.positions)
+        for (int c = 0; c < 3; ++c) base.push_back(static_cast<float>(p[c]));
+    std::unique_ptr<Osd::CpuVertexBuffer> source(Osd::CpuVertexBuffer::Create(3, numBase));
+    source->UpdateData(base.data(), 0, numBase);
+    // As many points as OpenSubdiv's program allocates (base vertices plus
+    // its refined and local points: this table's count), written at
+    // OpenSubdiv's offset: the last numBase stencils would fall off the end.
+    std::unique_ptr<Osd::CpuVertexBuffer> osdSized(Osd::CpuVertexBuffer::Create(3, stencils.GetNumStencils()));
+    const Osd::BufferDescriptor desc(0, 3, 3), osdDstDesc(3 * numBase, 3, 3);
+    try {
+        osd::CpuEvaluator::EvalStencils(source.get(), desc, osdSized.get(), osdDstDesc, &stencils);
+        ADD_FAILURE() << "a destination too small for the table was accepted";
+    } catch (const std::invalid_argument& error) {
+        EXPECT_NE(std::string(error.what()).find("destination"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("does not fit"), std::string::npos) << error.what();
+    }
+    // A source without every base vertex.
+    std::unique_ptr<Osd::CpuVertexBuffer> shortSource(Osd::CpuVertexBuffer::Create(3, numBase - 1));
+    EXPECT_THROW(osd::CpuEvaluator::EvalStencils(shortSource.get(), desc, osdSized.get(), desc, &stencils),
+                 std::invalid_argument);
+    // At offset 0 it fits, and gives the raw-pointer result.
+    ASSERT_TRUE(osd::CpuEvaluator::EvalStencils(source.get(), desc, osdSized.get(), desc, &stencils));
+    std::vector<float> expected(3 * static_cast<std::size_t>(stencils.GetNumStencils()));
+    ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<float>(base.data(), desc, expected.data(), desc, stencils));
+    EXPECT_TRUE(std::equal(expected.begin(), expected.end(), osdSized->BindCpuBuffer()));
+}
+
+TEST(DropIn, FloatEvaluationOfADoubleOnlyTableThrows) {
+    const Built built = build(shape("catmark_cube"));
+    const far::ExportTable exported = far::buildExportTable(*built.table);
+    ASSERT_TRUE(exported.stencils.weightsFloat.empty());  // the trap: the export keeps double weights only
+    const int count = exported.stencils.GetNumStencils();
+    std::vector<float> baseFloat;
+    for (const Eigen::Vector3d& p : built.mesh.positions)
+        for (int c = 0; c < 3; ++c) baseFloat.push_back(static_cast<float>(p[c]));
+    std::vector<float> outFloat(3 * static_cast<std::size_t>(count));
+    const Osd::BufferDescriptor desc(0, 3, 3);
+    try {
+        osd::CpuEvaluator::EvalStencils<float>(baseFloat.data(), desc, outFloat.data(), desc, exported.stencils);
+        ADD_FAILURE() << "float evaluation of a double-only table was accepted";
+    } catch (const std::invalid_argument& error) {
+        EXPECT_NE(std::string(error.what()).find("no float weights"), std::string::npos) << error.what();
+    }
+    // The same table in double works, and so does float once weightsFloat is filled.
+    const std::vector<double> base = flatPositions(built.mesh);
+    std::vector<double> outDouble(3 * static_cast<std::size_t>(count));
+    ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<double>(base.data(), desc, outDouble.data(), desc, exported.stencils));
+    far::StencilTable withFloat = exported.stencils;
+    withFloat.weightsFloat.assign(withFloat.weights.begin(), withFloat.weights.end());
+    ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<float>(baseFloat.data(), desc, outFloat.data(), desc, withFloat));
+    for (std::size_t k = 0; k < outDouble.size(); ++k) EXPECT_NEAR(outFloat[k], outDouble[k], 1e-5);
+}
+
+}  // namespace
+}  // namespace osdg2
