@@ -56,6 +56,7 @@ osdg2_library(far
   src/far/local_points.cpp
   src/far/cap_composition.cpp
   src/far/base_cage_stencils.cpp
+  src/far/stencil_table_factory.cpp
   src/osd/cpu_evaluator.cpp
   src/far/export_table.cpp
   src/far/face_varying.cpp

@@ -4,8 +4,10 @@
 #include "built.h"
 
 #include "osdg2/far/export_table.h"
+#include "osdg2/far/stencil_table_factory.h"
 #include "osdg2/osd/cpu_evaluator.h"
 
+#include <opensubdiv/osd/cpuEvaluator.h>
 #include <opensubdiv/osd/cpuVertexBuffer.h>
 
 #include <gtest/gtest.h>
@@ -148,6 +150,86 @@ TEST(DropIn, FloatEvaluationOfADoubleOnlyTableThrows) {
     withFloat.weightsFloat.assign(withFloat.weights.begin(), withFloat.weights.end());
     ASSERT_TRUE(osd::CpuEvaluator::EvalStencils<float>(baseFloat.data(), desc, outFloat.data(), desc, withFloat));
     for (std::size_t k = 0; k < outDouble.size(); ++k) EXPECT_NEAR(outFloat[k], outDouble[k], 1e-5);
+}
+
+// The OpenSubdiv program's stencil steps on the G2 table: refine with the
+// options' adaptive refinement, Create on that refiner, Far's stencils of the
+// refiner plus the table's local points, OpenSubdiv's own EvalStencils into
+// one buffer after the base vertices.
+TEST(DropIn, OpenSubdivsEvalStencilsComputesTheTablesPoints) {
+    const far::Mesh mesh = shape("catmark_car");
+    const int numBase = static_cast<int>(mesh.positions.size());
+    const std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh);
+    far::PatchTableFactory::Options options(3);
+    options.SetEndCapType(far::PatchTableFactory::Options::ENDCAP_G2);
+    refiner->RefineAdaptive(options.GetRefineAdaptiveOptions());
+    const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*refiner, options));
+    EXPECT_EQ(table->GetRefinementNote(), "");  // the caller's refinement, used as it is
+
+    far::StencilTableFactory::Options stencilOptions;
+    stencilOptions.generateIntermediateLevels = true;
+    stencilOptions.generateOffsets = true;
+    const std::unique_ptr<const far::StencilTable> vertexStencils(far::StencilTableFactory::Create(*refiner, stencilOptions));
+    ASSERT_NE(table->GetLocalPointStencilTable(), nullptr);
+    const std::unique_ptr<const far::StencilTable> stencils(far::StencilTableFactory::AppendLocalPointStencilTable(
+        *refiner, vertexStencils.get(), table->GetLocalPointStencilTable()));
+    ASSERT_EQ(numBase + stencils->GetNumStencils(), table->GetNumControlPoints());
+
+    std::vector<float> base;
+    for (const Eigen::Vector3d& p : mesh.positions)
+        for (int c = 0; c < 3; ++c) base.push_back(static_cast<float>(p[c]));
+    std::unique_ptr<Osd::CpuVertexBuffer> buffer(Osd::CpuVertexBuffer::Create(3, numBase + stencils->GetNumStencils()));
+    buffer->UpdateData(base.data(), 0, numBase);
+    const Osd::BufferDescriptor srcDesc(0, 3, 3), dstDesc(3 * numBase, 3, 3);
+    ASSERT_TRUE(Osd::CpuEvaluator::EvalStencils(buffer.get(), srcDesc, buffer.get(), dstDesc, stencils.get()));
+    // osdg2's evaluator takes the same call and gives the same points.
+    std::unique_ptr<Osd::CpuVertexBuffer> ours(Osd::CpuVertexBuffer::Create(3, numBase + stencils->GetNumStencils()));
+    ours->UpdateData(base.data(), 0, numBase);
+    ASSERT_TRUE(osd::CpuEvaluator::EvalStencils(ours.get(), srcDesc, ours.get(), dstDesc, stencils.get()));
+
+    const std::vector<Eigen::Vector3d> exact = osd::controlPoints(*table, mesh.positions);
+    const double diagonal = test::diagonalOf(mesh.positions);
+    double worst = 0.0, worstOurs = 0.0;
+    for (int point = 0; point < table->GetNumControlPoints(); ++point)
+        for (int c = 0; c < 3; ++c) {
+            worst = std::max(worst, std::abs(buffer->BindCpuBuffer()[3 * point + c] - exact[point][c]));
+            worstOurs = std::max(worstOurs, std::abs(ours->BindCpuBuffer()[3 * point + c] - exact[point][c]));
+        }
+    EXPECT_LE(worst, 1e-6 * diagonal);  // float
+    EXPECT_LE(worstOurs, 1e-6 * diagonal);
+
+    // Control: the table's own stencils (identity rows, two stages) are not
+    // Far's form, and OpenSubdiv's evaluator cannot get them.
+    EXPECT_THROW(table->GetControlPointStencilTable().GetWeights(), std::logic_error);
+}
+
+TEST(DropIn, CreateSaysWhyItRefinesAgain) {
+    const far::Mesh mesh = shape("catmark_pole8");
+    far::PatchTableFactory::Options options(3);
+    const std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> unrefined = far::createTopologyRefiner(mesh);
+    const std::unique_ptr<far::PatchTable> fromBase(far::PatchTableFactory::Create(*unrefined, options));
+    EXPECT_NE(fromBase->GetRefinementNote().find("base level only"), std::string::npos);
+
+    // Refined to level 2, asked for 3: a copy is refined, and the refiner's
+    // own stencils cannot be combined with the table's local points.
+    const std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh);
+    refiner->RefineAdaptive(far::PatchTableFactory::Options(2).GetRefineAdaptiveOptions());
+    const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*refiner, options));
+    EXPECT_NE(table->GetRefinementNote().find("differ"), std::string::npos) << table->GetRefinementNote();
+    EXPECT_EQ(table->GetNumControlPoints(), fromBase->GetNumControlPoints());
+    far::StencilTableFactory::Options stencilOptions;
+    const std::unique_ptr<const far::StencilTable> vertexStencils(far::StencilTableFactory::Create(*refiner, stencilOptions));
+    EXPECT_THROW((void)far::StencilTableFactory::AppendLocalPointStencilTable(*refiner, vertexStencils.get(),
+                                                                              table->GetLocalPointStencilTable()),
+                 std::invalid_argument);
+    // Automatic isolation takes the refiner's level 2 as it is.
+    const std::unique_ptr<far::PatchTable> automatic(far::PatchTableFactory::Create(*refiner, {}));
+    EXPECT_EQ(automatic->GetRefinementNote(), "");
+    EXPECT_EQ(automatic->GetIsolationLevel(), 2);
+    EXPECT_THROW(far::PatchTableFactory::Options().GetRefineAdaptiveOptions(), std::logic_error);
+    far::PatchTableFactory::Options noInfSharp(3);
+    noInfSharp.useInfSharpPatch = false;
+    EXPECT_THROW((void)far::PatchTableFactory::Create(*unrefined, noInfSharp), std::invalid_argument);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 namespace osdg2::far {
 
@@ -83,26 +84,78 @@ int PatchTable::FindPatchOnFace(int level, int face) const {
     return handle ? handle->patchIndex : -1;
 }
 
+Far::TopologyRefiner::AdaptiveOptions PatchTableOptions::GetRefineAdaptiveOptions() const {
+    if (isolationLevel <= 0)
+        throw std::logic_error(
+            "PatchTableOptions::GetRefineAdaptiveOptions: automatic isolation (isolationLevel 0) depends on the mesh: "
+            "set Options(maxIsolation), or pass the unrefined refiner to Create");
+    const int secondary = secondaryLevel > 0 ? std::min(secondaryLevel, isolationLevel) : isolationLevel;
+    return adaptiveOptionsFor(isolationLevel, secondary);
+}
+
+namespace {
+
+// Why the caller's refinement cannot be used at (isolation, secondary), or
+// an empty string.
+std::string refinementMismatch(const Far::TopologyRefiner& refiner, int isolation, int secondary) {
+    if (refiner.GetMaxLevel() == 0) return "the refiner holds its base level only";
+    if (refiner.IsUniform()) return "the refiner was refined uniformly, not adaptively";
+    const Far::TopologyRefiner::AdaptiveOptions given = refiner.GetAdaptiveOptions();
+    const Far::TopologyRefiner::AdaptiveOptions wanted = adaptiveOptionsFor(isolation, secondary);
+    const int givenSecondary = std::min<int>(given.secondaryLevel, given.isolationLevel);
+    if (static_cast<int>(given.isolationLevel) != isolation || givenSecondary != secondary)
+        return "the refiner's isolation levels (" + std::to_string(given.isolationLevel) + ", secondary " +
+               std::to_string(givenSecondary) + ") differ from the options' (" + std::to_string(isolation) +
+               ", secondary " + std::to_string(secondary) + ")";
+    if (given.useInfSharpPatch != wanted.useInfSharpPatch)
+        return "the refiner was refined without useInfSharpPatch (the caps need OpenSubdiv's boundary patches along "
+               "infinitely sharp creases)";
+    if (given.useSingleCreasePatch) return "the refiner was refined with useSingleCreasePatch (not supported)";
+    if (given.considerFVarChannels) return "the refiner isolated face-varying features (considerFVarChannels)";
+    return "";
+}
+
+}  // namespace
+
 PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Options options) {
+    if (!options.useInfSharpPatch)
+        throw std::invalid_argument(
+            "PatchTableFactory::Create: useInfSharpPatch = false is not supported (each side of an infinitely sharp "
+            "crease is capped as a boundary fan, on OpenSubdiv's boundary patches)");
     if (options.variant == stencil::Variant::Proxy)
         throw std::invalid_argument("the patch table takes biseptic caps only (variant proxy is a stencil-level output)");
     if (options.isolationLevel < 0 || options.isolationLevel > Options::kMaxIsolationLevel ||
         options.secondaryLevel < 0 || options.secondaryLevel > Options::kMaxIsolationLevel)
         throw std::invalid_argument("isolation levels lie in 0 (automatic).." +
                                     std::to_string(Options::kMaxIsolationLevel));
-    if (options.isolationLevel > 0) {
-        const int secondary =
-            options.secondaryLevel > 0 ? std::min(options.secondaryLevel, options.isolationLevel) : options.isolationLevel;
-        return PatchTableBuilder::build(refiner, options.isolationLevel, secondary, options).table.release();
+    // The caller's adaptive refinement, as Far's factory takes it: at the
+    // options' depths, or at its own for automatic isolation.
+    const bool adaptive = refiner.GetMaxLevel() > 0 && !refiner.IsUniform();
+    if (options.isolationLevel > 0 || adaptive) {
+        int isolation = options.isolationLevel, secondary = 0;
+        if (isolation > 0) {
+            secondary = options.secondaryLevel > 0 ? std::min(options.secondaryLevel, isolation) : isolation;
+        } else {
+            isolation = refiner.GetAdaptiveOptions().isolationLevel;
+            secondary = std::min<int>(refiner.GetAdaptiveOptions().secondaryLevel, isolation);
+        }
+        const std::string mismatch = refinementMismatch(refiner, isolation, secondary);
+        const std::string note =
+            mismatch.empty() || !adaptive ? mismatch
+                                          : mismatch + ": a copy of its base level was refined as the options ask, so "
+                                                       "stencils from the refiner itself do not match the table";
+        return PatchTableBuilder::build(refiner, isolation, secondary, options, mismatch.empty(), note).table.release();
     }
     const int decayLevel = std::min(semiSharpDecayLevel(refiner), static_cast<int>(Options::kMaxIsolationLevel));
     auto depthsFor = [&](int secondary) { return std::max(secondary, decayLevel); };
+    const std::string note = "the refiner holds its base level only";
     if (options.secondaryLevel > 0)
-        return PatchTableBuilder::build(refiner, depthsFor(options.secondaryLevel), options.secondaryLevel, options)
+        return PatchTableBuilder::build(refiner, depthsFor(options.secondaryLevel), options.secondaryLevel, options,
+                                        false, note)
             .table.release();
     Attempt best;
     for (int secondary = 2; secondary <= Options::kMaxAutomaticLevel; ++secondary) {
-        best = PatchTableBuilder::build(refiner, depthsFor(secondary), secondary, options);
+        best = PatchTableBuilder::build(refiner, depthsFor(secondary), secondary, options, false, note);
         if (best.depthFixable == 0 || !options.g2EndCaps) break;
     }
     return best.table.release();

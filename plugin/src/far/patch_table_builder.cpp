@@ -18,9 +18,10 @@ PatchTableBuilder::PatchTableBuilder(const PatchTableOptions& options, int isola
       out_(*attempt_.table) {}
 
 Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolationLevel, int secondaryLevel,
-                                 const PatchTableOptions& options) {
+                                 const PatchTableOptions& options, bool refinedAlready, std::string note) {
     PatchTableBuilder builder(options, isolationLevel, secondaryLevel);
-    builder.refine(source);
+    builder.out_.refinementNote_ = std::move(note);
+    builder.refine(source, refinedAlready);
     builder.takeVertexStencils();
     builder.takeFarPatches();
     builder.classifyVertices();
@@ -32,7 +33,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
     makeRowsAffine(out.stencils_, out.stencils_.numCopies);
     out.stencils_.weightsFloat.assign(out.stencils_.weights.begin(), out.stencils_.weights.end());
     if (options.keepTopology)
-        out.refiner_ = std::move(builder.refined_);
+        out.refiner_ = std::move(builder.ownRefiner_);
     else
         out.locator_.reset();  // it refers to the refiner, which goes now
     return std::move(builder.attempt_);
@@ -53,12 +54,21 @@ Far::PatchTableFactory::Options farPatchOptions(int isolationLevel) {
 
 // Adaptive refinement and Far's table with Gregory end caps, the baseline
 // that the caps then replace patch by patch.
-void PatchTableBuilder::refine(const Far::TopologyRefiner& source) {
-    refined_ = refinerToRefine(source, options_.keepTopology);
+Far::TopologyRefiner::AdaptiveOptions adaptiveOptionsFor(int isolationLevel, int secondaryLevel) {
+    Far::TopologyRefiner::AdaptiveOptions adaptiveOptions = farPatchOptions(isolationLevel).GetRefineAdaptiveOptions();
+    adaptiveOptions.SetSecondaryLevel(secondaryLevel);
+    return adaptiveOptions;
+}
+
+void PatchTableBuilder::refine(const Far::TopologyRefiner& source, bool refinedAlready) {
     const Far::PatchTableFactory::Options patchOptions = farPatchOptions(isolationLevel_);
-    Far::TopologyRefiner::AdaptiveOptions adaptiveOptions = patchOptions.GetRefineAdaptiveOptions();
-    adaptiveOptions.SetSecondaryLevel(secondaryLevel_);
-    refined_->RefineAdaptive(adaptiveOptions);
+    if (refinedAlready && !options_.keepTopology) {
+        refined_ = &source;
+    } else {
+        ownRefiner_ = refinerToRefine(source, options_.keepTopology);
+        ownRefiner_->RefineAdaptive(adaptiveOptionsFor(isolationLevel_, secondaryLevel_));
+        refined_ = ownRefiner_.get();
+    }
     out_.farTable_.reset(Far::PatchTableFactory::Create(*refined_, patchOptions));
     if (!out_.farTable_) throw std::runtime_error("OpenSubdiv could not build a patch table");
     out_.isolationLevel_ = isolationLevel_;

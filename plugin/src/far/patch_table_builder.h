@@ -28,6 +28,8 @@ namespace Far = OpenSubdiv::Far;
 // patches of (Gregory basis end caps, not shared, double precision); the
 // face-varying tables (face_varying.cpp) are built with the same.
 Far::PatchTableFactory::Options farPatchOptions(int isolationLevel);
+// The adaptive refinement the builder uses at these depths.
+Far::TopologyRefiner::AdaptiveOptions adaptiveOptionsFor(int isolationLevel, int secondaryLevel);
 
 // base_level.cpp: a copy of `source`'s base level to refine adaptively: an
 // independent copy (the table keeps it), or one sharing the base level with
@@ -84,14 +86,17 @@ class PatchTableBuilder {
 public:
     // Builds at isolation depths (isolationLevel, secondaryLevel), as
     // PatchTableOptions describes them.
+    // `source` is used as it is when `refinedAlready` (its adaptive
+    // refinement has these depths), else a copy of its base level is
+    // refined; `note` says why (PatchTable::GetRefinementNote).
     static Attempt build(const Far::TopologyRefiner& source, int isolationLevel, int secondaryLevel,
-                         const PatchTableOptions& options);
+                         const PatchTableOptions& options, bool refinedAlready = false, std::string note = "");
 
 private:
     PatchTableBuilder(const PatchTableOptions& options, int isolationLevel, int secondaryLevel);
 
     // patch_table_builder.cpp
-    void refine(const Far::TopologyRefiner& source);
+    void refine(const Far::TopologyRefiner& source, bool refinedAlready);
     void takeVertexStencils();
     void takeFarPatches();
     // vertex_classification.cpp: coverage of every candidate, covers_ for those covered.
@@ -112,7 +117,8 @@ private:
     const int isolationLevel_, secondaryLevel_;
     Attempt attempt_;
     PatchTable& out_;
-    std::unique_ptr<Far::TopologyRefiner> refined_;
+    std::unique_ptr<Far::TopologyRefiner> ownRefiner_;  // the copy refined here, if any
+    const Far::TopologyRefiner* refined_ = nullptr;     // it, or the caller's refiner
     int numLocalPoints_ = 0;
     std::size_t numGregory_ = 0;
     std::vector<Cover> covers_;

@@ -57,6 +57,20 @@ struct StencilTable {
     // base vertices' identity rows, numBaseVertices for a Far-shaped table
     // (Far::StencilTableFactory's default: the rows after the base vertices).
     int FirstControlPoint() const { return numBaseVertices - numCopies; }
+
+    // Far::StencilTable's accessors (float weights), for OpenSubdiv's own
+    // Osd::CpuEvaluator::EvalStencils(src, srcDesc, dst, dstDesc, &table).
+    // That evaluator applies one stage of stencils that computes the points
+    // after the base vertices, so these throw std::logic_error for a table
+    // of another form (identity rows or two stages: the patch table's own;
+    // StencilTableFactory's tables have Far's form) or without float weights.
+    const std::vector<int>& GetSizes() const { return requireFarForm("GetSizes"), sizes; }
+    const std::vector<int>& GetOffsets() const { return requireFarForm("GetOffsets"), offsets; }
+    const std::vector<int>& GetControlIndices() const { return requireFarForm("GetControlIndices"), indices; }
+    const std::vector<float>& GetWeights() const { return requireFarForm("GetWeights"), weightsFloat; }
+
+private:
+    void requireFarForm(const char* accessor) const;
 };
 
 // The same control points as one stage over the base cage (numLocalPoints =
@@ -67,6 +81,25 @@ struct StencilTable {
 StencilTable baseCageStencils(const StencilTable& table);
 
 struct PatchTableOptions {
+    PatchTableOptions() = default;
+    // Far::PatchTableFactory::Options(maxIsolation): one isolation depth for
+    // every feature (isolationLevel = maxIsolation, secondaryLevel 0).
+    explicit PatchTableOptions(int maxIsolation) : isolationLevel(maxIsolation) {}
+
+    // Far's end-cap selection: biseptic G2 caps (osdg2's; in a port, the one
+    // option to change), or OpenSubdiv's Gregory basis end caps everywhere.
+    // The same setting as g2EndCaps.
+    enum EndCapType { ENDCAP_G2, ENDCAP_GREGORY_BASIS };
+    void SetEndCapType(EndCapType type) { g2EndCaps = type == ENDCAP_G2; }
+    EndCapType GetEndCapType() const { return g2EndCaps ? ENDCAP_G2 : ENDCAP_GREGORY_BASIS; }
+
+    // The refinement the table is built on, as Far's GetRefineAdaptiveOptions:
+    // refine with it before Create and Create uses that refinement (so Far's
+    // StencilTableFactory on the same refiner matches the table's points).
+    // Throws std::logic_error for automatic isolation (isolationLevel 0),
+    // whose depth depends on the mesh.
+    OpenSubdiv::Far::TopologyRefiner::AdaptiveOptions GetRefineAdaptiveOptions() const;
+
     // Two isolation depths, as Far::TopologyRefiner::AdaptiveOptions'
     // isolationLevel and secondaryLevel: sharp and semi-sharp features are
     // isolated to isolationLevel, smooth extraordinary vertices to
@@ -92,6 +125,10 @@ struct PatchTableOptions {
     // uses them: osd::sharedEdges, measureEdgeContinuity, measureFairness.
     // Without it those calls throw std::logic_error.
     bool keepTopology = false;
+    // Far's option: regular patches along infinitely sharp creases, as along
+    // boundaries. Only true is supported (each side of such a crease is
+    // capped as a boundary fan): false throws std::invalid_argument.
+    bool useInfSharpPatch = true;
     static constexpr int kMaxAutomaticLevel = 5;
     static constexpr int kMaxIsolationLevel = 10;  // Far's limit
 };
@@ -145,10 +182,21 @@ public:
     int GetNumControlPoints() const { return stencils_.GetNumStencils(); }
     // Base cage -> every control point (refined vertices, Gregory points, biseptic points).
     const StencilTable& GetControlPointStencilTable() const { return stencils_; }
+    // Far::PatchTable's: the second stage in Far's form, over the points
+    // below GetControlPointStencilTable().FirstLocalPoint() (the refined
+    // vertices, base vertices first): stencil s computes control point
+    // FirstLocalPoint() + s (Gregory points and biseptic caps' points). For
+    // StencilTableFactory::AppendLocalPointStencilTable. Null when there are
+    // none. Built on first use (not thread-safe with a concurrent first call).
+    const StencilTable* GetLocalPointStencilTable() const;
 
     // The depths the table was built with (secondary <= isolation).
     int GetIsolationLevel() const { return isolationLevel_; }
     int GetSecondaryLevel() const { return secondaryLevel_; }
+    // Empty when the table's refinement is the caller's adaptive refinement
+    // (used as it is, or with keepTopology copied and refined alike);
+    // otherwise why Create refined a copy of its base level differently.
+    const std::string& GetRefinementNote() const { return refinementNote_; }
     stencil::Variant GetVariant() const { return variant_; }
     const std::vector<VertexCoverage>& GetCoverage() const { return coverage_; }
     int GetNumPtexFaces() const { return numPtexFaces_; }
@@ -201,22 +249,30 @@ private:
     std::vector<Patch> patches_;
     std::vector<int> controlPointIndices_;
     StencilTable stencils_;
+    mutable std::unique_ptr<StencilTable> localPointStencils_;  // GetLocalPointStencilTable's, once asked for
     std::vector<VertexCoverage> coverage_;
     int isolationLevel_ = 0;
     int secondaryLevel_ = 0;
     int numPtexFaces_ = 0;
+    std::string refinementNote_;
     stencil::Variant variant_ = stencil::kDefaultVariant;
 };
 
 class PatchTableFactory {
 public:
     using Options = PatchTableOptions;
-    // Refines a copy of `refiner`'s base level adaptively and builds the
-    // table; the table does not refer to `refiner` afterwards. The caller
-    // owns the table (delete it, or hold it in a std::unique_ptr), as
-    // Far::PatchTableFactory::Create's.
-    // Throws std::invalid_argument for the Proxy variant, std::runtime_error
-    // when OpenSubdiv cannot build a patch table.
+    // Builds the table on `refiner` as the caller refined it adaptively
+    // (RefineAdaptive with options.GetRefineAdaptiveOptions(), or with
+    // isolationLevel 0 any adaptive refinement with useInfSharpPatch and
+    // without single-crease patches or face-varying isolation), as Far's
+    // factory does. Otherwise (a base level only, other depths or flags, or
+    // keepTopology, which needs a copy of its own) it refines a copy of the
+    // base level and says why in GetRefinementNote(). The table does not
+    // refer to `refiner` afterwards. The caller owns the table (delete it,
+    // or hold it in a std::unique_ptr), as Far::PatchTableFactory::Create's.
+    // Throws std::invalid_argument for the Proxy variant and for
+    // useInfSharpPatch = false, std::runtime_error when OpenSubdiv cannot
+    // build a patch table.
     [[nodiscard]] static PatchTable* Create(const OpenSubdiv::Far::TopologyRefiner& refiner,
                                             Options options = Options());
 };
