@@ -203,6 +203,62 @@ TEST(DropIn, OpenSubdivsEvalStencilsComputesTheTablesPoints) {
     EXPECT_THROW(table->GetControlPointStencilTable().GetWeights(), std::logic_error);
 }
 
+// Patch coordinates in a buffer, as Osd's buffer forms take them.
+struct PatchCoordBuffer {
+    std::vector<Osd::PatchCoord> coords;
+    Osd::PatchCoord* BindCpuBuffer() { return coords.data(); }
+};
+
+TEST(DropIn, EvalPatchesBufferFormsMatchTheRawForm) {
+    const Built built = build(shape("catmark_car"));
+    const far::PatchTable& table = *built.table;
+    const int numPoints = table.GetNumControlPoints();
+    std::vector<float> base;
+    for (const Eigen::Vector3d& p : built.mesh.positions)
+        for (int c = 0; c < 3; ++c) base.push_back(static_cast<float>(p[c]));
+    std::unique_ptr<Osd::CpuVertexBuffer> source(Osd::CpuVertexBuffer::Create(3, static_cast<int>(built.mesh.positions.size())));
+    source->UpdateData(base.data(), 0, static_cast<int>(built.mesh.positions.size()));
+    std::unique_ptr<Osd::CpuVertexBuffer> points(Osd::CpuVertexBuffer::Create(3, numPoints));
+    const Osd::BufferDescriptor desc(0, 3, 3);
+    ASSERT_TRUE(osd::CpuEvaluator::EvalStencils(source.get(), desc, points.get(), desc, &table.GetControlPointStencilTable()));
+
+    const far::PatchMap map(table);
+    PatchCoordBuffer coords;
+    for (int face = 0; face < table.GetNumPtexFaces(); face += 7)
+        if (const far::PatchMap::Handle* handle = map.FindPatch(face, 0.3, 0.8)) coords.coords.emplace_back(*handle, 0.3f, 0.8f);
+    const int n = static_cast<int>(coords.coords.size());
+    std::vector<std::unique_ptr<Osd::CpuVertexBuffer>> out;
+    for (int o = 0; o < 6; ++o) out.emplace_back(Osd::CpuVertexBuffer::Create(3, n));
+    std::vector<float> raw(6 * 3 * static_cast<std::size_t>(n));
+    float* r[6];
+    for (int o = 0; o < 6; ++o) r[o] = raw.data() + 3 * static_cast<std::size_t>(n) * o;
+    ASSERT_TRUE(osd::CpuEvaluator::EvalPatches<float>(points->BindCpuBuffer(), desc, r[0], desc, r[1], desc, r[2], desc,
+                                                      r[3], desc, r[4], desc, r[5], desc, n, coords.coords.data(), table));
+    auto same = [&](int o) { return std::equal(r[o], r[o] + 3 * n, out[o]->BindCpuBuffer()); };
+    ASSERT_TRUE(osd::CpuEvaluator::EvalPatches(points.get(), desc, out[0].get(), desc, n, &coords, &table));
+    EXPECT_TRUE(same(0));
+    for (int o = 0; o < 6; ++o) std::fill(out[o]->BindCpuBuffer(), out[o]->BindCpuBuffer() + 3 * n, 0.0f);
+    ASSERT_TRUE(osd::CpuEvaluator::EvalPatches(points.get(), desc, out[0].get(), desc, out[1].get(), desc, out[2].get(),
+                                               desc, n, &coords, &table));
+    EXPECT_TRUE(same(0) && same(1) && same(2));
+    ASSERT_TRUE(osd::CpuEvaluator::EvalPatches(points.get(), desc, out[0].get(), desc, out[1].get(), desc, out[2].get(),
+                                               desc, out[3].get(), desc, out[4].get(), desc, out[5].get(), desc, n,
+                                               &coords, &table));
+    for (int o = 0; o < 6; ++o) EXPECT_TRUE(same(o)) << "output " << o;
+    // The raw short forms without typed nulls.
+    std::vector<float> positionOnly(3 * static_cast<std::size_t>(n));
+    ASSERT_TRUE(osd::CpuEvaluator::EvalPatches(points->BindCpuBuffer(), desc, positionOnly.data(), desc, n,
+                                               coords.coords.data(), table));
+    EXPECT_TRUE(std::equal(positionOnly.begin(), positionOnly.end(), r[0]));
+
+    // Loud: an output one point short, and a source without every control point.
+    std::unique_ptr<Osd::CpuVertexBuffer> shortOut(Osd::CpuVertexBuffer::Create(3, n - 1));
+    EXPECT_THROW(osd::CpuEvaluator::EvalPatches(points.get(), desc, shortOut.get(), desc, n, &coords, &table),
+                 std::invalid_argument);
+    EXPECT_THROW(osd::CpuEvaluator::EvalPatches(source.get(), desc, out[0].get(), desc, n, &coords, &table),
+                 std::invalid_argument);
+}
+
 TEST(DropIn, CreateSaysWhyItRefinesAgain) {
     const far::Mesh mesh = shape("catmark_pole8");
     far::PatchTableFactory::Options options(3);

@@ -71,6 +71,69 @@ public:
                             const BufferDescriptor& duuDesc, REAL* duv, const BufferDescriptor& duvDesc,
                             REAL* dvv, const BufferDescriptor& dvvDesc, int numPatchCoords,
                             const PatchCoord* patchCoords, const far::PatchTable& table);
+    // The same for position only, and position and first derivatives.
+    template <class REAL>
+    static bool EvalPatches(const REAL* src, const BufferDescriptor& srcDesc, REAL* dst,
+                            const BufferDescriptor& dstDesc, int numPatchCoords, const PatchCoord* patchCoords,
+                            const far::PatchTable& table) {
+        const BufferDescriptor none;
+        return EvalPatches<REAL>(src, srcDesc, dst, dstDesc, nullptr, none, nullptr, none, nullptr, none, nullptr, none,
+                                 nullptr, none, numPatchCoords, patchCoords, table);
+    }
+    template <class REAL>
+    static bool EvalPatches(const REAL* src, const BufferDescriptor& srcDesc, REAL* dst,
+                            const BufferDescriptor& dstDesc, REAL* du, const BufferDescriptor& duDesc, REAL* dv,
+                            const BufferDescriptor& dvDesc, int numPatchCoords, const PatchCoord* patchCoords,
+                            const far::PatchTable& table) {
+        const BufferDescriptor none;
+        return EvalPatches<REAL>(src, srcDesc, dst, dstDesc, du, duDesc, dv, dvDesc, nullptr, none, nullptr, none,
+                                 nullptr, none, numPatchCoords, patchCoords, table);
+    }
+
+    // Osd::CpuEvaluator's buffer forms: P; P, Du, Dv; P, Du, Dv, Duu, Duv,
+    // Dvv. Buffers as EvalStencils'; `patchCoords` has BindCpuBuffer()
+    // returning the PatchCoord array. Throws std::invalid_argument when the
+    // source does not hold every control point of the table or an output
+    // does not hold numPatchCoords points at its descriptor.
+    template <class SRC_BUFFER, class DST_BUFFER, class PATCHCOORD_BUFFER>
+    static bool EvalPatches(SRC_BUFFER* srcBuffer, const BufferDescriptor& srcDesc, DST_BUFFER* dstBuffer,
+                            const BufferDescriptor& dstDesc, int numPatchCoords, PATCHCOORD_BUFFER* patchCoords,
+                            const far::PatchTable* table) {
+        requireFits(elementsOf(srcBuffer), srcDesc, table->GetNumControlPoints(), "EvalPatches: the source");
+        requireFits(elementsOf(dstBuffer), dstDesc, numPatchCoords, "EvalPatches: the output");
+        return EvalPatches(srcBuffer->BindCpuBuffer(), srcDesc, dstBuffer->BindCpuBuffer(), dstDesc, numPatchCoords,
+                           reinterpret_cast<const PatchCoord*>(patchCoords->BindCpuBuffer()), *table);
+    }
+    template <class SRC_BUFFER, class DST_BUFFER, class PATCHCOORD_BUFFER>
+    static bool EvalPatches(SRC_BUFFER* srcBuffer, const BufferDescriptor& srcDesc, DST_BUFFER* dstBuffer,
+                            const BufferDescriptor& dstDesc, DST_BUFFER* duBuffer, const BufferDescriptor& duDesc,
+                            DST_BUFFER* dvBuffer, const BufferDescriptor& dvDesc, int numPatchCoords,
+                            PATCHCOORD_BUFFER* patchCoords, const far::PatchTable* table) {
+        requireFits(elementsOf(srcBuffer), srcDesc, table->GetNumControlPoints(), "EvalPatches: the source");
+        requireFits(elementsOf(dstBuffer), dstDesc, numPatchCoords, "EvalPatches: the output");
+        requireFits(elementsOf(duBuffer), duDesc, numPatchCoords, "EvalPatches: the du output");
+        requireFits(elementsOf(dvBuffer), dvDesc, numPatchCoords, "EvalPatches: the dv output");
+        return EvalPatches(srcBuffer->BindCpuBuffer(), srcDesc, dstBuffer->BindCpuBuffer(), dstDesc,
+                           duBuffer->BindCpuBuffer(), duDesc, dvBuffer->BindCpuBuffer(), dvDesc, numPatchCoords,
+                           reinterpret_cast<const PatchCoord*>(patchCoords->BindCpuBuffer()), *table);
+    }
+    template <class SRC_BUFFER, class DST_BUFFER, class PATCHCOORD_BUFFER>
+    static bool EvalPatches(SRC_BUFFER* srcBuffer, const BufferDescriptor& srcDesc, DST_BUFFER* dstBuffer,
+                            const BufferDescriptor& dstDesc, DST_BUFFER* duBuffer, const BufferDescriptor& duDesc,
+                            DST_BUFFER* dvBuffer, const BufferDescriptor& dvDesc, DST_BUFFER* duuBuffer,
+                            const BufferDescriptor& duuDesc, DST_BUFFER* duvBuffer, const BufferDescriptor& duvDesc,
+                            DST_BUFFER* dvvBuffer, const BufferDescriptor& dvvDesc, int numPatchCoords,
+                            PATCHCOORD_BUFFER* patchCoords, const far::PatchTable* table) {
+        requireFits(elementsOf(srcBuffer), srcDesc, table->GetNumControlPoints(), "EvalPatches: the source");
+        DST_BUFFER* outputs[6] = {dstBuffer, duBuffer, dvBuffer, duuBuffer, duvBuffer, dvvBuffer};
+        const BufferDescriptor* descriptors[6] = {&dstDesc, &duDesc, &dvDesc, &duuDesc, &duvDesc, &dvvDesc};
+        for (int o = 0; o < 6; ++o) requireFits(elementsOf(outputs[o]), *descriptors[o], numPatchCoords, "EvalPatches: an output");
+        return EvalPatches(srcBuffer->BindCpuBuffer(), srcDesc, dstBuffer->BindCpuBuffer(), dstDesc,
+                           duBuffer->BindCpuBuffer(), duDesc, dvBuffer->BindCpuBuffer(), dvDesc,
+                           duuBuffer->BindCpuBuffer(), duuDesc, duvBuffer->BindCpuBuffer(), duvDesc,
+                           dvvBuffer->BindCpuBuffer(), dvvDesc, numPatchCoords,
+                           reinterpret_cast<const PatchCoord*>(patchCoords->BindCpuBuffer()), *table);
+    }
 
 private:
     template <class BUFFER>
