@@ -207,8 +207,9 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
             for (double value; fields >> value;) values.push_back(value);
             ASSERT_EQ(values.size(), 23u) << line;
             const auto& [face, u, v] = points[count];
-            const int patch = map.FindPatch(static_cast<int>(face), u, v);
-            ASSERT_GE(patch, 0);
+            const far::PatchMap::Handle* handle = map.FindPatch(static_cast<int>(face), u, v);
+            ASSERT_NE(handle, nullptr);
+            const int patch = handle->patchIndex;
             const double atU = threaded ? static_cast<float>(u) : u, atV = threaded ? static_cast<float>(v) : v;
             const osd::LimitSample sample = osd::evaluate(*table, controlPoints, patch, atU, atV);
             const osd::Curvature curvature = osd::curvatureOf(sample);
