@@ -7,11 +7,15 @@
 #include "osdg2/far/stencil_table_factory.h"
 #include "osdg2/osd/cpu_evaluator.h"
 
+#include <opensubdiv/far/patchMap.h>
+#include <opensubdiv/far/patchTableFactory.h>
+#include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/osd/cpuEvaluator.h>
 #include <opensubdiv/osd/cpuVertexBuffer.h>
 
 #include <gtest/gtest.h>
 
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -286,6 +290,110 @@ TEST(DropIn, CreateSaysWhyItRefinesAgain) {
     far::PatchTableFactory::Options noInfSharp(3);
     noInfSharp.useInfSharpPatch = false;
     EXPECT_THROW((void)far::PatchTableFactory::Create(*unrefined, noInfSharp), std::invalid_argument);
+}
+
+struct UV {
+    double u = 0, v = 0;
+    void Clear(void* = nullptr) { u = v = 0; }
+    void AddWithWeight(const UV& source, double weight) {
+        u += weight * source.u;
+        v += weight * source.v;
+    }
+};
+
+// The texture coordinates of every refinement level, as an OpenSubdiv
+// program refines them.
+std::vector<UV> refinedUVs(const OpenSubdiv::Far::TopologyRefiner& refiner, const far::Mesh& mesh) {
+    std::vector<UV> all(refiner.GetNumFVarValuesTotal(0));
+    for (std::size_t k = 0; k < mesh.uvs.size(); ++k) all[k] = {mesh.uvs[k].x(), mesh.uvs[k].y()};
+    const OpenSubdiv::Far::PrimvarRefinerReal<double> primvar(refiner);
+    UV* source = all.data();
+    for (int level = 1; level < refiner.GetNumLevels(); ++level) {
+        UV* destination = source + refiner.GetLevel(level - 1).GetNumFVarValues(0);
+        primvar.InterpolateFaceVarying(level, source, destination, 0);
+        source = destination;
+    }
+    return all;
+}
+
+// The UVs at the G2 table's patch handles are OpenSubdiv's own face-varying
+// evaluation (its table with Gregory end caps on the same refiner) bit for
+// bit: the caps replace the vertex channel only.
+TEST(DropIn, FaceVaryingIsOpenSubdivsOwn) {
+    namespace Far = OpenSubdiv::Far;
+    for (const char* name : {"catmark_car", "catmark_cube", "catmark_bishop"}) {
+        SCOPED_TRACE(name);
+        const far::Mesh mesh = shape(name);
+        ASSERT_FALSE(mesh.uvs.empty());
+        const std::unique_ptr<Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh);
+        far::PatchTableFactory::Options options(3);
+        options.generateFVarTables = true;
+        refiner->RefineAdaptive(options.GetRefineAdaptiveOptions());
+        const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*refiner, options));
+        ASSERT_EQ(table->GetRefinementNote(), "");
+        ASSERT_EQ(table->GetNumFVarChannels(), 1);
+
+        Far::PatchTableFactory::Options farOptions(3);
+        farOptions.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
+        farOptions.useInfSharpPatch = true;
+        farOptions.generateFVarTables = true;
+        farOptions.generateFVarLegacyLinearPatches = true;
+        farOptions.SetFVarPatchPrecision<double>();
+        const std::unique_ptr<const Far::PatchTable> farTable(Far::PatchTableFactory::Create(*refiner, farOptions));
+        const Far::PatchMap farMap(*farTable);
+        const far::PatchMap map(*table);
+
+        const std::vector<UV> uvs = refinedUVs(*refiner, mesh);
+        std::mt19937 random(5);
+        std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+        std::vector<Osd::PatchCoord> coords;
+        std::vector<double> expected;
+        while (coords.size() < 2000) {
+            const int face = static_cast<int>(unit(random) * (table->GetNumPtexFaces() - 1));
+            const float u = unit(random), v = unit(random);
+            const Far::PatchTable::PatchHandle* farHandle = farMap.FindPatch(face, u, v);
+            const far::PatchMap::Handle* handle = map.FindPatch(face, u, v);
+            if (!farHandle || !handle) continue;
+            coords.emplace_back(*handle, u, v);
+            double w[20];
+            farTable->EvaluateBasisFaceVarying<double>(*farHandle, u, v, w);
+            const Far::ConstIndexArray values = farTable->GetPatchFVarValues(*farHandle);
+            UV sum;
+            for (int k = 0; k < values.size(); ++k) sum.AddWithWeight(uvs[values[k]], w[k]);
+            expected.push_back(sum.u);
+            expected.push_back(sum.v);
+        }
+        std::vector<double> ours(expected.size());
+        const Osd::BufferDescriptor desc(0, 2, 2);
+        ASSERT_TRUE(osd::CpuEvaluator::EvalPatchesFaceVarying<double>(&uvs[0].u, desc, ours.data(), desc,
+                                                                      static_cast<int>(coords.size()), coords.data(),
+                                                                      *table));
+        EXPECT_EQ(ours, expected);
+        // Control: the patch's neighbour in the table gives other UVs.
+        std::vector<Osd::PatchCoord> shifted = coords;
+        for (Osd::PatchCoord& coord : shifted)
+            coord.handle.patchIndex = (coord.handle.patchIndex + 1) % table->GetNumPatchesTotal();
+        std::vector<double> other(expected.size());
+        ASSERT_TRUE(osd::CpuEvaluator::EvalPatchesFaceVarying<double>(&uvs[0].u, desc, other.data(), desc,
+                                                                      static_cast<int>(shifted.size()), shifted.data(),
+                                                                      *table));
+        EXPECT_NE(other, expected);
+    }
+}
+
+TEST(DropIn, FaceVaryingRefusesWhatItCannotEvaluate) {
+    far::Mesh mesh = shape("catmark_cube");
+    far::PatchTableFactory::Options options(2);
+    const std::unique_ptr<far::PatchTable> withoutFVar(far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), options));
+    std::vector<double> uv(8), out(2);
+    const Osd::PatchCoord coord(far::PatchTable::PatchHandle{0, 0, 0}, 0.5f, 0.5f);
+    EXPECT_THROW(osd::CpuEvaluator::EvalPatchesFaceVarying<double>(uv.data(), Osd::BufferDescriptor(0, 2, 2), out.data(),
+                                                                   Osd::BufferDescriptor(0, 2, 2), 1, &coord,
+                                                                   *withoutFVar),
+                 std::invalid_argument);
+    mesh.faceVaryingInterpolation = far::FaceVaryingInterpolation::CornersOnly;
+    options.generateFVarTables = true;
+    EXPECT_THROW((void)far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), options), std::invalid_argument);
 }
 
 }  // namespace

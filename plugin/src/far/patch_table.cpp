@@ -55,6 +55,26 @@ template void PatchTable::EvaluateBasis<float>(int, float, float, float[], float
 template void PatchTable::EvaluateBasis<double>(int, double, double, double[], double[], double[], double[],
                                                 double[], double[]) const;
 
+int PatchTable::GetNumFVarChannels() const { return farTable_->GetNumFVarChannels(); }
+
+Far::ConstIndexArray PatchTable::GetPatchFVarValues(const PatchHandle& handle, int channel) const {
+    return farTable_->GetPatchFVarValues(patches_[handle.patchIndex].farHandle, channel);
+}
+
+// The face-varying patches are Far's own at the same handle: the caps
+// replace the vertex channel only.
+template <class REAL>
+void PatchTable::EvaluateBasisFaceVarying(const PatchHandle& handle, REAL u, REAL v, REAL wP[], REAL wDu[],
+                                          REAL wDv[], REAL wDuu[], REAL wDuv[], REAL wDvv[], int channel) const {
+    farTable_->EvaluateBasisFaceVarying(patches_[handle.patchIndex].farHandle, u, v, wP, wDu, wDv, wDuu, wDuv, wDvv,
+                                        channel);
+}
+
+template void PatchTable::EvaluateBasisFaceVarying<float>(const PatchHandle&, float, float, float[], float[], float[],
+                                                          float[], float[], float[], int) const;
+template void PatchTable::EvaluateBasisFaceVarying<double>(const PatchHandle&, double, double, double[], double[],
+                                                           double[], double[], double[], double[], int) const;
+
 const PatchTable::PatchParamTable& PatchTable::GetPatchParamTable() const {
     // The caps take the place of Far's patches one for one: the same order and parameters.
     return farTable_->GetPatchParamTable();
@@ -122,6 +142,13 @@ PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Optio
         throw std::invalid_argument(
             "PatchTableFactory::Create: useInfSharpPatch = false is not supported (each side of an infinitely sharp "
             "crease is capped as a boundary fan, on OpenSubdiv's boundary patches)");
+    if (options.generateFVarTables)
+        for (int c = 0; c < refiner.GetNumFVarChannels(); ++c)
+            if (refiner.GetFVarLinearInterpolation(c) != OpenSubdiv::Sdc::Options::FVAR_LINEAR_ALL)
+                throw std::invalid_argument(
+                    "PatchTableFactory::Create: generateFVarTables takes linear face-varying channels only (channel " +
+                    std::to_string(c) + " is not FVAR_LINEAR_ALL; the caps' refinement does not isolate face-varying "
+                    "features)");
     if (options.variant == stencil::Variant::Proxy)
         throw std::invalid_argument("the patch table takes biseptic caps only (variant proxy is a stencil-level output)");
     if (options.isolationLevel < 0 || options.isolationLevel > Options::kMaxIsolationLevel ||

@@ -52,6 +52,18 @@ Far::PatchTableFactory::Options farPatchOptions(int isolationLevel) {
     return patchOptions;
 }
 
+Far::PatchTableFactory::Options farPatchOptions(int isolationLevel, const PatchTableOptions& options) {
+    Far::PatchTableFactory::Options patchOptions = farPatchOptions(isolationLevel);
+    if (options.generateFVarTables) {
+        patchOptions.generateFVarTables = true;
+        patchOptions.numFVarChannels = options.numFVarChannels;
+        patchOptions.fvarChannelIndices = options.fvarChannelIndices;
+        patchOptions.generateFVarLegacyLinearPatches = true;  // linear channels only (PatchTableOptions)
+        patchOptions.SetFVarPatchPrecision<double>();
+    }
+    return patchOptions;
+}
+
 // Adaptive refinement and Far's table with Gregory end caps, the baseline
 // that the caps then replace patch by patch.
 Far::TopologyRefiner::AdaptiveOptions adaptiveOptionsFor(int isolationLevel, int secondaryLevel) {
@@ -61,7 +73,7 @@ Far::TopologyRefiner::AdaptiveOptions adaptiveOptionsFor(int isolationLevel, int
 }
 
 void PatchTableBuilder::refine(const Far::TopologyRefiner& source, bool refinedAlready) {
-    const Far::PatchTableFactory::Options patchOptions = farPatchOptions(isolationLevel_);
+    const Far::PatchTableFactory::Options patchOptions = farPatchOptions(isolationLevel_, options_);
     if (refinedAlready && !options_.keepTopology) {
         refined_ = &source;
     } else {

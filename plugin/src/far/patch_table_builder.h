@@ -28,6 +28,8 @@ namespace Far = OpenSubdiv::Far;
 // patches of (Gregory basis end caps, not shared, double precision); the
 // face-varying tables (face_varying.cpp) are built with the same.
 Far::PatchTableFactory::Options farPatchOptions(int isolationLevel);
+// The same with the face-varying tables `options` asks for (linear patches).
+Far::PatchTableFactory::Options farPatchOptions(int isolationLevel, const PatchTableOptions& options);
 // The adaptive refinement the builder uses at these depths.
 Far::TopologyRefiner::AdaptiveOptions adaptiveOptionsFor(int isolationLevel, int secondaryLevel);
 

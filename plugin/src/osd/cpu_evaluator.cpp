@@ -258,6 +258,47 @@ bool CpuEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& src
     return true;
 }
 
+template <class REAL>
+bool CpuEvaluator::EvalPatchesFaceVarying(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
+                                          const Osd::BufferDescriptor& dstDesc, REAL* du,
+                                          const Osd::BufferDescriptor& duDesc, REAL* dv,
+                                          const Osd::BufferDescriptor& dvDesc, int numPatchCoords,
+                                          const Osd::PatchCoord* patchCoords, const far::PatchTable& table,
+                                          int fvarChannel) {
+    if (fvarChannel < 0 || fvarChannel >= table.GetNumFVarChannels())
+        throw std::invalid_argument("EvalPatchesFaceVarying: channel " + std::to_string(fvarChannel) + " of " +
+                                    std::to_string(table.GetNumFVarChannels()) +
+                                    " (build the table with Options::generateFVarTables)");
+    const int length = srcDesc.length;
+    REAL* outputs[3] = {dst, du, dv};
+    const Osd::BufferDescriptor* descriptors[3] = {&dstDesc, &duDesc, &dvDesc};
+    if (length <= 0) return false;
+    for (int o = 0; o < 3; ++o)
+        if (outputs[o] && descriptors[o]->length != length) return false;
+    // Far fills first derivatives only when both are asked for.
+    REAL weights[3][20] = {};
+    const bool first = du || dv;
+    for (int i = 0; i < numPatchCoords; ++i) {
+        const Osd::PatchCoord& coord = patchCoords[i];
+        if (coord.handle.patchIndex < 0 || coord.handle.patchIndex >= table.GetNumPatchesTotal()) return false;
+        const OpenSubdiv::Far::ConstIndexArray values = table.GetPatchFVarValues(coord.handle, fvarChannel);
+        if (values.size() > 20) return false;
+        table.EvaluateBasisFaceVarying<REAL>(coord.handle, static_cast<REAL>(coord.s), static_cast<REAL>(coord.t),
+                                             weights[0], first ? weights[1] : nullptr, first ? weights[2] : nullptr,
+                                             nullptr, nullptr, nullptr, fvarChannel);
+        for (int o = 0; o < 3; ++o) {
+            if (!outputs[o]) continue;
+            REAL* out = outputs[o] + descriptors[o]->offset + static_cast<std::size_t>(i) * descriptors[o]->stride;
+            for (int c = 0; c < length; ++c) out[c] = 0;
+            for (int k = 0; k < values.size(); ++k) {
+                const REAL* in = src + srcDesc.offset + static_cast<std::size_t>(values[k]) * srcDesc.stride;
+                for (int c = 0; c < length; ++c) out[c] += weights[o][k] * in[c];
+            }
+        }
+    }
+    return true;
+}
+
 #define OSDG2_INSTANTIATE(REAL)                                                                              \
     template bool CpuEvaluator::EvalStencils<REAL>(const REAL*, const Osd::BufferDescriptor&, REAL*,         \
                                                    const Osd::BufferDescriptor&, const far::StencilTable&); \
@@ -265,7 +306,11 @@ bool CpuEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& src
         const REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, REAL*,               \
         const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, \
         REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, int, const Osd::PatchCoord*, \
-        const far::PatchTable&);
+        const far::PatchTable&);                                                                        \
+    template bool CpuEvaluator::EvalPatchesFaceVarying<REAL>(                                                \
+        const REAL*, const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, REAL*,               \
+        const Osd::BufferDescriptor&, REAL*, const Osd::BufferDescriptor&, int, const Osd::PatchCoord*,       \
+        const far::PatchTable&, int);
 OSDG2_INSTANTIATE(float)
 OSDG2_INSTANTIATE(double)
 #undef OSDG2_INSTANTIATE

@@ -129,6 +129,16 @@ struct PatchTableOptions {
     // boundaries. Only true is supported (each side of such a crease is
     // capped as a boundary fan): false throws std::invalid_argument.
     bool useInfSharpPatch = true;
+    // Far's face-varying options: OpenSubdiv's face-varying patches of the
+    // refiner's channels (all, or numFVarChannels of fvarChannelIndices) in
+    // the table, at the vertex patches' handles (PatchTable's
+    // GetPatchFVarValues, EvaluateBasisFaceVarying). Linear channels only
+    // (Sdc FVAR_LINEAR_ALL, the default): the caps' refinement does not
+    // isolate face-varying features, so Create throws std::invalid_argument
+    // for channels of other modes.
+    bool generateFVarTables = false;
+    int numFVarChannels = -1;
+    const int* fvarChannelIndices = nullptr;
     static constexpr int kMaxAutomaticLevel = 5;
     static constexpr int kMaxIsolationLevel = 10;  // Far's limit
 };
@@ -228,6 +238,18 @@ public:
     FaceDomain GetFaceDomain(int level, int face) const;
     // The patch covering exactly that face, or -1.
     int FindPatchOnFace(int level, int face) const;
+
+    // Far::PatchTable's face-varying calls (Options::generateFVarTables; 0
+    // channels without): the patch's values of a channel, indices into that
+    // channel's values of every refinement level (Far::PrimvarRefiner's
+    // InterpolateFaceVarying order), and their basis weights at ptex (u, v)
+    // of the patch's face; `channel` counts the table's channels.
+    int GetNumFVarChannels() const;
+    OpenSubdiv::Far::ConstIndexArray GetPatchFVarValues(const PatchHandle& handle, int channel = 0) const;
+    template <class REAL>
+    void EvaluateBasisFaceVarying(const PatchHandle& handle, REAL u, REAL v, REAL wP[], REAL wDu[] = nullptr,
+                                  REAL wDv[] = nullptr, REAL wDuu[] = nullptr, REAL wDuv[] = nullptr,
+                                  REAL wDvv[] = nullptr, int channel = 0) const;
 
     // The adaptively refined refiner (needs Options::keepTopology).
     const OpenSubdiv::Far::TopologyRefiner& GetRefiner() const;

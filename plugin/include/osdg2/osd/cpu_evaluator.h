@@ -135,6 +135,39 @@ public:
                            reinterpret_cast<const PatchCoord*>(patchCoords->BindCpuBuffer()), *table);
     }
 
+    // Face-varying values (Options::generateFVarTables) at patch coordinates:
+    // `src` holds channel fvarChannel's values of every refinement level (as
+    // Far::PrimvarRefiner::InterpolateFaceVarying writes them), evaluated by
+    // OpenSubdiv's face-varying patch at the same handle and (s, t).
+    // Derivative outputs may be null. Returns false on mismatched descriptors
+    // or a patch index outside the table; throws std::invalid_argument for a
+    // channel the table does not have.
+    template <class REAL>
+    static bool EvalPatchesFaceVarying(const REAL* src, const BufferDescriptor& srcDesc, REAL* dst,
+                                       const BufferDescriptor& dstDesc, REAL* du, const BufferDescriptor& duDesc,
+                                       REAL* dv, const BufferDescriptor& dvDesc, int numPatchCoords,
+                                       const PatchCoord* patchCoords, const far::PatchTable& table, int fvarChannel = 0);
+    template <class REAL>
+    static bool EvalPatchesFaceVarying(const REAL* src, const BufferDescriptor& srcDesc, REAL* dst,
+                                       const BufferDescriptor& dstDesc, int numPatchCoords,
+                                       const PatchCoord* patchCoords, const far::PatchTable& table, int fvarChannel = 0) {
+        const BufferDescriptor none;
+        return EvalPatchesFaceVarying<REAL>(src, srcDesc, dst, dstDesc, nullptr, none, nullptr, none, numPatchCoords,
+                                            patchCoords, table, fvarChannel);
+    }
+    // Osd::CpuEvaluator's buffer form (position only); throws
+    // std::invalid_argument when the output is short.
+    template <class SRC_BUFFER, class DST_BUFFER, class PATCHCOORD_BUFFER>
+    static bool EvalPatchesFaceVarying(SRC_BUFFER* srcBuffer, const BufferDescriptor& srcDesc, DST_BUFFER* dstBuffer,
+                                       const BufferDescriptor& dstDesc, int numPatchCoords,
+                                       PATCHCOORD_BUFFER* patchCoords, const far::PatchTable* table,
+                                       int fvarChannel = 0) {
+        requireFits(elementsOf(dstBuffer), dstDesc, numPatchCoords, "EvalPatchesFaceVarying: the output");
+        return EvalPatchesFaceVarying(srcBuffer->BindCpuBuffer(), srcDesc, dstBuffer->BindCpuBuffer(), dstDesc,
+                                      numPatchCoords, reinterpret_cast<const PatchCoord*>(patchCoords->BindCpuBuffer()),
+                                      *table, fvarChannel);
+    }
+
 private:
     template <class BUFFER>
     static long long elementsOf(BUFFER* buffer) {
