@@ -44,6 +44,15 @@ target_link_libraries(patch_table_test PRIVATE osdg2_far)
 
 osdg2_add_test(drop_in_test drop_in_test.cpp)
 target_link_libraries(drop_in_test PRIVATE osdg2_far)
+# examples/osd_port: an OpenSubdiv program and its osdg2 port; drop_in_test runs both.
+find_package(OpenSubdiv REQUIRED)
+add_executable(osd_port_opensubdiv ${CMAKE_CURRENT_SOURCE_DIR}/../examples/osd_port/opensubdiv.cpp)
+target_link_libraries(osd_port_opensubdiv PRIVATE OpenSubdiv::osdCPU)
+add_executable(osd_port_osdg2 ${CMAKE_CURRENT_SOURCE_DIR}/../examples/osd_port/osdg2.cpp)
+target_link_libraries(osd_port_osdg2 PRIVATE osdg2_far)
+target_compile_definitions(drop_in_test PRIVATE
+  OSD_PORT_OPENSUBDIV="$<TARGET_FILE:osd_port_opensubdiv>" OSD_PORT_OSDG2="$<TARGET_FILE:osd_port_osdg2>")
+add_dependencies(drop_in_test osd_port_opensubdiv osd_port_osdg2)
 
 osdg2_add_test(boundary_caps_test boundary_caps_test.cpp)
 target_link_libraries(boundary_caps_test PRIVATE osdg2_far)

@@ -2,6 +2,7 @@
 // used to compile and return wrong numbers now throws std::invalid_argument,
 // fails to compile, or gives the right result.
 #include "built.h"
+#include "run_tool.h"
 
 #include "osdg2/far/export_table.h"
 #include "osdg2/far/stencil_table_factory.h"
@@ -16,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -394,6 +396,64 @@ TEST(DropIn, FaceVaryingRefusesWhatItCannotEvaluate) {
     mesh.faceVaryingInterpolation = far::FaceVaryingInterpolation::CornersOnly;
     options.generateFVarTables = true;
     EXPECT_THROW((void)far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), options), std::invalid_argument);
+}
+
+// One output line of examples/osd_port's programs.
+struct PortPoint {
+    int face = 0, size = 0;
+    double u = 0, v = 0, values[11] = {};  // P, Du, Dv, UV
+};
+
+std::vector<PortPoint> runPort(const std::string& program, const std::string& mesh, int points) {
+    const test::ToolRun run = test::runCommand(program + " " + mesh + " " + std::to_string(points));
+    EXPECT_EQ(run.exitCode, 0) << run.output;
+    std::vector<PortPoint> out;
+    std::istringstream lines(run.output);
+    for (std::string line; std::getline(lines, line);) {
+        std::istringstream fields(line);
+        PortPoint point;
+        fields >> point.face >> point.u >> point.v >> point.size;
+        for (double& value : point.values) fields >> value;
+        EXPECT_TRUE(static_cast<bool>(fields)) << line;
+        out.push_back(point);
+    }
+    return out;
+}
+
+// The OpenSubdiv program and its port (only includes, namespaces and the
+// end-cap option changed) at the same random points: positions equal off
+// the caps, UVs equal everywhere, positions on the caps differ (G2 there).
+TEST(DropIn, OsdPortAgreesWithTheOpenSubdivProgram) {
+    const std::string mesh = std::string(OSDG2_MESH_DIR) + "/catmark_car.obj";
+    const std::vector<PortPoint> theirs = runPort(OSD_PORT_OPENSUBDIV, mesh, 20000);
+    const std::vector<PortPoint> ours = runPort(OSD_PORT_OSDG2, mesh, 20000);
+    ASSERT_EQ(theirs.size(), 20000u);
+    ASSERT_EQ(ours.size(), theirs.size());
+    double offCaps = 0, derivatives = 0, uv = 0, onCaps = 0;
+    int numOnCaps = 0;
+    for (std::size_t i = 0; i < ours.size(); ++i) {
+        ASSERT_EQ(ours[i].face, theirs[i].face);
+        ASSERT_EQ(ours[i].u, theirs[i].u);
+        ASSERT_EQ(ours[i].v, theirs[i].v);
+        double position = 0;
+        for (int c = 0; c < 3; ++c) position = std::max(position, std::abs(ours[i].values[c] - theirs[i].values[c]));
+        for (int c = 9; c < 11; ++c) uv = std::max(uv, std::abs(ours[i].values[c] - theirs[i].values[c]));
+        if (ours[i].size == 16 && theirs[i].size == 16) {
+            offCaps = std::max(offCaps, position);
+            for (int c = 3; c < 9; ++c)
+                derivatives = std::max(derivatives, std::abs(ours[i].values[c] - theirs[i].values[c]));
+        } else if (ours[i].size == 64) {
+            onCaps = std::max(onCaps, position);
+            ++numOnCaps;
+        }
+    }
+    std::printf("osd_port on the car, %zu points (%d on G2 caps): off the caps position %.2e, Du/Dv %.2e; "
+                "UV everywhere %.2e; on the caps position %.2e\n",
+                ours.size(), numOnCaps, offCaps, derivatives, uv, onCaps);
+    EXPECT_LE(offCaps, 1e-6);
+    EXPECT_LE(uv, 1e-6);
+    EXPECT_GT(numOnCaps, 0);
+    EXPECT_GT(onCaps, 1e-4);  // control: the port evaluates G2 caps where OpenSubdiv has Gregory patches
 }
 
 }  // namespace

@@ -19,6 +19,23 @@ namespace osdg2::osd {
 using OpenSubdiv::Osd::BufferDescriptor;
 using OpenSubdiv::Osd::PatchCoord;
 
+// Osd::CpuPatchTable's place in an OpenSubdiv program:
+// CpuPatchTable::Create(patchTable) for the buffer forms of EvalPatches and
+// EvalPatchesFaceVarying. Unlike OpenSubdiv's it copies nothing: it refers
+// to the table, which must outlive it. The caller owns it.
+class CpuPatchTable {
+public:
+    [[nodiscard]] static CpuPatchTable* Create(const far::PatchTable* table, void* deviceContext = nullptr) {
+        (void)deviceContext;
+        return new CpuPatchTable(*table);
+    }
+    const far::PatchTable& GetPatchTable() const { return table_; }
+
+private:
+    explicit CpuPatchTable(const far::PatchTable& table) : table_(table) {}
+    const far::PatchTable& table_;
+};
+
 // Throws std::invalid_argument unless a buffer of `elements` values holds
 // `count` points at `desc`; `what` names the buffer in the message.
 void requireFits(long long elements, const BufferDescriptor& desc, int count, const char* what);
@@ -166,6 +183,30 @@ public:
         return EvalPatchesFaceVarying(srcBuffer->BindCpuBuffer(), srcDesc, dstBuffer->BindCpuBuffer(), dstDesc,
                                       numPatchCoords, reinterpret_cast<const PatchCoord*>(patchCoords->BindCpuBuffer()),
                                       *table, fvarChannel);
+    }
+
+    // The buffer forms with a CpuPatchTable, as OpenSubdiv's programs call them.
+    template <class SRC_BUFFER, class DST_BUFFER, class PATCHCOORD_BUFFER>
+    static bool EvalPatches(SRC_BUFFER* srcBuffer, const BufferDescriptor& srcDesc, DST_BUFFER* dstBuffer,
+                            const BufferDescriptor& dstDesc, int numPatchCoords, PATCHCOORD_BUFFER* patchCoords,
+                            const CpuPatchTable* table) {
+        return EvalPatches(srcBuffer, srcDesc, dstBuffer, dstDesc, numPatchCoords, patchCoords, &table->GetPatchTable());
+    }
+    template <class SRC_BUFFER, class DST_BUFFER, class PATCHCOORD_BUFFER>
+    static bool EvalPatches(SRC_BUFFER* srcBuffer, const BufferDescriptor& srcDesc, DST_BUFFER* dstBuffer,
+                            const BufferDescriptor& dstDesc, DST_BUFFER* duBuffer, const BufferDescriptor& duDesc,
+                            DST_BUFFER* dvBuffer, const BufferDescriptor& dvDesc, int numPatchCoords,
+                            PATCHCOORD_BUFFER* patchCoords, const CpuPatchTable* table) {
+        return EvalPatches(srcBuffer, srcDesc, dstBuffer, dstDesc, duBuffer, duDesc, dvBuffer, dvDesc, numPatchCoords,
+                           patchCoords, &table->GetPatchTable());
+    }
+    template <class SRC_BUFFER, class DST_BUFFER, class PATCHCOORD_BUFFER>
+    static bool EvalPatchesFaceVarying(SRC_BUFFER* srcBuffer, const BufferDescriptor& srcDesc, DST_BUFFER* dstBuffer,
+                                       const BufferDescriptor& dstDesc, int numPatchCoords,
+                                       PATCHCOORD_BUFFER* patchCoords, const CpuPatchTable* table,
+                                       int fvarChannel = 0) {
+        return EvalPatchesFaceVarying(srcBuffer, srcDesc, dstBuffer, dstDesc, numPatchCoords, patchCoords,
+                                      &table->GetPatchTable(), fvarChannel);
     }
 
 private:
