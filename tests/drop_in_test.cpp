@@ -5,6 +5,7 @@
 #include "run_tool.h"
 
 #include "osdg2/far/export_table.h"
+#include "osdg2/far/face_varying.h"
 #include "osdg2/far/stencil_table_factory.h"
 #include "osdg2/osd/cpu_evaluator.h"
 
@@ -16,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -393,8 +395,11 @@ TEST(DropIn, FaceVaryingRefusesWhatItCannotEvaluate) {
                                                                    Osd::BufferDescriptor(0, 2, 2), 1, &coord,
                                                                    *withoutFVar),
                  std::invalid_argument);
-    mesh.faceVaryingInterpolation = far::FaceVaryingInterpolation::CornersOnly;
     options.generateFVarTables = true;
+    far::PatchTableFactory::Options keeping = options;
+    keeping.keepTopology = true;  // its copy of the base level has no face-varying channels
+    EXPECT_THROW((void)far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), keeping), std::invalid_argument);
+    mesh.faceVaryingInterpolation = far::FaceVaryingInterpolation::CornersOnly;
     EXPECT_THROW((void)far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), options), std::invalid_argument);
 }
 
@@ -454,6 +459,58 @@ TEST(DropIn, OsdPortAgreesWithTheOpenSubdivProgram) {
     EXPECT_LE(uv, 1e-6);
     EXPECT_GT(numOnCaps, 0);
     EXPECT_GT(onCaps, 1e-4);  // control: the port evaluates G2 caps where OpenSubdiv has Gregory patches
+}
+
+// `osdg2 eval --fvar` appends u, v: far::FaceVaryingTable's values (its
+// own refinement of the channel) at the same points.
+TEST(DropIn, EvalFvarAppendsTheTextureCoordinates) {
+    const std::string mesh = std::string(OSDG2_MESH_DIR) + "/catmark_car.obj";
+    const std::string pointsPath = ::testing::TempDir() + "drop_in_fvar_points.txt";
+    {
+        std::ofstream points(pointsPath);
+        for (int face = 0; face < 1500; face += 13) points << face << " 0.25 0.75\n" << face << " 0.5 0.125\n";
+    }
+    const test::ToolRun run = test::runTool("eval " + mesh + " --points " + pointsPath + " --fvar");
+    ASSERT_EQ(run.exitCode, 0) << run.output;
+    const Built built = build(shape("catmark_car"));
+    const far::FaceVaryingTable uvs(*far::createTopologyRefiner(built.mesh), *built.table, {built.mesh.uvs});
+    const far::PatchMap map(*built.table);
+    std::istringstream lines(run.output);
+    std::ifstream pointsIn(pointsPath);
+    std::string line;
+    int count = 0;
+    double worst = 0;
+    for (int face; pointsIn >> face;) {
+        double u, v;
+        pointsIn >> u >> v;
+        ASSERT_TRUE(static_cast<bool>(std::getline(lines, line)));
+        std::istringstream fields(line);
+        std::vector<double> values;
+        for (double value; fields >> value;) values.push_back(value);
+        ASSERT_EQ(values.size(), 25u) << line;  // 23 columns, then u v
+        const far::PatchMap::Handle* handle = map.FindPatch(face, u, v);
+        ASSERT_NE(handle, nullptr);
+        const Eigen::Vector2d expected = uvs.Evaluate(0, handle->patchIndex, u, v);
+        worst = std::max({worst, std::abs(values[23] - expected.x()), std::abs(values[24] - expected.y())});
+        ++count;
+    }
+    EXPECT_GT(count, 100);
+    EXPECT_LE(worst, 1e-12);
+    // Without --fvar the lines keep their 23 columns; a mesh without texture
+    // coordinates, and the vulkan back end, are refused.
+    const test::ToolRun plain = test::runTool("eval " + mesh + " --points " + pointsPath);
+    ASSERT_EQ(plain.exitCode, 0);
+    std::istringstream first(plain.output.substr(0, plain.output.find('\n')));
+    int columns = 0;
+    for (double value; first >> value;) ++columns;
+    EXPECT_EQ(columns, 23);
+    const std::string onePoint = ::testing::TempDir() + "drop_in_fvar_point.txt";
+    std::ofstream(onePoint) << "0 0.5 0.5\n";
+    const test::ToolRun noUV = test::runTool("eval " + std::string(OSDG2_MESH_DIR) + "/catmark_pole8.obj --points " +
+                                             onePoint + " --fvar");
+    EXPECT_EQ(noUV.exitCode, 1) << noUV.output;
+    EXPECT_NE(noUV.output.find("no texture coordinates"), std::string::npos) << noUV.output;
+    EXPECT_EQ(test::runTool("eval " + mesh + " --points " + pointsPath + " --fvar --backend vulkan").exitCode, 2);
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // osdg2 eval: limit position, first and second derivatives (with respect to
 // the ptex face's u and v), normal, mean and Gaussian curvature at points
 // given as `face u v` lines; in double on one thread (cpu), on OpenMP or
-// oneTBB threads (omp, tbb), or on the Vulkan device.
+// oneTBB threads (omp, tbb), or on the Vulkan device. --fvar appends the
+// texture coordinates (OpenSubdiv's face-varying patches at the same handle).
 #include "command.h"
 #include "surface.h"
 
@@ -11,6 +12,8 @@
 #if OSDG2_VULKAN
 #include "osdg2/vk/evaluator.h"
 #endif
+
+#include <opensubdiv/far/primvarRefiner.h>
 
 #include <cerrno>
 #include <cmath>
@@ -145,14 +148,60 @@ std::vector<osd::LimitSample> evaluateThreaded(const far::PatchTable& table,
     return samples;
 }
 
+struct UV {
+    double u = 0, v = 0;
+    void Clear(void* = nullptr) { u = v = 0; }
+    void AddWithWeight(const UV& source, double weight) {
+        u += weight * source.u;
+        v += weight * source.v;
+    }
+};
+
+// The texture coordinates at the points (--fvar): the cage's refiner refined
+// as the table's copy was (its depths), the UVs refined through its levels,
+// then EvalPatchesFaceVarying at the points' handles.
+std::vector<UV> evaluateUVs(const Surface& surface, const std::vector<Osd::PatchCoord>& coords) {
+    const far::PatchTable& table = *surface.table;
+    if (table.GetNumFVarChannels() == 0)
+        throw std::runtime_error(surface.mesh.name + ": --fvar: the mesh has no texture coordinates (vt, f v/vt)");
+    far::PatchTableOptions depths(table.GetIsolationLevel());
+    depths.secondaryLevel = table.GetSecondaryLevel();
+    OpenSubdiv::Far::TopologyRefiner& refiner = *surface.refiner;
+    refiner.RefineAdaptive(depths.GetRefineAdaptiveOptions());
+    std::vector<UV> uvs(refiner.GetNumFVarValuesTotal(0));
+    for (std::size_t k = 0; k < surface.mesh.uvs.size(); ++k) uvs[k] = {surface.mesh.uvs[k].x(), surface.mesh.uvs[k].y()};
+    const OpenSubdiv::Far::PrimvarRefinerReal<double> primvar(refiner);
+    UV* source = uvs.data();
+    for (int level = 1; level < refiner.GetNumLevels(); ++level) {
+        UV* destination = source + refiner.GetLevel(level - 1).GetNumFVarValues(0);
+        primvar.InterpolateFaceVarying(level, source, destination, 0);
+        source = destination;
+    }
+    std::vector<UV> out(coords.size());
+    const Osd::BufferDescriptor desc(0, 2, 2);
+    if (!osd::CpuEvaluator::EvalPatchesFaceVarying<double>(&uvs[0].u, desc, &out[0].u, desc,
+                                                           static_cast<int>(coords.size()), coords.data(), table))
+        throw std::logic_error("eval: the face-varying evaluation refused the points");
+    return out;
+}
+
+// A formatted line with the UV appended before its newline.
+std::string withUV(std::string line, const UV& uv) {
+    line.pop_back();
+    return line + " " + formatNumber(uv.u) + " " + formatNumber(uv.v) + "\n";
+}
+
 }  // namespace
 
 int runEval(const std::vector<std::string>& args) {
     SurfaceOptions options;
     std::string pointsPath, output = "-", backend = "cpu";
     int threads = 0;
+    bool fvar = false;
     for (std::size_t i = 0; i < args.size(); ++i) {
-        if (args[i] == "--threads") {
+        if (args[i] == "--fvar") {
+            fvar = true;
+        } else if (args[i] == "--threads") {
             threads = parseInteger("--threads", optionValue(args, i));
             if (threads < 1) throw UsageError("--threads must lie in 1..256");
         } else if (args[i] == "--points")
@@ -169,6 +218,8 @@ int runEval(const std::vector<std::string>& args) {
     setBackendThreads(backend, threads);
     if (options.meshPath.empty() && !options.defaultMesh) throw UsageError("MESH.obj (or --default) is required");
     if (pointsPath.empty()) throw UsageError("--points PTS.txt is required");
+    if (fvar && backend == "vulkan") throw UsageError("--fvar: back ends cpu, omp and tbb (not yet vulkan)");
+    options.table.generateFVarTables = fvar;
     const Surface surface = loadSurface(options);
     const far::PatchTable& table = *surface.table;
     const std::vector<EvalPoint> points = readPoints(pointsPath, table.GetNumPtexFaces());
@@ -182,25 +233,29 @@ int runEval(const std::vector<std::string>& args) {
                                      std::to_string(points[p].face) + " (a hole)");
     }
     if (backend == "vulkan") return evalOnVulkan(surface, points, patches, output);
+    std::vector<Osd::PatchCoord> coords(points.size());
+    for (std::size_t p = 0; p < points.size(); ++p) {
+        coords[p].handle.patchIndex = patches[p];
+        coords[p].s = static_cast<float>(points[p].u);
+        coords[p].t = static_cast<float>(points[p].v);
+    }
+    const std::vector<UV> uvs = fvar ? evaluateUVs(surface, coords) : std::vector<UV>();
+    const auto line = [&](const osd::LimitSample& sample, std::size_t p) {
+        return fvar ? withUV(formatLine(sample), uvs[p]) : formatLine(sample);
+    };
     if (backend == "omp" || backend == "tbb") {
-        std::vector<Osd::PatchCoord> coords(points.size());
-        for (std::size_t p = 0; p < points.size(); ++p) {
-            coords[p].handle.patchIndex = patches[p];
-            coords[p].s = static_cast<float>(points[p].u);
-            coords[p].t = static_cast<float>(points[p].v);
-        }
         const std::vector<osd::LimitSample> samples =
             backend == "omp" ? evaluateThreaded<osd::OmpEvaluator>(table, surface.mesh.positions, coords)
                              : evaluateThreaded<osd::TbbEvaluator>(table, surface.mesh.positions, coords);
         writeOutput(output, [&](std::ostream& out) {
-            for (const osd::LimitSample& sample : samples) out << formatLine(sample);
+            for (std::size_t p = 0; p < samples.size(); ++p) out << line(samples[p], p);
         });
         return 0;
     }
     const std::vector<Eigen::Vector3d> controlPoints = osd::controlPoints(table, surface.mesh.positions);
     writeOutput(output, [&](std::ostream& out) {
         for (std::size_t p = 0; p < points.size(); ++p)
-            out << formatLine(osd::evaluate(table, controlPoints, patches[p], points[p].u, points[p].v));
+            out << line(osd::evaluate(table, controlPoints, patches[p], points[p].u, points[p].v), p);
     });
     return 0;
 }

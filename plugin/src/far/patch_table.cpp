@@ -142,6 +142,10 @@ PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Optio
         throw std::invalid_argument(
             "PatchTableFactory::Create: useInfSharpPatch = false is not supported (each side of an infinitely sharp "
             "crease is capped as a boundary fan, on OpenSubdiv's boundary patches)");
+    if (options.generateFVarTables && options.keepTopology && refiner.GetNumFVarChannels() > 0)
+        throw std::invalid_argument(
+            "PatchTableFactory::Create: generateFVarTables with keepTopology is not supported (the kept copy of the "
+            "base level has no face-varying channels)");
     if (options.generateFVarTables)
         for (int c = 0; c < refiner.GetNumFVarChannels(); ++c)
             if (refiner.GetFVarLinearInterpolation(c) != OpenSubdiv::Sdc::Options::FVAR_LINEAR_ALL)

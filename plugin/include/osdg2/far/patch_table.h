@@ -135,7 +135,8 @@ struct PatchTableOptions {
     // GetPatchFVarValues, EvaluateBasisFaceVarying). Linear channels only
     // (Sdc FVAR_LINEAR_ALL, the default): the caps' refinement does not
     // isolate face-varying features, so Create throws std::invalid_argument
-    // for channels of other modes.
+    // for channels of other modes, and for generateFVarTables together with
+    // keepTopology (the kept copy has no face-varying channels).
     bool generateFVarTables = false;
     int numFVarChannels = -1;
     const int* fvarChannelIndices = nullptr;
