@@ -59,6 +59,7 @@ osdg2_library(far
   src/far/cap_composition.cpp
   src/far/base_cage_stencils.cpp
   src/far/table_memory.cpp
+  src/far/stencil_table_factory.cpp
   src/osd/cpu_evaluator.cpp
   src/far/export_table.cpp
   src/far/face_varying.cpp

@@ -139,7 +139,7 @@ void main() {
         const vec2 w = uintBitsToFloat(entry.yz);
         const float weightHi = w.x, weightLo = w.y;
         // Nearby points: hi - firstHi is exact (Sterbenz; base positions
-        // share one grid, VkEvaluator::EvalStencils) or nearly so.
+        // share one grid, vk::Evaluator::EvalStencils) or nearly so.
         precise const vec3 xHi = hi - firstHi;
         precise const vec3 xLo = lo - firstLo;
         // Dekker's exact product weightHi * xHi = product + productError,

@@ -33,7 +33,7 @@ struct Built {
 inline Built build(far::Mesh mesh, far::PatchTableOptions options = {}) {
     Built built;
     built.mesh = std::move(mesh);
-    built.table = far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh), options);
+    built.table.reset(far::PatchTableFactory::Create(*far::createTopologyRefiner(built.mesh), options));
     return built;
 }
 
@@ -58,7 +58,7 @@ inline double diagonalOf(const std::vector<Eigen::Vector3d>& positions) {
 
 inline int countPatches(const far::PatchTable& table, far::PatchKind kind) {
     int total = 0;
-    for (int p = 0; p < table.GetNumPatches(); ++p) total += table.GetPatch(p).kind == kind;
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) total += table.GetPatch(p).kind == kind;
     return total;
 }
 

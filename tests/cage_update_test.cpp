@@ -69,7 +69,7 @@ Discrepancy compareWithReference(const far::PatchTable& table, const std::vector
         for (OpenSubdiv::Far::Index point : ring.points) ringPoints.push_back(reference.vertex(coverage.level, point));
         const auto nets = stencil::applyCapStencil(*stencil::capStencil(ring.valence, table.GetVariant()), ringPoints);
         for (int sector = 0; sector < ring.valence; ++sector)
-            for (int p = 0; p < table.GetNumPatches(); ++p) {
+            for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
                 const far::PatchTable::Patch& patch = table.GetPatch(p);
                 if (patch.kind != far::PatchKind::Biseptic || patch.level != coverage.level ||
                     patch.levelFace != ring.faces[sector])
@@ -80,7 +80,7 @@ Discrepancy compareWithReference(const far::PatchTable& table, const std::vector
             }
     }
     // The surface: every regular patch at two points, against Far's evaluation.
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         if (table.GetPatch(p).kind != far::PatchKind::Regular) continue;
         for (const auto& [s, t] : {std::pair{0.3, 0.6}, std::pair{0.9, 0.05}}) {
             double u = s, v = t;

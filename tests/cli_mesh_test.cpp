@@ -198,7 +198,7 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
         SCOPED_TRACE(shape + " " + backend);
         const bool threaded = backend != "cpu";
         const far::Mesh mesh = far::readObj(meshPath(shape));
-        const auto table = far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh));
+        const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh)));
         const auto controlPoints = osd::controlPoints(*table, mesh.positions);
         const far::PatchMap map(*table);
         std::mt19937 random(3);
@@ -231,8 +231,9 @@ TEST(EvalCommand, OneLinePerPointMatchingTheLibrary) {
             for (double value; fields >> value;) values.push_back(value);
             ASSERT_EQ(values.size(), 23u) << line;
             const auto& [face, u, v] = points[count];
-            const int patch = map.FindPatch(static_cast<int>(face), u, v);
-            ASSERT_GE(patch, 0);
+            const far::PatchMap::Handle* handle = map.FindPatch(static_cast<int>(face), u, v);
+            ASSERT_NE(handle, nullptr);
+            const int patch = handle->patchIndex;
             const double atU = threaded ? static_cast<float>(u) : u, atV = threaded ? static_cast<float>(v) : v;
             const osd::LimitSample sample = osd::evaluate(*table, controlPoints, patch, atU, atV);
             const osd::Curvature curvature = osd::curvatureOf(sample);
@@ -274,7 +275,7 @@ TEST(TessellateCommand, CpuBackendsWriteTheSameFile) {
     EXPECT_EQ(files["cpu"], files["omp"]);
     EXPECT_EQ(files["cpu"], files["tbb"]);
     const far::Mesh cage = far::readObj(mesh);
-    const auto table = far::PatchTableFactory::Create(*far::createTopologyRefiner(cage));
+    const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*far::createTopologyRefiner(cage)));
     const osd::CpuTessellation reference = osd::tessellate(*table, cage.positions, 3);
     const std::string& ply = files["cpu"];
     const std::size_t header = ply.find("end_header\n") + 11;

@@ -27,13 +27,13 @@ Comparison compare(const std::string& name) {
     far::PatchTableOptions options;
     options.variant = stencil::Variant::FairLimit;
     options.keepTopology = true;  // measureFairness walks the refined faces
-    const auto fairLimit = far::PatchTableFactory::Create(*refiner, options);
+    const std::unique_ptr<far::PatchTable> fairLimit(far::PatchTableFactory::Create(*refiner, options));
     options.variant = stencil::Variant::Loop04;
     options.isolationLevel = fairLimit->GetIsolationLevel();
     options.secondaryLevel = fairLimit->GetSecondaryLevel();
-    const auto loop04 = far::PatchTableFactory::Create(*refiner, options);
+    const std::unique_ptr<far::PatchTable> loop04(far::PatchTableFactory::Create(*refiner, options));
     options.g2EndCaps = false;
-    const auto gregory = far::PatchTableFactory::Create(*refiner, options);
+    const std::unique_ptr<far::PatchTable> gregory(far::PatchTableFactory::Create(*refiner, options));
     const osd::LimitReference reference(*refiner, mesh.positions);
     Comparison c;
     c.fairLimit = osd::measureFairness(*fairLimit, *fairLimit, mesh.positions, reference, "fair-limit");
@@ -82,7 +82,7 @@ TEST(Fairness, HighValenceCapsAreMeasuredOnTheLimitSurface) {
         SCOPED_TRACE(name);
         const far::Mesh mesh = test::shape(name);
         const auto refiner = far::createTopologyRefiner(mesh);
-        const auto table = far::PatchTableFactory::Create(*refiner, test::keepTopology());
+        const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*refiner, test::keepTopology()));
         std::map<int, int> covered;
         for (const far::VertexCoverage& c : table->GetCoverage()) covered[c.valence] += c.covered;
         const osd::LimitReference reference(*refiner, mesh.positions);

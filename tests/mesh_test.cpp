@@ -77,7 +77,7 @@ struct Surfaces {
 Surfaces compareRegularPatches(const osdg2::far::PatchTable& table, const std::vector<Eigen::Vector3d>& points,
                                const osdg2::test::FarReference& reference, double diagonal) {
     Surfaces result;
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         for (const auto& [s, t] : {std::pair{0.5, 0.5}, std::pair{0.2, 0.7}}) {
             double u = s, v = t;
             table.GetPatch(p).param.Unnormalize(u, v);
@@ -119,9 +119,9 @@ TEST(MeshShapes, EveryShapeRefinesOrThrowsNamingTheFile) {
             // The G2 patch table builds on every shape that reads (fallbacks
             // where the caps do not apply; one isolation level, 2, as this is
             // about reading) and its regular patches are OpenSubdiv's surface.
-            const auto table = osdg2::far::PatchTableFactory::Create(*osdg2::far::createTopologyRefiner(mesh),
-                                                                     osdg2::test::atLevel(2));
-            ASSERT_GT(table->GetNumPatches(), 0);
+            const std::unique_ptr<osdg2::far::PatchTable> table(osdg2::far::PatchTableFactory::Create(
+                *osdg2::far::createTopologyRefiner(mesh), osdg2::test::atLevel(2)));
+            ASSERT_GT(table->GetNumPatchesTotal(), 0);
             const auto points = osdg2::osd::controlPoints(*table, mesh.positions);
             const osdg2::test::FarReference reference(mesh, mesh.positions, 2, 2);
             const double diagonal = osdg2::test::diagonalOf(mesh.positions);

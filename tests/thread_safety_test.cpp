@@ -44,7 +44,7 @@ Result run(const Job& job) {
     far::PatchTableOptions options;
     options.variant = job.variant;
     options.isolationLevel = job.level;
-    result.table = far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), options);
+    result.table.reset(far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), options));
     const far::PatchTable& table = *result.table;
     const OpenSubdiv::Osd::BufferDescriptor desc(0, 3, 3), none;
     result.points.resize(3 * static_cast<std::size_t>(table.GetNumControlPoints()));
@@ -53,12 +53,7 @@ Result run(const Job& job) {
     const far::PatchMap map(table);
     std::vector<OpenSubdiv::Osd::PatchCoord> coords;
     for (int face = 0; face < table.GetNumPtexFaces(); ++face) {
-        OpenSubdiv::Osd::PatchCoord coord;
-        coord.handle.patchIndex = map.FindPatch(face, 0.3, 0.7);
-        coord.handle.arrayIndex = coord.handle.vertIndex = 0;
-        coord.s = 0.3f;
-        coord.t = 0.7f;
-        if (coord.handle.patchIndex >= 0) coords.push_back(coord);
+        if (const far::PatchMap::Handle* handle = map.FindPatch(face, 0.3, 0.7)) coords.emplace_back(*handle, 0.3f, 0.7f);
     }
     const int n = static_cast<int>(coords.size());
     result.surface.resize(9 * static_cast<std::size_t>(n));
@@ -75,7 +70,7 @@ void expectSame(const Result& a, const Result& b, const std::string& what) {
     const far::StencilTable& sb = b.table->GetControlPointStencilTable();
     EXPECT_EQ(sa.indices, sb.indices) << what;
     EXPECT_EQ(sa.weights, sb.weights) << what;
-    EXPECT_EQ(a.table->GetNumPatches(), b.table->GetNumPatches()) << what;
+    EXPECT_EQ(a.table->GetNumPatchesTotal(), b.table->GetNumPatchesTotal()) << what;
     EXPECT_EQ(a.points, b.points) << what;
     EXPECT_EQ(a.surface, b.surface) << what;
 }

@@ -185,7 +185,7 @@ std::vector<Osd::PatchCoord> testCoords(const far::PatchTable& table, int numRan
         coord.t = static_cast<float>(v);
         coords.push_back(coord);
     };
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
         const double st[][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.5, 0}, {1, 0.5}, {0.5, 1}, {0, 0.5},
                                 {unit(generator), unit(generator)}, {unit(generator), unit(generator)}};
@@ -195,8 +195,7 @@ std::vector<Osd::PatchCoord> testCoords(const far::PatchTable& table, int numRan
     for (int i = 0; i < numRandom; ++i) {
         const int face = static_cast<int>(unit(generator) * table.GetNumPtexFaces()) % table.GetNumPtexFaces();
         const double u = unit(generator), v = unit(generator);
-        const int patch = map.FindPatch(face, u, v);
-        if (patch >= 0) add(patch, u, v);
+        if (const far::PatchMap::Handle* handle = map.FindPatch(face, u, v)) add(handle->patchIndex, u, v);
     }
     return coords;
 }
@@ -208,7 +207,7 @@ std::array<Errors, kNumCategories> deviceErrors(const std::shared_ptr<vk::Contex
                                                  const std::string& label, std::array<int, kNumCategories>& counts) {
     const far::PatchTable& table = *built.table;
     const double diagonal = diagonalOf(built.mesh.positions);
-    vk::VkEvaluator evaluator(ctx, table, precision);
+    vk::Evaluator evaluator(ctx, table, precision);
     evaluator.EvalStencils(built.mesh.positions);
     std::vector<vk::PointRecord> records(coords.size());
     evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
@@ -274,13 +273,13 @@ TEST(VulkanEval, GregoryPatchesMatchCpu) {
         const Built built = test::build(test::shape(name), test::keepTopology(options));
         const far::PatchTable& table = *built.table;
         const double diagonal = diagonalOf(built.mesh.positions);
-        vk::VkEvaluator evaluator(ctx, table, vk::Precision::Double);
+        vk::Evaluator evaluator(ctx, table, vk::Precision::Double);
         evaluator.EvalStencils(built.mesh.positions);
         Reference reference(table, built.mesh.positions);
         std::mt19937 generator(5);
         std::uniform_real_distribution<double> unit(0.0, 1.0);
         std::vector<Osd::PatchCoord> coords;
-        for (int p = 0; p < table.GetNumPatches(); ++p) {
+        for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
             if (table.GetPatch(p).kind != far::PatchKind::Gregory) continue;
             const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
             for (int k = 0; k < 50; ++k) {
@@ -309,13 +308,13 @@ TEST(VulkanEval, StencilsFollowTheCage) {
     REQUIRE_VULKAN(ctx);
     Built built = test::build(test::shape("catmark_pole8"), test::keepTopology());
     const far::PatchTable& table = *built.table;
-    vk::VkEvaluator evaluator(ctx, table, vk::Precision::Double);
+    vk::Evaluator evaluator(ctx, table, vk::Precision::Double);
     evaluator.EvalStencils(built.mesh.positions);
     for (Eigen::Vector3d& p : built.mesh.positions) p = 2.0 * p + Eigen::Vector3d(10, -3, 1);
     evaluator.EvalStencils(built.mesh.positions);
     Reference reference(table, built.mesh.positions);
-    std::vector<Osd::PatchCoord> coords(table.GetNumPatches());
-    for (int p = 0; p < table.GetNumPatches(); ++p) {
+    std::vector<Osd::PatchCoord> coords(table.GetNumPatchesTotal());
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         const far::PtexRange range = far::ptexRange(table.GetPatch(p).param);
         coords[p].handle.patchIndex = p;
         coords[p].s = static_cast<float>(range.u0 + 0.3 * range.size);
@@ -324,7 +323,7 @@ TEST(VulkanEval, StencilsFollowTheCage) {
     std::vector<vk::PointRecord> records(coords.size());
     evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
     Errors e;
-    for (int p = 0; p < table.GetNumPatches(); ++p)
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p)
         e.add(compare(records[p], reference(p, coords[p].s, coords[p].t), diagonalOf(built.mesh.positions)));
     for (int a = 0; a < Errors::kCount; ++a) EXPECT_LE(e.value[a], kTolerance) << Errors::name(a);
 }
@@ -380,7 +379,7 @@ double vulkanCurvatureGap(const std::shared_ptr<vk::Context>& ctx, const Built& 
             add(edge.patchB, edge.b[s]);
         }
     *numEdges = static_cast<int>(coords.size() / (2 * kSamples));
-    vk::VkEvaluator evaluator(ctx, table, precision);
+    vk::Evaluator evaluator(ctx, table, precision);
     evaluator.EvalStencils(built.mesh.positions);
     std::vector<vk::PointRecord> records(coords.size());
     evaluator.EvalPatches(coords.data(), static_cast<int>(coords.size()), records.data());
@@ -474,7 +473,7 @@ TEST(VulkanTessellation, MatchesCpuAndIsWatertight) {
         const bool closed = std::string(name) != "catmark_car";
         for (const vk::Precision precision : {vk::Precision::Double, vk::Precision::Float}) {
             constexpr int kSamples = 5;
-            vk::VkEvaluator evaluator(ctx, table, precision);
+            vk::Evaluator evaluator(ctx, table, precision);
             evaluator.EvalStencils(built.mesh.positions);
             vk::Tessellation gpu;
             evaluator.Tessellate(kSamples, gpu);
@@ -522,7 +521,7 @@ TEST(VulkanTessellation, ChunkedDispatchesMatchTheCpu) {
     const Built built = test::build(test::shape("catmark_cube"), test::keepTopology());
     const far::PatchTable& table = *built.table;
     constexpr int kSamples = 120;  // 96 patches x 14400 samples = 1.38 M
-    vk::VkEvaluator evaluator(ctx, table, vk::Precision::Double);
+    vk::Evaluator evaluator(ctx, table, vk::Precision::Double);
     evaluator.EvalStencils(built.mesh.positions);
     vk::Tessellation gpu;
     evaluator.Tessellate(kSamples, gpu);
@@ -569,7 +568,7 @@ TEST(VulkanTessellation, DrawVerticesMatchTheCpu) {
         const bool both = std::string(name) == "catmark_pyramid";
         for (const vk::Precision precision : {vk::Precision::Float, vk::Precision::Double}) {
             if (precision == vk::Precision::Double && !both) continue;
-            vk::VkEvaluator evaluator(ctx, table, precision);
+            vk::Evaluator evaluator(ctx, table, precision);
             evaluator.EvalStencils(built.mesh.positions);
             for (const auto& pattern : patterns) {
                 const std::size_t count = pattern->pattern.vertices.size();
@@ -621,7 +620,7 @@ TEST(VulkanTessellation, ChunkedDrawVerticesLandInPlace) {
     vk::Buffer buffer(ctx, count * sizeof(vk::DrawVertex));
     ASSERT_GT(buffer.size(), ctx->maxStorageBufferRange());
     std::memset(buffer.data(), 0xff, buffer.size());
-    vk::VkEvaluator evaluator(ctx, table, vk::Precision::Float);
+    vk::Evaluator evaluator(ctx, table, vk::Precision::Float);
     evaluator.EvalStencils(built.mesh.positions);
     evaluator.TessellateVertices(pattern, buffer);
     const auto* vertices = static_cast<const vk::DrawVertex*>(buffer.data());

@@ -104,34 +104,34 @@ void Scene::initVulkan(std::shared_ptr<vk::Context> compute) {
         drawFromDevice_ = false;
         return;
     }
-    evaluators_[0] = std::make_unique<vk::VkEvaluator>(compute_, *g2_, vk::Precision::Float);
-    if (gregory_) evaluators_[1] = std::make_unique<vk::VkEvaluator>(compute_, *gregory_, vk::Precision::Float);
+    evaluators_[0] = std::make_unique<vk::Evaluator>(compute_, *g2_, vk::Precision::Float);
+    if (gregory_) evaluators_[1] = std::make_unique<vk::Evaluator>(compute_, *gregory_, vk::Precision::Float);
 }
 
 Scene::Scene(far::Mesh mesh, const SceneOptions& options, std::shared_ptr<vk::Context> compute)
     : mesh_(std::move(mesh)), options_(options) {
     checkLevel(options_.samples, options_.faceSegments);
     positions_ = mesh_.positions;
-    std::unique_ptr<far::Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh_);
+    std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh_);
 
     far::PatchTableOptions tableOptions;
     tableOptions.isolationLevel = options_.isolationLevel;
     tableOptions.variant = options_.variant;
-    g2_ = far::PatchTableFactory::Create(*refiner, tableOptions);
+    g2_.reset(far::PatchTableFactory::Create(*refiner, tableOptions));
     if (options_.needGregory) {
         // The same isolation level, so that the two differ only in the caps.
         tableOptions.isolationLevel = g2_->GetIsolationLevel();
         tableOptions.secondaryLevel = g2_->GetSecondaryLevel();
         tableOptions.g2EndCaps = false;
-        gregory_ = far::PatchTableFactory::Create(*refiner, tableOptions);
+        gregory_.reset(far::PatchTableFactory::Create(*refiner, tableOptions));
     }
 
-    const far::Far::TopologyLevel& base = refiner->GetLevel(0);
+    const OpenSubdiv::Far::TopologyLevel& base = refiner->GetLevel(0);
     for (int v = 0; v < base.GetNumVertices(); ++v) {
         const int valence = base.GetVertexEdges(v).size();
         if (base.IsVertexBoundary(v) || valence == 4 || base.GetVertexFaces(v).size() == 0) continue;
         bool onCrease = base.GetVertexSharpness(v) > 0;
-        for (far::Far::Index e : base.GetVertexEdges(v)) onCrease = onCrease || base.GetEdgeSharpness(e) > 0;
+        for (OpenSubdiv::Far::Index e : base.GetVertexEdges(v)) onCrease = onCrease || base.GetEdgeSharpness(e) > 0;
         extraordinary_.push_back({v, valence, onCrease});
     }
     if (options_.tessellator == Tessellator::Vulkan) initVulkan(std::move(compute));
@@ -343,7 +343,7 @@ void Scene::limitFrame(int vertex, Eigen::Vector3d& position, Eigen::Vector3d& n
 std::array<int, 3> Scene::patchesByKind(Surface surface) const {
     std::array<int, 3> counts{0, 0, 0};
     const far::PatchTable& t = table(surface);
-    for (int p = 0; p < t.GetNumPatches(); ++p) ++counts[static_cast<int>(t.GetPatch(p).kind)];
+    for (int p = 0; p < t.GetNumPatchesTotal(); ++p) ++counts[static_cast<int>(t.GetPatch(p).kind)];
     return counts;
 }
 

@@ -3,7 +3,7 @@
 // watertight tessellations (osd::adaptiveTessellationPattern, a rate per
 // patch depth, or the uniform osd::tessellationPattern), the cage lines and
 // the extraordinary-vertex markers. The tessellation runs on Vulkan compute
-// (vk::VkEvaluator::TessellateVertices) or on the CPU (osd::tessellate, the
+// (vk::Evaluator::TessellateVertices) or on the CPU (osd::tessellate, the
 // fallback when there is no Vulkan). On a compute context adopted from the
 // renderer's device the vertices stay in a device buffer the renderer draws
 // (no readback); on a context of its own they are read back.
@@ -17,7 +17,7 @@
 namespace osdg2::vk {
 class Buffer;
 class Context;
-class VkEvaluator;
+class Evaluator;
 }  // namespace osdg2::vk
 namespace osdg2::osd {
 struct AdaptiveTessellationPattern;
@@ -154,7 +154,7 @@ private:
     std::vector<Eigen::Vector3d> positions_;
     std::unique_ptr<far::PatchTable> g2_, gregory_;
     std::shared_ptr<vk::Context> compute_;
-    std::array<std::unique_ptr<vk::VkEvaluator>, 2> evaluators_;
+    std::array<std::unique_ptr<vk::Evaluator>, 2> evaluators_;
     std::array<TriangleMesh, 2> surfaces_;
     // The tessellation pattern of each surface: the (patch, s, t) of every vertex.
     std::array<std::shared_ptr<const osd::AdaptiveTessellationPattern>, 2> patterns_;

@@ -14,7 +14,7 @@
 #include "osdg2/osd/tessellation.h"
 #include "osdg2/vk/evaluator.h"
 
-#include <opensubdiv/far/patchMap.h>
+#include <opensubdiv/far/patchTableFactory.h>
 #include <opensubdiv/far/stencilTableFactory.h>
 #include <opensubdiv/osd/cpuEvaluator.h>
 #include <opensubdiv/osd/cpuPatchTable.h>
@@ -75,7 +75,7 @@ struct Points {
     std::vector<Osd::PatchCoord> random, sorted;
 };
 Points makePoints(const far::PatchTable& table, int numPoints) {
-    const Far::PatchMap farMap(table.GetFarPatchTable());
+    const far::PatchMap patchMap(table);
     std::mt19937 generator(7);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     Points points;
@@ -83,7 +83,7 @@ Points makePoints(const far::PatchTable& table, int numPoints) {
     while (static_cast<int>(points.random.size()) < numPoints) {
         const int face = std::min(static_cast<int>(unit(generator) * table.GetNumPtexFaces()), table.GetNumPtexFaces() - 1);
         const float u = static_cast<float>(unit(generator)), v = static_cast<float>(unit(generator));
-        const Far::PatchMap::Handle* handle = farMap.FindPatch(face, u, v);
+        const far::PatchMap::Handle* handle = patchMap.FindPatch(face, u, v);
         if (handle) points.random.emplace_back(*handle, u, v);  // the osdg2 patch index is Far's global index
     }
     points.sorted = points.random;
@@ -127,9 +127,15 @@ CpuFigures benchCpu(const far::Mesh& mesh, const far::PatchTable& table, const P
                                               desc3, o[4], desc3, o[5], desc3, numPoints, points.random.data(), table);
     });
 
-    // OpenSubdiv with Gregory end caps: the Far table osdg2's extends, its
+    // OpenSubdiv's own table with Gregory end caps on the same refinement
+    // (the table's options: Far's global patch order is the table's), its
     // stencils (refined vertices + local points) after the base vertices.
-    const Far::PatchTable& farTable = table.GetFarPatchTable();
+    Far::PatchTableFactory::Options farOptions(table.GetIsolationLevel());
+    farOptions.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
+    farOptions.useInfSharpPatch = true;
+    const std::unique_ptr<const Far::PatchTable> farTablePointer(
+        Far::PatchTableFactory::Create(table.GetRefiner(), farOptions));
+    const Far::PatchTable& farTable = *farTablePointer;
     Far::StencilTableFactory::Options stencilOptions;
     stencilOptions.generateIntermediateLevels = true;
     stencilOptions.generateOffsets = true;
@@ -188,7 +194,7 @@ void benchDevice(const std::shared_ptr<vk::Context>& context, const far::Mesh& m
                  const CpuFigures& cpu) {
     const int numPoints = static_cast<int>(points.random.size());
     auto start = std::chrono::steady_clock::now();
-    vk::VkEvaluator evaluator(context, table, precision);
+    vk::Evaluator evaluator(context, table, precision);
     // First use compiles the shaders (llvmpipe: at pipeline creation).
     evaluator.EvalStencils(mesh.positions);
     std::vector<float> out(3 * static_cast<std::size_t>(numPoints) * 3);
@@ -246,16 +252,16 @@ void benchMesh(const far::Mesh& mesh, int numPoints, int tessellationLevel, int 
     const auto refiner = far::createTopologyRefiner(mesh);
     far::PatchTableOptions options;
     options.keepTopology = true;  // OpenSubdiv's baseline stencils come from the table's refiner
-    const std::unique_ptr<far::PatchTable> table = far::PatchTableFactory::Create(*refiner, options);
+    const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*refiner, options));
     const double buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     int kinds[3] = {0, 0, 0};
-    for (int p = 0; p < table->GetNumPatches(); ++p) ++kinds[static_cast<int>(table->GetPatch(p).kind)];
+    for (int p = 0; p < table->GetNumPatchesTotal(); ++p) ++kinds[static_cast<int>(table->GetPatch(p).kind)];
     const far::StencilTable& stencils = table->GetControlPointStencilTable();
     std::printf("\n%s: %d faces, %zu vertices; isolation level %d; %d patches (regular %d, biseptic %d, gregory %d); "
                 "%d control points (%d copies of base vertices, %d local points, %zu stencil entries); tables built in "
                 "%.2f s\n",
                 mesh.name.c_str(), mesh.faceCount(), mesh.positions.size(), table->GetIsolationLevel(),
-                table->GetNumPatches(), kinds[0], kinds[1], kinds[2], table->GetNumControlPoints(), stencils.numCopies,
+                table->GetNumPatchesTotal(), kinds[0], kinds[1], kinds[2], table->GetNumControlPoints(), stencils.numCopies,
                 stencils.numLocalPoints, stencils.indices.size(), buildSeconds);
     const Points points = makePoints(*table, numPoints);
     const CpuFigures cpu = benchCpu(mesh, *table, points, tessellationLevel, repeats);

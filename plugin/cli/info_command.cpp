@@ -35,7 +35,7 @@ void writeContinuity(std::ostream& out, const Surface& surface, const SurfaceOpt
     gregoryOptions.table.isolationLevel = surface.table->GetIsolationLevel();
     gregoryOptions.table.secondaryLevel = surface.table->GetSecondaryLevel();
     const auto refiner = far::createTopologyRefiner(surface.mesh);
-    const auto gregory = far::PatchTableFactory::Create(*refiner, gregoryOptions.table);
+    const std::unique_ptr<far::PatchTable> gregory(far::PatchTableFactory::Create(*refiner, gregoryOptions.table));
     const osd::EdgeGap g2 =
         osd::measureEdgeContinuity(*surface.table, surface.mesh.positions, far::PatchKind::Biseptic);
     const osd::EdgeGap gregoryGap =
@@ -73,7 +73,7 @@ void writeCost(std::ostream& out, const Surface& surface) {
     if (!base.empty() && !points.empty())
         for (int repeat = 0; repeat < 3; ++repeat) {
             const auto start = std::chrono::steady_clock::now();
-            const osd::Osd::BufferDescriptor desc(0, 3, 3);
+            const osd::BufferDescriptor desc(0, 3, 3);
             osd::CpuEvaluator::EvalStencils<double>(base.front().data(), desc, points.front().data(), desc,
                                                     table.GetControlPointStencilTable());
             update = std::min(update, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -126,7 +126,7 @@ int runInfo(const std::vector<std::string>& args) {
         if (!vertex.note.empty()) ++notes[vertex.note];
     }
     std::map<far::PatchKind, int> byKind;
-    for (int p = 0; p < table.GetNumPatches(); ++p) ++byKind[table.GetPatch(p).kind];
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) ++byKind[table.GetPatch(p).kind];
 
     writeOutput("-", [&](std::ostream& out) {
         for (const std::string& warning : mesh.warnings) out << "warning: " << warning << "\n";
@@ -153,7 +153,7 @@ int runInfo(const std::vector<std::string>& args) {
         out
             << "fallback (Gregory end caps): " << table.GetCoverage().size() - covered << "\n";
         for (const auto& [reason, count] : fallbacks) out << "  " << reason << ": " << count << "\n";
-        out << "patches: " << table.GetNumPatches();
+        out << "patches: " << table.GetNumPatchesTotal();
         separator = " (";
         for (far::PatchKind kind : {far::PatchKind::Regular, far::PatchKind::Biseptic, far::PatchKind::Gregory}) {
             out << separator << far::patchKindName(kind) << " " << byKind[kind];

@@ -49,7 +49,7 @@ Surface loadSurface(const SurfaceOptions& options) {
     surface.refiner = far::createTopologyRefiner(surface.mesh);
     const auto start = std::chrono::steady_clock::now();
     try {
-        surface.table = far::PatchTableFactory::Create(*surface.refiner, options.table);
+        surface.table.reset(far::PatchTableFactory::Create(*surface.refiner, options.table));
     } catch (const far::LimitError& error) {
         throw far::InputError(surface.mesh.name + ": " + error.what());
     }

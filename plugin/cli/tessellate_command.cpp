@@ -1,7 +1,7 @@
 // osdg2 tessellate: every patch sampled on an N x N grid of its own (s, t),
 // plus the midpoints of its edges to finer neighbours (osd::tessellationPattern,
 // watertight), evaluated by osd::tessellateVertices on the CPU (one thread,
-// or OpenMP or oneTBB threads: the same values) or vk::VkEvaluator::Tessellate
+// or OpenMP or oneTBB threads: the same values) or vk::Evaluator::Tessellate
 // on Vulkan, written as OBJ (positions, UVs, normals), binary PLY (positions,
 // normals, H, K, k1, k2) or glTF 2.0 (.glb/.gltf: positions, normals, UVs,
 // _MEAN_CURVATURE, _GAUSSIAN_CURVATURE).
@@ -37,10 +37,10 @@ struct OutputVertex {
 // the double samples and their curvature, the output vertex, two triangles).
 void requireTessellationMemory(const Surface& surface, int samples) {
     const std::uint64_t perPatch = static_cast<std::uint64_t>(samples) * samples + 4 * static_cast<std::uint64_t>(samples - 1);
-    const std::uint64_t vertices = perPatch * static_cast<std::uint64_t>(surface.table->GetNumPatches());
+    const std::uint64_t vertices = perPatch * static_cast<std::uint64_t>(surface.table->GetNumPatchesTotal());
     try {
         far::requireMemory(360 * vertices,
-                           "tessellating " + std::to_string(surface.table->GetNumPatches()) + " patches at --level " +
+                           "tessellating " + std::to_string(surface.table->GetNumPatchesTotal()) + " patches at --level " +
                                std::to_string(samples) + " (" + std::to_string(vertices) + " vertices)",
                            "a lower --level needs less");
     } catch (const far::LimitError& error) {
@@ -122,13 +122,13 @@ bool addTextureCoordinates(const Surface& surface, const std::vector<osd::Tessel
     return true;
 }
 #if OSDG2_VULKAN
-// vk::VkEvaluator::Tessellate; 3 (after one line) without a Vulkan device, else 0.
+// vk::Evaluator::Tessellate; 3 (after one line) without a Vulkan device, else 0.
 int tessellateOnVulkan(const Surface& surface, int samples, std::vector<OutputVertex>& vertices,
                        std::vector<std::uint32_t>& indices, std::vector<osd::TessellationSample>& tessellationSamples) {
     const far::PatchTable& table = *surface.table;
     vk::Tessellation tessellation;
     try {
-        vk::VkEvaluator evaluator(vk::Context::create(), table);
+        vk::Evaluator evaluator(vk::Context::create(), table);
         evaluator.EvalStencils(surface.mesh.positions);
         evaluator.Tessellate(samples, tessellation);
     } catch (const vk::Unavailable& error) {
@@ -224,7 +224,7 @@ int runTessellate(const std::vector<std::string>& args) {
         writeOutput(output, [&](std::ostream& out) {
             stats = writeGltf(out, std::move(gltfVertices), indices, withUvs, glb, "osdg2 tessellate");
         });
-        std::cerr << "osdg2 tessellate: " << table.GetNumPatches() << " patches, " << stats.inputVertices
+        std::cerr << "osdg2 tessellate: " << table.GetNumPatchesTotal() << " patches, " << stats.inputVertices
                   << " vertices (" << stats.vertices << " after merging equal ones), " << stats.triangles
                   << " triangles, vertex cache miss ratio " << stats.acmrBefore << " -> " << stats.acmrAfter
                   << (withUvs ? ", UVs" : "") << " -> " << output << "\n";
@@ -236,7 +236,7 @@ int runTessellate(const std::vector<std::string>& args) {
         else
             writeObj(out, vertices, indices, withUvs);
     });
-    std::cerr << "osdg2 tessellate: " << table.GetNumPatches() << " patches, " << vertices.size() << " vertices, "
+    std::cerr << "osdg2 tessellate: " << table.GetNumPatchesTotal() << " patches, " << vertices.size() << " vertices, "
               << indices.size() / 3 << " triangles" << (withUvs ? ", UVs" : "") << " -> " << output << "\n";
     return 0;
 }

@@ -55,7 +55,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         far::PatchTableOptions options;
         // The first byte picks automatic isolation (most inputs) or a fixed level 1..3.
         if (size > 0 && data[0] % 4 != 0) options.isolationLevel = data[0] % 4;
-        const auto table = far::PatchTableFactory::Create(*refiner, options);
+        const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*refiner, options));
         const std::vector<Eigen::Vector3d> points = osd::controlPoints(*table, mesh.positions);
         const far::PatchMap map(*table);
         for (int face = 0; face < table->GetNumPtexFaces() && face < 16; ++face) {

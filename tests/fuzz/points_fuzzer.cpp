@@ -23,7 +23,7 @@ using namespace osdg2;
 
 struct Cube {
     far::Mesh mesh = far::readObj(OSDG2_FUZZ_CUBE);
-    std::unique_ptr<far::PatchTable> table = far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh));
+    std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh)));
     std::vector<Eigen::Vector3d> points = osd::controlPoints(*table, mesh.positions);
     far::PatchMap map{*table};
 };

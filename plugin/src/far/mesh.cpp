@@ -27,6 +27,8 @@
 
 namespace osdg2::far {
 
+namespace Far = OpenSubdiv::Far;
+
 namespace {
 
 using OpenSubdiv::Far::TopologyDescriptor;

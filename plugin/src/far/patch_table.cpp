@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 namespace osdg2::far {
 
@@ -55,6 +56,31 @@ template void PatchTable::EvaluateBasis<float>(int, float, float, float[], float
 template void PatchTable::EvaluateBasis<double>(int, double, double, double[], double[], double[], double[],
                                                 double[], double[]) const;
 
+int PatchTable::GetNumFVarChannels() const { return farTable_->GetNumFVarChannels(); }
+
+Far::ConstIndexArray PatchTable::GetPatchFVarValues(const PatchHandle& handle, int channel) const {
+    return farTable_->GetPatchFVarValues(patches_[handle.patchIndex].farHandle, channel);
+}
+
+// The face-varying patches are Far's own at the same handle: the caps
+// replace the vertex channel only.
+template <class REAL>
+void PatchTable::EvaluateBasisFaceVarying(const PatchHandle& handle, REAL u, REAL v, REAL wP[], REAL wDu[],
+                                          REAL wDv[], REAL wDuu[], REAL wDuv[], REAL wDvv[], int channel) const {
+    farTable_->EvaluateBasisFaceVarying(patches_[handle.patchIndex].farHandle, u, v, wP, wDu, wDv, wDuu, wDuv, wDvv,
+                                        channel);
+}
+
+template void PatchTable::EvaluateBasisFaceVarying<float>(const PatchHandle&, float, float, float[], float[], float[],
+                                                          float[], float[], float[], int) const;
+template void PatchTable::EvaluateBasisFaceVarying<double>(const PatchHandle&, double, double, double[], double[],
+                                                           double[], double[], double[], double[], int) const;
+
+const PatchTable::PatchParamTable& PatchTable::GetPatchParamTable() const {
+    // The caps take the place of Far's patches one for one: the same order and parameters.
+    return farTable_->GetPatchParamTable();
+}
+
 namespace {
 void requireTopology(bool kept, const char* call) {
     if (!kept)
@@ -79,7 +105,55 @@ int PatchTable::FindPatchOnFace(int level, int face) const {
     return handle ? handle->patchIndex : -1;
 }
 
-std::unique_ptr<PatchTable> PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Options options) {
+Far::TopologyRefiner::AdaptiveOptions PatchTableOptions::GetRefineAdaptiveOptions() const {
+    if (isolationLevel <= 0)
+        throw std::logic_error(
+            "PatchTableOptions::GetRefineAdaptiveOptions: automatic isolation (isolationLevel 0) depends on the mesh: "
+            "set Options(maxIsolation), or pass the unrefined refiner to Create");
+    const int secondary = secondaryLevel > 0 ? std::min(secondaryLevel, isolationLevel) : isolationLevel;
+    return adaptiveOptionsFor(isolationLevel, secondary);
+}
+
+namespace {
+
+// Why the caller's refinement cannot be used at (isolation, secondary), or
+// an empty string.
+std::string refinementMismatch(const Far::TopologyRefiner& refiner, int isolation, int secondary) {
+    if (refiner.GetMaxLevel() == 0) return "the refiner holds its base level only";
+    if (refiner.IsUniform()) return "the refiner was refined uniformly, not adaptively";
+    const Far::TopologyRefiner::AdaptiveOptions given = refiner.GetAdaptiveOptions();
+    const Far::TopologyRefiner::AdaptiveOptions wanted = adaptiveOptionsFor(isolation, secondary);
+    const int givenSecondary = std::min<int>(given.secondaryLevel, given.isolationLevel);
+    if (static_cast<int>(given.isolationLevel) != isolation || givenSecondary != secondary)
+        return "the refiner's isolation levels (" + std::to_string(given.isolationLevel) + ", secondary " +
+               std::to_string(givenSecondary) + ") differ from the options' (" + std::to_string(isolation) +
+               ", secondary " + std::to_string(secondary) + ")";
+    if (given.useInfSharpPatch != wanted.useInfSharpPatch)
+        return "the refiner was refined without useInfSharpPatch (the caps need OpenSubdiv's boundary patches along "
+               "infinitely sharp creases)";
+    if (given.useSingleCreasePatch) return "the refiner was refined with useSingleCreasePatch (not supported)";
+    if (given.considerFVarChannels) return "the refiner isolated face-varying features (considerFVarChannels)";
+    return "";
+}
+
+}  // namespace
+
+PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Options options) {
+    if (!options.useInfSharpPatch)
+        throw std::invalid_argument(
+            "PatchTableFactory::Create: useInfSharpPatch = false is not supported (each side of an infinitely sharp "
+            "crease is capped as a boundary fan, on OpenSubdiv's boundary patches)");
+    if (options.generateFVarTables && options.keepTopology && refiner.GetNumFVarChannels() > 0)
+        throw std::invalid_argument(
+            "PatchTableFactory::Create: generateFVarTables with keepTopology is not supported (the kept copy of the "
+            "base level has no face-varying channels)");
+    if (options.generateFVarTables)
+        for (int c = 0; c < refiner.GetNumFVarChannels(); ++c)
+            if (refiner.GetFVarLinearInterpolation(c) != OpenSubdiv::Sdc::Options::FVAR_LINEAR_ALL)
+                throw std::invalid_argument(
+                    "PatchTableFactory::Create: generateFVarTables takes linear face-varying channels only (channel " +
+                    std::to_string(c) + " is not FVAR_LINEAR_ALL; the caps' refinement does not isolate face-varying "
+                    "features)");
     if (options.variant == stencil::Variant::Proxy)
         throw std::invalid_argument("the patch table takes biseptic caps only (variant proxy is a stencil-level output)");
     if (options.isolationLevel < 0 || options.isolationLevel > Options::kMaxIsolationLevel ||
@@ -87,24 +161,39 @@ std::unique_ptr<PatchTable> PatchTableFactory::Create(const Far::TopologyRefiner
         throw std::invalid_argument("isolation levels lie in 0 (automatic).." +
                                     std::to_string(Options::kMaxIsolationLevel));
     // Every attempt is checked against the limits before it refines anything.
-    auto build = [&](int isolation, int secondary) {
+    auto build = [&](int isolation, int secondary, bool asRefined, const std::string& note) {
         requireTableResources(tableFootprint(refiner, isolation, secondary));
-        return PatchTableBuilder::build(refiner, isolation, secondary, options);
+        return PatchTableBuilder::build(refiner, isolation, secondary, options, asRefined, note);
     };
-    if (options.isolationLevel > 0) {
-        const int secondary =
-            options.secondaryLevel > 0 ? std::min(options.secondaryLevel, options.isolationLevel) : options.isolationLevel;
-        return build(options.isolationLevel, secondary).table;
+    // The caller's adaptive refinement, as Far's factory takes it: at the
+    // options' depths, or at its own for automatic isolation.
+    const bool adaptive = refiner.GetMaxLevel() > 0 && !refiner.IsUniform();
+    if (options.isolationLevel > 0 || adaptive) {
+        int isolation = options.isolationLevel, secondary = 0;
+        if (isolation > 0) {
+            secondary = options.secondaryLevel > 0 ? std::min(options.secondaryLevel, isolation) : isolation;
+        } else {
+            isolation = refiner.GetAdaptiveOptions().isolationLevel;
+            secondary = std::min<int>(refiner.GetAdaptiveOptions().secondaryLevel, isolation);
+        }
+        const std::string mismatch = refinementMismatch(refiner, isolation, secondary);
+        const std::string note =
+            mismatch.empty() || !adaptive ? mismatch
+                                          : mismatch + ": a copy of its base level was refined as the options ask, so "
+                                                       "stencils from the refiner itself do not match the table";
+        return build(isolation, secondary, mismatch.empty(), note).table.release();
     }
     const int decayLevel = std::min(semiSharpDecayLevel(refiner), static_cast<int>(Options::kMaxIsolationLevel));
     auto depthsFor = [&](int secondary) { return std::max(secondary, decayLevel); };
-    if (options.secondaryLevel > 0) return build(depthsFor(options.secondaryLevel), options.secondaryLevel).table;
+    const std::string note = "the refiner holds its base level only";
+    if (options.secondaryLevel > 0)
+        return build(depthsFor(options.secondaryLevel), options.secondaryLevel, false, note).table.release();
     Attempt best;
     for (int secondary = 2; secondary <= Options::kMaxAutomaticLevel; ++secondary) {
-        best = build(depthsFor(secondary), secondary);
+        best = build(depthsFor(secondary), secondary, false, note);
         if (best.depthFixable == 0 || !options.g2EndCaps) break;
     }
-    return std::move(best.table);
+    return best.table.release();
 }
 
 }  // namespace osdg2::far

@@ -5,6 +5,8 @@
 
 namespace osdg2::far {
 
+namespace Far = OpenSubdiv::Far;
+
 namespace {
 
 template <class T>
@@ -36,10 +38,10 @@ TableMemory measureMemory(const PatchTable& table) {
     for (const auto& valence : caps.tables)
         memory.capValenceTables += valence->modeBytes();
     int entries = 0;
-    for (int p = 0; p < table.GetNumPatches(); ++p)
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p)
         entries = std::max(entries, table.GetPatch(p).firstControlPoint + table.GetPatch(p).numControlPoints);
     memory.controlPoints = static_cast<std::size_t>(entries) * sizeof(int);
-    memory.patchArrays = static_cast<std::size_t>(table.GetNumPatches()) * sizeof(PatchTable::Patch);
+    memory.patchArrays = static_cast<std::size_t>(table.GetNumPatchesTotal()) * sizeof(PatchTable::Patch);
     const Far::PatchTable& farTable = table.GetFarPatchTable();
     memory.farTable = farTable.GetPatchControlVerticesTable().size() * sizeof(Far::Index) +
                       farTable.GetPatchParamTable().size() * sizeof(Far::PatchParam);

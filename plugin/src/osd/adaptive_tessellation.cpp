@@ -67,7 +67,7 @@ AdaptiveTessellationPattern adaptiveTessellationPattern(const far::PatchTable& t
         throw std::invalid_argument("adaptive tessellation: the face segments must be a power of two in 2..512");
     int k = 0;
     while ((1 << k) < faceSegments) ++k;
-    const int numPatches = table.GetNumPatches();
+    const int numPatches = table.GetNumPatchesTotal();
     AdaptiveTessellationPattern out;
     out.faceSegments = faceSegments;
     out.patchSamples.assign(numPatches, 0);
@@ -123,7 +123,7 @@ AdaptiveTessellationPattern adaptiveTessellationPattern(const far::PatchTable& t
 AdaptiveTessellationPattern uniformPattern(const far::PatchTable& table, int samples) {
     AdaptiveTessellationPattern out;
     out.pattern = tessellationPattern(table, samples);
-    out.patchSamples.assign(table.GetNumPatches(), static_cast<std::uint16_t>(samples));
+    out.patchSamples.assign(table.GetNumPatchesTotal(), static_cast<std::uint16_t>(samples));
     return out;
 }
 

@@ -23,6 +23,7 @@
 namespace osdg2::vk {
 
 namespace Far = OpenSubdiv::Far;
+namespace Osd = OpenSubdiv::Osd;
 
 namespace {
 
@@ -140,7 +141,7 @@ const char* precisionName(Precision precision) {
 // === Tables
 
 // One stage of the stencil table on the device (stencils.comp's slices).
-struct VkEvaluator::StencilStage {
+struct Evaluator::StencilStage {
     int rows = 0, slices = 0, outputBase = 0;
     std::unique_ptr<Buffer> sliceInfo, entries;
 };
@@ -148,7 +149,7 @@ struct VkEvaluator::StencilStage {
 // The device form of a pattern: grid entries (patch, first vertex, N,
 // first basis entry), point entries (patch, s, t, vertex), the bases, and
 // chunks of whole patches whose vertices fit one output buffer.
-struct VkEvaluator::DevicePattern {
+struct Evaluator::DevicePattern {
     std::size_t numVertices = 0;
     std::unique_ptr<Buffer> grids[3], points[3], basis;  // per patch kind
     struct Chunk {
@@ -176,7 +177,7 @@ void buildSlices(const far::StencilTable& stencils, int begin, int end, int inde
         for (int r = first; r < first + rows; ++r) {
             if (stencils.offsets[r] < 0 || stencils.sizes[r] < 0 ||
                 static_cast<std::size_t>(stencils.offsets[r]) + stencils.sizes[r] > stencils.indices.size())
-                throw std::invalid_argument("VkEvaluator: " + std::string(what) + " " + std::to_string(r) +
+                throw std::invalid_argument("vk::Evaluator: " + std::string(what) + " " + std::to_string(r) +
                                             " out of its table");
             sliceWidth = std::max(sliceWidth, stencils.sizes[r]);
         }
@@ -198,7 +199,7 @@ void buildSlices(const far::StencilTable& stencils, int begin, int end, int inde
                 const int index = stencils.indices[offset + (k < size ? k : 0)];
                 const double weight = k < size ? stencils.weights[offset + k] : 0.0;
                 if (index < 0 || index >= indexLimit)
-                    throw std::invalid_argument("VkEvaluator: " + std::string(what) + " entry on point " +
+                    throw std::invalid_argument("vk::Evaluator: " + std::string(what) + " entry on point " +
                                                 std::to_string(index) + " out of range");
                 entry[0] = static_cast<std::uint32_t>(index);
                 if (useDouble) {
@@ -221,7 +222,7 @@ void buildSlices(const far::StencilTable& stencils, int begin, int end, int inde
 
 }  // namespace
 
-VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& table, Precision precision)
+Evaluator::Evaluator(std::shared_ptr<Context> context, const far::PatchTable& table, Precision precision)
     : context_(std::move(context)), table_(&table) {
     if (precision == Precision::Double && !context_->supportsFloat64())
         throw Error("vulkan: " + context_->deviceName() + " has no shaderFloat64 (use float precision)");
@@ -234,12 +235,12 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
     const far::StencilTable withRows =
         twoStage.caps.GetNumPoints() > 0 ? far::denseCapStencils(twoStage) : far::StencilTable();
     const far::StencilTable& stencils = twoStage.caps.GetNumPoints() > 0 ? withRows : twoStage;
-    numPatches_ = table.GetNumPatches();
+    numPatches_ = table.GetNumPatchesTotal();
     numControlPoints_ = stencils.GetNumStencils();
     numBaseVertices_ = stencils.numBaseVertices;
     firstLocalPoint_ = stencils.FirstLocalPoint();
     if (stencils.numCopies != numBaseVertices_ || firstLocalPoint_ < numBaseVertices_)
-        throw std::invalid_argument("VkEvaluator: the stencil table's identity rows are not its base vertices");
+        throw std::invalid_argument("vk::Evaluator: the stencil table's identity rows are not its base vertices");
     // Slices as wide as the device's subgroup (llvmpipe 8, GPUs 32 or 64).
     sliceWidth_ = std::clamp(context_->subgroupSize(), 1, kLocalSize);
     for (auto& stage : stages_) stage = std::make_unique<StencilStage>();
@@ -271,12 +272,12 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
         info[8 * p + 7] = floatBits(static_cast<float>(1 << patch.param.GetDepth()));
         const int expected = patch.kind == far::PatchKind::Regular ? 16 : patch.kind == far::PatchKind::Biseptic ? 64 : 20;
         if (patch.numControlPoints != expected)
-            throw std::invalid_argument("VkEvaluator: patch " + std::to_string(p) + " has " +
+            throw std::invalid_argument("vk::Evaluator: patch " + std::to_string(p) + " has " +
                                         std::to_string(patch.numControlPoints) + " control points");
         for (int k = 0; k < patch.numControlPoints; ++k) {
             const int c = table.GetPatchControlPoints()[patch.firstControlPoint + k];
             if (c < 0 || c >= numControlPoints_)
-                throw std::invalid_argument("VkEvaluator: control point index " + std::to_string(c) + " out of range");
+                throw std::invalid_argument("vk::Evaluator: control point index " + std::to_string(c) + " out of range");
             indices.push_back(c);
         }
     }
@@ -304,9 +305,9 @@ VkEvaluator::VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable
         std::vector<std::int32_t>{kLocalSize});
 }
 
-VkEvaluator::~VkEvaluator() = default;
+Evaluator::~Evaluator() = default;
 
-Buffer& VkEvaluator::scratch(std::unique_ptr<Buffer>& buffer, std::size_t bytes) {
+Buffer& Evaluator::scratch(std::unique_ptr<Buffer>& buffer, std::size_t bytes) {
     if (!buffer || buffer->size() < bytes) {
         buffer.reset();
         buffer = std::make_unique<Buffer>(context_, bytes);
@@ -314,11 +315,11 @@ Buffer& VkEvaluator::scratch(std::unique_ptr<Buffer>& buffer, std::size_t bytes)
     return *buffer;
 }
 
-void VkEvaluator::requireControlPoints() const {
-    if (!haveControlPoints_) throw std::logic_error("VkEvaluator: EvalStencils must run before evaluation");
+void Evaluator::requireControlPoints() const {
+    if (!haveControlPoints_) throw std::logic_error("vk::Evaluator: EvalStencils must run before evaluation");
 }
 
-const Pipeline& VkEvaluator::evalPipeline(int order, bool record, int kind) {
+const Pipeline& Evaluator::evalPipeline(int order, bool record, int kind) {
     std::unique_ptr<Pipeline>& pipeline = evalPipelines_[order][record ? 1 : 0][kind];
     if (!pipeline) {
         const bool useDouble = precision_ == Precision::Double;
@@ -331,7 +332,7 @@ const Pipeline& VkEvaluator::evalPipeline(int order, bool record, int kind) {
     return *pipeline;
 }
 
-const Pipeline& VkEvaluator::tessellatePipeline(bool points, bool draw, int kind) {
+const Pipeline& Evaluator::tessellatePipeline(bool points, bool draw, int kind) {
     std::unique_ptr<Pipeline>& pipeline = tessellatePipelines_[points ? 1 : 0][draw ? 1 : 0][kind];
     if (!pipeline) {
         const bool useDouble = precision_ == Precision::Double;
@@ -349,9 +350,9 @@ const Pipeline& VkEvaluator::tessellatePipeline(bool points, bool draw, int kind
 
 // === Stencils
 
-double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositions) {
+double Evaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositions) {
     if (static_cast<int>(basePositions.size()) != numBaseVertices_)
-        throw std::invalid_argument("VkEvaluator::EvalStencils: " + std::to_string(basePositions.size()) +
+        throw std::invalid_argument("vk::Evaluator::EvalStencils: " + std::to_string(basePositions.size()) +
                                     " base positions, the table has " + std::to_string(numBaseVertices_));
     // The identity rows: the base vertices written in place, as pairs.
     if (precision_ == Precision::Double) {
@@ -407,12 +408,12 @@ double VkEvaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositio
 
 // === EvalPatches
 
-double VkEvaluator::evalPatches(const Osd::PatchCoord* coords, int numCoords, int order, bool record,
+double Evaluator::evalPatches(const Osd::PatchCoord* coords, int numCoords, int order, bool record,
                                 const std::function<void(int begin, int count, const float* vectors)>& consume) {
     requireControlPoints();
     for (int i = 0; i < numCoords; ++i)
         if (coords[i].handle.patchIndex < 0 || coords[i].handle.patchIndex >= numPatches_)
-            throw std::invalid_argument("VkEvaluator::EvalPatches: patch index " +
+            throw std::invalid_argument("vk::Evaluator::EvalPatches: patch index " +
                                         std::to_string(coords[i].handle.patchIndex) + " out of range");
     if (numCoords <= 0) return 0.0;
     const std::size_t vectorsPerPoint = record ? 7 : order == 0 ? 1 : order == 1 ? 3 : 6;
@@ -456,15 +457,15 @@ double VkEvaluator::evalPatches(const Osd::PatchCoord* coords, int numCoords, in
     return seconds;
 }
 
-double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results) {
+double Evaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results) {
     return evalPatches(coords, numCoords, 2, true, [&](int begin, int count, const float* vectors) {
         std::memcpy(results + begin, vectors, sizeof(PointRecord) * static_cast<std::size_t>(count));
     });
 }
 
-double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, float* position, float* du, float* dv,
+double Evaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, float* position, float* du, float* dv,
                                 float* duu, float* duv, float* dvv) {
-    if (!position) throw std::invalid_argument("VkEvaluator::EvalPatches: no position output");
+    if (!position) throw std::invalid_argument("Evaluator::EvalPatches: no position output");
     const int order = (duu || duv || dvv) ? 2 : (du || dv) ? 1 : 0;
     const int vectors = order == 0 ? 1 : order == 1 ? 3 : 6;
     float* outputs[6] = {position, du, dv, duu, duv, dvv};
@@ -480,11 +481,11 @@ double VkEvaluator::EvalPatches(const Osd::PatchCoord* coords, int numCoords, fl
 
 // === Tessellation
 
-std::unique_ptr<VkEvaluator::DevicePattern> VkEvaluator::devicePattern(
+std::unique_ptr<Evaluator::DevicePattern> Evaluator::devicePattern(
     const std::vector<osd::TessellationSample>& vertices, const std::vector<std::uint32_t>& patchVertices,
     const std::function<int(int patch)>& gridSamples, std::size_t chunkVertices) {
     if (patchVertices.size() != static_cast<std::size_t>(numPatches_) + 1 || patchVertices.back() > vertices.size())
-        throw std::invalid_argument("VkEvaluator: the pattern is not the table's");
+        throw std::invalid_argument("vk::Evaluator: the pattern is not the table's");
     auto out = std::make_unique<DevicePattern>();
     out->numVertices = vertices.size();
     std::vector<std::uint32_t> grids[3], points[3];  // per kind, 4 words per entry
@@ -508,14 +509,14 @@ std::unique_ptr<VkEvaluator::DevicePattern> VkEvaluator::devicePattern(
     const auto addPoint = [&](std::size_t k) {
         const osd::TessellationSample& sample = vertices[k];
         if (sample.patch < 0 || sample.patch >= numPatches_)
-            throw std::invalid_argument("VkEvaluator: a pattern sample on patch " + std::to_string(sample.patch));
+            throw std::invalid_argument("vk::Evaluator: a pattern sample on patch " + std::to_string(sample.patch));
         points[patchKinds_[sample.patch]].insert(points[patchKinds_[sample.patch]].end(),
                                                   {static_cast<std::uint32_t>(sample.patch), floatBits(sample.s),
                                                    floatBits(sample.t), static_cast<std::uint32_t>(k)});
     };
     for (int p = 0; p < numPatches_; ++p) {
         const std::size_t begin = patchVertices[p], end = patchVertices[p + 1];
-        if (end < begin) throw std::invalid_argument("VkEvaluator: the pattern's vertex offsets decrease");
+        if (end < begin) throw std::invalid_argument("vk::Evaluator: the pattern's vertex offsets decrease");
         if (end - begin > chunkVertices)
             throw Error("vulkan: one patch's " + std::to_string(end - begin) + " samples exceed an output buffer");
         if (end - chunk.firstVertex > chunkVertices) closeChunk(begin);
@@ -523,7 +524,7 @@ std::unique_ptr<VkEvaluator::DevicePattern> VkEvaluator::devicePattern(
         std::size_t k = begin;
         if (n >= 2) {
             if (static_cast<std::size_t>(n) * n > end - begin)
-                throw std::invalid_argument("VkEvaluator: patch " + std::to_string(p) + " has fewer samples than its grid");
+                throw std::invalid_argument("vk::Evaluator: patch " + std::to_string(p) + " has fewer samples than its grid");
             auto found = basisOf.find(n);
             if (found == basisOf.end()) {
                 found = basisOf.emplace(n, static_cast<std::uint32_t>(basis.size() / 4)).first;
@@ -564,12 +565,12 @@ std::unique_ptr<VkEvaluator::DevicePattern> VkEvaluator::devicePattern(
     return out;
 }
 
-std::size_t VkEvaluator::bindingStep(std::size_t vertexBytes) const {
+std::size_t Evaluator::bindingStep(std::size_t vertexBytes) const {
     const std::size_t align = std::max<std::size_t>(context_->minStorageBufferOffsetAlignment(), 1);
     return std::lcm(vertexBytes, align) / vertexBytes;
 }
 
-void VkEvaluator::dispatchPattern(const DevicePattern& pattern, bool draw, Buffer& out, std::size_t bufferFirstVertex,
+void Evaluator::dispatchPattern(const DevicePattern& pattern, bool draw, Buffer& out, std::size_t bufferFirstVertex,
                                   std::size_t chunk, Batch& batch) {
     const DevicePattern::Chunk& c = pattern.chunks[chunk];
     const VkFormat pointFormat = precision_ == Precision::Double ? VK_FORMAT_R32G32B32A32_UINT : VK_FORMAT_R32G32B32A32_SFLOAT;
@@ -598,9 +599,9 @@ void VkEvaluator::dispatchPattern(const DevicePattern& pattern, bool draw, Buffe
     }
 }
 
-double VkEvaluator::Tessellate(int samples, Tessellation& out) {
+double Evaluator::Tessellate(int samples, Tessellation& out) {
     requireControlPoints();
-    if (samples < 2 || samples > 1024) throw std::invalid_argument("VkEvaluator::Tessellate: samples must lie in 2..1024");
+    if (samples < 2 || samples > 1024) throw std::invalid_argument("Evaluator::Tessellate: samples must lie in 2..1024");
     const std::size_t chunkVertices =
         std::max<std::size_t>(1, std::min(context_->maxStorageBufferRange() / sizeof(PointRecord), kMaxChunk));
     if (!pattern_ || pattern_->samples != samples) {
@@ -626,12 +627,12 @@ double VkEvaluator::Tessellate(int samples, Tessellation& out) {
     return seconds;
 }
 
-double VkEvaluator::TessellateVertices(std::shared_ptr<const osd::AdaptiveTessellationPattern> pattern, Buffer& vertices) {
+double Evaluator::TessellateVertices(std::shared_ptr<const osd::AdaptiveTessellationPattern> pattern, Buffer& vertices) {
     requireControlPoints();
-    if (!pattern) throw std::invalid_argument("VkEvaluator::TessellateVertices: no pattern");
+    if (!pattern) throw std::invalid_argument("Evaluator::TessellateVertices: no pattern");
     const std::size_t bytes = pattern->pattern.vertices.size() * sizeof(DrawVertex);
     if (vertices.size() < bytes)
-        throw std::invalid_argument("VkEvaluator::TessellateVertices: the vertex buffer holds " +
+        throw std::invalid_argument("Evaluator::TessellateVertices: the vertex buffer holds " +
                                     std::to_string(vertices.size()) + " bytes, the pattern needs " + std::to_string(bytes));
     // Chunks of whole patches, each bound as one storage range (from an
     // aligned vertex up to bindingStep before its first).
@@ -643,7 +644,7 @@ double VkEvaluator::TessellateVertices(std::shared_ptr<const osd::AdaptiveTessel
         drawDevicePattern_.reset();
         drawPattern_.reset();
         if (pattern->patchSamples.size() != static_cast<std::size_t>(numPatches_))
-            throw std::invalid_argument("VkEvaluator::TessellateVertices: the pattern is not the table's");
+            throw std::invalid_argument("Evaluator::TessellateVertices: the pattern is not the table's");
         drawDevicePattern_ = devicePattern(pattern->pattern.vertices, pattern->pattern.patchVertices,
                                            [&](int p) { return static_cast<int>(pattern->patchSamples[p]); },
                                            chunkVertices);

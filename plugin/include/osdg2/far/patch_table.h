@@ -20,8 +20,6 @@
 
 namespace osdg2::far {
 
-namespace Far = OpenSubdiv::Far;
-
 class FaceLocator;
 
 enum class PatchKind { Regular, Biseptic, Gregory };
@@ -87,6 +85,24 @@ struct StencilTable {
     int GetNumStencils() const { return static_cast<int>(sizes.size()); }
     int GetNumControlPoints() const { return GetNumStencils() + caps.GetNumPoints(); }
     int FirstLocalPoint() const { return GetNumStencils() - numLocalPoints; }
+    // The control point stencil 0 computes: 0 when the table starts with the
+    // base vertices' identity rows, numBaseVertices for a Far-shaped table
+    // (Far::StencilTableFactory's default: the rows after the base vertices).
+    int FirstControlPoint() const { return numBaseVertices - numCopies; }
+
+    // Far::StencilTable's accessors (float weights), for OpenSubdiv's own
+    // Osd::CpuEvaluator::EvalStencils(src, srcDesc, dst, dstDesc, &table).
+    // That evaluator applies one stage of stencils that computes the points
+    // after the base vertices, so these throw std::logic_error for a table
+    // of another form (identity rows or two stages: the patch table's own;
+    // StencilTableFactory's tables have Far's form) or without float weights.
+    const std::vector<int>& GetSizes() const { return requireFarForm("GetSizes"), sizes; }
+    const std::vector<int>& GetOffsets() const { return requireFarForm("GetOffsets"), offsets; }
+    const std::vector<int>& GetControlIndices() const { return requireFarForm("GetControlIndices"), indices; }
+    const std::vector<float>& GetWeights() const { return requireFarForm("GetWeights"), weightsFloat; }
+
+private:
+    void requireFarForm(const char* accessor) const;
 };
 
 // The same control points with the interior caps as second-stage rows over
@@ -102,6 +118,25 @@ StencilTable denseCapStencils(const StencilTable& table);
 StencilTable baseCageStencils(const StencilTable& table);
 
 struct PatchTableOptions {
+    PatchTableOptions() = default;
+    // Far::PatchTableFactory::Options(maxIsolation): one isolation depth for
+    // every feature (isolationLevel = maxIsolation, secondaryLevel 0).
+    explicit PatchTableOptions(int maxIsolation) : isolationLevel(maxIsolation) {}
+
+    // Far's end-cap selection: biseptic G2 caps (osdg2's; in a port, the one
+    // option to change), or OpenSubdiv's Gregory basis end caps everywhere.
+    // The same setting as g2EndCaps.
+    enum EndCapType { ENDCAP_G2, ENDCAP_GREGORY_BASIS };
+    void SetEndCapType(EndCapType type) { g2EndCaps = type == ENDCAP_G2; }
+    EndCapType GetEndCapType() const { return g2EndCaps ? ENDCAP_G2 : ENDCAP_GREGORY_BASIS; }
+
+    // The refinement the table is built on, as Far's GetRefineAdaptiveOptions:
+    // refine with it before Create and Create uses that refinement (so Far's
+    // StencilTableFactory on the same refiner matches the table's points).
+    // Throws std::logic_error for automatic isolation (isolationLevel 0),
+    // whose depth depends on the mesh.
+    OpenSubdiv::Far::TopologyRefiner::AdaptiveOptions GetRefineAdaptiveOptions() const;
+
     // Two isolation depths, as Far::TopologyRefiner::AdaptiveOptions'
     // isolationLevel and secondaryLevel: sharp and semi-sharp features are
     // isolated to isolationLevel, smooth extraordinary vertices to
@@ -127,6 +162,21 @@ struct PatchTableOptions {
     // uses them: osd::sharedEdges, measureEdgeContinuity, measureFairness.
     // Without it those calls throw std::logic_error.
     bool keepTopology = false;
+    // Far's option: regular patches along infinitely sharp creases, as along
+    // boundaries. Only true is supported (each side of such a crease is
+    // capped as a boundary fan): false throws std::invalid_argument.
+    bool useInfSharpPatch = true;
+    // Far's face-varying options: OpenSubdiv's face-varying patches of the
+    // refiner's channels (all, or numFVarChannels of fvarChannelIndices) in
+    // the table, at the vertex patches' handles (PatchTable's
+    // GetPatchFVarValues, EvaluateBasisFaceVarying). Linear channels only
+    // (Sdc FVAR_LINEAR_ALL, the default): the caps' refinement does not
+    // isolate face-varying features, so Create throws std::invalid_argument
+    // for channels of other modes, and for generateFVarTables together with
+    // keepTopology (the kept copy has no face-varying channels).
+    bool generateFVarTables = false;
+    int numFVarChannels = -1;
+    const int* fvarChannelIndices = nullptr;
     static constexpr int kMaxAutomaticLevel = 5;
     static constexpr int kMaxIsolationLevel = 10;  // Far's limit
 };
@@ -143,31 +193,60 @@ struct VertexCoverage {
     std::string note;
 };
 
+struct TableMemory;
+
 class PatchTable {
 public:
+    // OpenSubdiv's handle: patchIndex is the patch's index in this table
+    // (GetPatch), arrayIndex and vertIndex those of the OpenSubdiv patch it
+    // takes the place of.
+    using PatchHandle = OpenSubdiv::Far::PatchTable::PatchHandle;
+    using PatchParam = OpenSubdiv::Far::PatchParam;
+    using PatchParamTable = OpenSubdiv::Far::PatchParamTable;
     struct Patch {
         PatchKind kind;
         int degree;  // 3 (regular, B-spline basis), 7 (biseptic, Bezier), -1 (Gregory basis)
         int firstControlPoint;  // into GetPatchControlPoints()
         int numControlPoints;   // 16, 64 or 20
-        Far::PatchParam param;  // ptex face and sub-domain, as in Far::PatchTable
-        Far::PatchTable::PatchHandle farHandle;  // the OpenSubdiv patch it takes the place of
+        PatchParam param;        // ptex face and sub-domain, as in Far::PatchTable
+        PatchHandle farHandle;   // the OpenSubdiv patch it takes the place of
         // The refined face the patch covers, for the patches on and around the
         // extraordinary vertices the factory examined; -1 elsewhere.
         int level = -1, levelFace = -1;
     };
 
-    int GetNumPatches() const { return static_cast<int>(patches_.size()); }
+    int GetNumPatchesTotal() const { return static_cast<int>(patches_.size()); }
     const Patch& GetPatch(int patch) const { return patches_[patch]; }
+    // Far::PatchTable's: one PatchParam per patch in patch order; a patch's
+    // PatchParam and control point indices by handle (handle.patchIndex).
+    const PatchParamTable& GetPatchParamTable() const;
+    PatchParam GetPatchParam(const PatchHandle& handle) const { return patches_[handle.patchIndex].param; }
+    OpenSubdiv::Far::ConstIndexArray GetPatchVertices(const PatchHandle& handle) const {
+        const Patch& patch = patches_[handle.patchIndex];
+        return {controlPointIndices_.data() + patch.firstControlPoint, patch.numControlPoints};
+    }
+    // The number of control point indices of all patches.
+    int GetNumControlVerticesTotal() const { return static_cast<int>(controlPointIndices_.size()); }
     // Control point indices of patch p: GetPatchControlPoints() + GetPatch(p).firstControlPoint.
     const int* GetPatchControlPoints() const { return controlPointIndices_.data(); }
     int GetNumControlPoints() const { return stencils_.GetNumControlPoints(); }
     // Base cage -> every control point (refined vertices, Gregory points, biseptic points).
     const StencilTable& GetControlPointStencilTable() const { return stencils_; }
+    // Far::PatchTable's: the second stage in Far's form, over the points
+    // below GetControlPointStencilTable().FirstLocalPoint() (the refined
+    // vertices, base vertices first): stencil s computes control point
+    // FirstLocalPoint() + s (Gregory points and biseptic caps' points). For
+    // StencilTableFactory::AppendLocalPointStencilTable. Null when there are
+    // none. Built on first use (not thread-safe with a concurrent first call).
+    const StencilTable* GetLocalPointStencilTable() const;
 
     // The depths the table was built with (secondary <= isolation).
     int GetIsolationLevel() const { return isolationLevel_; }
     int GetSecondaryLevel() const { return secondaryLevel_; }
+    // Empty when the table's refinement is the caller's adaptive refinement
+    // (used as it is, or with keepTopology copied and refined alike);
+    // otherwise why Create refined a copy of its base level differently.
+    const std::string& GetRefinementNote() const { return refinementNote_; }
     stencil::Variant GetVariant() const { return variant_; }
     const std::vector<VertexCoverage>& GetCoverage() const { return coverage_; }
     int GetNumPtexFaces() const { return numPtexFaces_; }
@@ -180,6 +259,13 @@ public:
     template <class REAL>
     void EvaluateBasis(int patch, REAL u, REAL v, REAL wP[], REAL wDu[] = nullptr, REAL wDv[] = nullptr,
                        REAL wDuu[] = nullptr, REAL wDuv[] = nullptr, REAL wDvv[] = nullptr) const;
+    // The same by handle, as Far::PatchTable::EvaluateBasis.
+    template <class REAL>
+    void EvaluateBasis(const PatchHandle& handle, REAL u, REAL v, REAL wP[], REAL wDu[] = nullptr,
+                       REAL wDv[] = nullptr, REAL wDuu[] = nullptr, REAL wDuv[] = nullptr,
+                       REAL wDvv[] = nullptr) const {
+        EvaluateBasis<REAL>(handle.patchIndex, u, v, wP, wDu, wDv, wDuu, wDuv, wDvv);
+    }
 
     // Ptex face and sub-domain of a face of the adaptively refined refiner;
     // quad splits keep the parent's orientation, so the face's vertex order is
@@ -193,41 +279,71 @@ public:
     // The patch covering exactly that face, or -1.
     int FindPatchOnFace(int level, int face) const;
 
-    // The OpenSubdiv table (Gregory end caps) this one extends; its global
-    // patch indices equal this table's.
-    const Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
+    // Far::PatchTable's face-varying calls (Options::generateFVarTables; 0
+    // channels without): the patch's values of a channel, indices into that
+    // channel's values of every refinement level (Far::PrimvarRefiner's
+    // InterpolateFaceVarying order), and their basis weights at ptex (u, v)
+    // of the patch's face; `channel` counts the table's channels.
+    int GetNumFVarChannels() const;
+    OpenSubdiv::Far::ConstIndexArray GetPatchFVarValues(const PatchHandle& handle, int channel = 0) const;
+    template <class REAL>
+    void EvaluateBasisFaceVarying(const PatchHandle& handle, REAL u, REAL v, REAL wP[], REAL wDu[] = nullptr,
+                                  REAL wDv[] = nullptr, REAL wDuu[] = nullptr, REAL wDuv[] = nullptr,
+                                  REAL wDvv[] = nullptr, int channel = 0) const;
+
     // The adaptively refined refiner (needs Options::keepTopology).
-    const Far::TopologyRefiner& GetRefiner() const;
+    const OpenSubdiv::Far::TopologyRefiner& GetRefiner() const;
 
 private:
     friend class PatchTableBuilder;
-    std::unique_ptr<Far::TopologyRefiner> refiner_;  // adaptively refined copy of the caller's base level, or null
-    std::unique_ptr<const Far::PatchTable> farTable_;
+    friend class PatchMap;
+    friend class FaceVaryingTable;
+    friend TableMemory measureMemory(const PatchTable& table);  // counts the Far table's arrays
+    // The OpenSubdiv table (Gregory end caps) this one extends; its global
+    // patch indices equal this table's. Not public: its Gregory patches at
+    // the caps index points whose stencils are empty here, so
+    // Osd::CpuPatchTable over it with this table's control points would
+    // evaluate wrong surfaces there.
+    const OpenSubdiv::Far::PatchTable& GetFarPatchTable() const { return *farTable_; }
+    // Adaptively refined copy of the caller's base level, or null.
+    std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner_;
+    std::unique_ptr<const OpenSubdiv::Far::PatchTable> farTable_;
     std::shared_ptr<const FaceLocator> locator_;
     std::vector<Patch> patches_;
     std::vector<int> controlPointIndices_;
     StencilTable stencils_;
+    mutable std::unique_ptr<StencilTable> localPointStencils_;  // GetLocalPointStencilTable's, once asked for
     std::vector<VertexCoverage> coverage_;
     int isolationLevel_ = 0;
     int secondaryLevel_ = 0;
     int numPtexFaces_ = 0;
+    std::string refinementNote_;
     stencil::Variant variant_ = stencil::kDefaultVariant;
 };
 
 class PatchTableFactory {
 public:
     using Options = PatchTableOptions;
-    // Refines a copy of `refiner`'s base level adaptively and builds the
-    // table; the table does not refer to `refiner` afterwards.
-    // Throws std::invalid_argument for the Proxy variant, std::runtime_error
-    // when OpenSubdiv cannot build a patch table, far::LimitError (before
-    // refining) for a valence above kMaxVertexValence or a table larger than
-    // the memory available (resource_limits.h).
+    // Builds the table on `refiner` as the caller refined it adaptively
+    // (RefineAdaptive with options.GetRefineAdaptiveOptions(), or with
+    // isolationLevel 0 any adaptive refinement with useInfSharpPatch and
+    // without single-crease patches or face-varying isolation), as Far's
+    // factory does. Otherwise (a base level only, other depths or flags, or
+    // keepTopology, which needs a copy of its own) it refines a copy of the
+    // base level and says why in GetRefinementNote(). The table does not
+    // refer to `refiner` afterwards. The caller owns the table (delete it,
+    // or hold it in a std::unique_ptr), as Far::PatchTableFactory::Create's.
+    // Throws std::invalid_argument for the Proxy variant and for
+    // useInfSharpPatch = false, std::runtime_error when OpenSubdiv cannot
+    // build a patch table, far::LimitError (before refining) for a valence
+    // above kMaxVertexValence or a table larger than the memory available
+    // (resource_limits.h).
     // Thread safety: safe to call from many threads at once, on the same or
     // different refiners (the refiner is only read; the per-valence stencil
     // caches are shared and locked). A PatchTable is immutable once built:
     // any number of threads may read and evaluate one.
-    static std::unique_ptr<PatchTable> Create(const Far::TopologyRefiner& refiner, Options options = Options());
+    [[nodiscard]] static PatchTable* Create(const OpenSubdiv::Far::TopologyRefiner& refiner,
+                                            Options options = Options());
 };
 
 // The 2-ring of a vertex at one refinement level in CapStencil's labels (or,
@@ -236,20 +352,21 @@ public:
 struct TwoRing {
     int valence = 0;  // sectors: n around an interior vertex, k in a fan
     bool fan = false;  // a boundary or crease fan
-    std::vector<Far::Index> points;               // 6n+1 (fan: 6k+3) level vertices in column order
-    std::vector<Far::Index> faces;                // F_k = [a00, a^k_10, a^k_11, a^k_01]
+    std::vector<OpenSubdiv::Far::Index> points;               // 6n+1 (fan: 6k+3) level vertices in column order
+    std::vector<OpenSubdiv::Far::Index> faces;                // F_k = [a00, a^k_10, a^k_11, a^k_01]
     std::vector<int> corners;                     // local index of a00 in F_k
-    std::vector<std::array<Far::Index, 3>> around;  // faces across u = 1, across v = 1, at the corner (1,1)
+    std::vector<std::array<OpenSubdiv::Far::Index, 3>> around;  // faces across u = 1, across v = 1, at the corner (1,1)
 };
 // Gathers it, or returns why it cannot (non-quad faces, incomplete or
 // non-grid 2-ring); an empty string on success.
-std::string gatherTwoRing(const Far::TopologyLevel& level, Far::Index vertex, TwoRing& ring);
+std::string gatherTwoRing(const OpenSubdiv::Far::TopologyLevel& level, OpenSubdiv::Far::Index vertex, TwoRing& ring);
 // The edges at the vertex that split its faces into fans: boundary edges and
 // infinitely sharp ones.
-int countDividingEdges(const Far::TopologyLevel& level, Far::Index vertex);
+int countDividingEdges(const OpenSubdiv::Far::TopologyLevel& level, OpenSubdiv::Far::Index vertex);
 // The fans of a vertex with dividing edges (boundary_cap_stencil.h's layout:
 // each starts after a dividing edge and ends at the next), or why not.
-std::string gatherBoundaryFans(const Far::TopologyLevel& level, Far::Index vertex, std::vector<TwoRing>& fans);
+std::string gatherBoundaryFans(const OpenSubdiv::Far::TopologyLevel& level, OpenSubdiv::Far::Index vertex,
+                               std::vector<TwoRing>& fans);
 
 // Bytes of a table's parts (vectors' sizes, not capacities). The stencil
 // parts count sizes, offsets, indices and float weights; the double weights
@@ -276,15 +393,19 @@ TableMemory measureMemory(const PatchTable& table);
 // Far::PatchMap over a PatchTable: the patch containing ptex coordinates.
 class PatchMap {
 public:
+    using Handle = PatchTable::PatchHandle;
     explicit PatchMap(const PatchTable& table) : map_(table.GetFarPatchTable()) {}
-    // Patch index containing (u, v) of ptex face `ptexFace`, or -1.
-    int FindPatch(int ptexFace, double u, double v) const {
-        const Far::PatchMap::Handle* handle = map_.FindPatch(ptexFace, u, v);
-        return handle ? handle->patchIndex : -1;
+    // The handle of the patch containing (u, v) of ptex face `ptexFace`, or
+    // null (a hole, a face out of range, u or v outside [0, 1]).
+    // handle->patchIndex is the table's patch index (OpenSubdiv's global
+    // index); the handle goes into Osd::PatchCoord as OpenSubdiv's does.
+    const Handle* FindPatch(int ptexFace, double u, double v) const {
+        if (!(u >= 0.0 && u <= 1.0 && v >= 0.0 && v <= 1.0)) return nullptr;
+        return map_.FindPatch(ptexFace, u, v);
     }
 
 private:
-    Far::PatchMap map_;
+    OpenSubdiv::Far::PatchMap map_;
 };
 
 }  // namespace osdg2::far

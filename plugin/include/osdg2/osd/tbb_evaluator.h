@@ -12,30 +12,29 @@
 #pragma once
 
 #include "osdg2/far/patch_table.h"
+#include "osdg2/osd/cpu_evaluator.h"
 
 #include <opensubdiv/osd/bufferDescriptor.h>
 #include <opensubdiv/osd/types.h>
 
 namespace osdg2::osd {
 
-namespace Osd = OpenSubdiv::Osd;
-
 class TbbEvaluator {
 public:
     // As CpuEvaluator::EvalStencils.
     template <class REAL>
-    static bool EvalStencils(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
-                             const Osd::BufferDescriptor& dstDesc, const far::StencilTable& stencils);
+    static bool EvalStencils(const REAL* src, const BufferDescriptor& srcDesc, REAL* dst,
+                             const BufferDescriptor& dstDesc, const far::StencilTable& stencils);
 
     // As SimdEvaluator::EvalPatches (false on mismatched descriptors or a
     // patch index outside the table; outputs then partly written).
     template <class REAL>
-    static bool EvalPatches(const REAL* src, const Osd::BufferDescriptor& srcDesc, REAL* dst,
-                            const Osd::BufferDescriptor& dstDesc, REAL* du, const Osd::BufferDescriptor& duDesc,
-                            REAL* dv, const Osd::BufferDescriptor& dvDesc, REAL* duu,
-                            const Osd::BufferDescriptor& duuDesc, REAL* duv, const Osd::BufferDescriptor& duvDesc,
-                            REAL* dvv, const Osd::BufferDescriptor& dvvDesc, int numPatchCoords,
-                            const Osd::PatchCoord* patchCoords, const far::PatchTable& table);
+    static bool EvalPatches(const REAL* src, const BufferDescriptor& srcDesc, REAL* dst,
+                            const BufferDescriptor& dstDesc, REAL* du, const BufferDescriptor& duDesc,
+                            REAL* dv, const BufferDescriptor& dvDesc, REAL* duu,
+                            const BufferDescriptor& duuDesc, REAL* duv, const BufferDescriptor& duvDesc,
+                            REAL* dvv, const BufferDescriptor& dvvDesc, int numPatchCoords,
+                            const PatchCoord* patchCoords, const far::PatchTable& table);
 
     // Threads of the following calls (the calling thread included);
     // numThreads <= 0 restores oneTBB's default (one thread per core).

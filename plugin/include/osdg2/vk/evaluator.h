@@ -26,8 +26,6 @@
 
 namespace osdg2::vk {
 
-namespace Osd = OpenSubdiv::Osd;
-
 // One output sample, the shaders' record layout (shaders/patch_eval.glsl):
 // derivatives with respect to the ptex face's (u, v); normal du x dv
 // normalized; H, K with respect to that normal; principal curvatures
@@ -73,7 +71,7 @@ enum class Precision {
 };
 const char* precisionName(Precision precision);  // "automatic", "float", "double"
 
-class VkEvaluator {
+class Evaluator {
 public:
     // Uploads the flat tables of `table` (the control point stencil table's
     // two stages without its identity rows, in slices of the device's
@@ -85,9 +83,9 @@ public:
     // maxStorageBufferRange, out of memory), std::invalid_argument for an
     // index out of range or a table whose identity rows are not its base
     // vertices.
-    VkEvaluator(std::shared_ptr<Context> context, const far::PatchTable& table,
-                Precision precision = Precision::Automatic);
-    ~VkEvaluator();
+    Evaluator(std::shared_ptr<Context> context, const far::PatchTable& table,
+              Precision precision = Precision::Automatic);
+    ~Evaluator();
 
     // Control points from base positions (the stencil table's
     // numBaseVertices of them, else std::invalid_argument): the base
@@ -101,13 +99,13 @@ public:
     // far::PatchMap. Needs EvalStencils first. Throws std::invalid_argument for
     // a patch index out of range. Dispatched in chunks whose buffers fit the
     // device's limits. Returns the device seconds.
-    double EvalPatches(const Osd::PatchCoord* coords, int numCoords, PointRecord* results);
+    double EvalPatches(const OpenSubdiv::Osd::PatchCoord* coords, int numCoords, PointRecord* results);
 
     // Osd::CpuEvaluator's form: 3 floats per point in each non-null output;
     // only the derivatives asked for are computed (position only, up to the
     // first, up to the second). `position` must not be null. Same contract
     // otherwise.
-    double EvalPatches(const Osd::PatchCoord* coords, int numCoords, float* position, float* du = nullptr,
+    double EvalPatches(const OpenSubdiv::Osd::PatchCoord* coords, int numCoords, float* position, float* du = nullptr,
                        float* dv = nullptr, float* duu = nullptr, float* duv = nullptr, float* dvv = nullptr);
 
     // Evaluates osd::tessellationPattern(table, samples) (built once per N and
@@ -125,7 +123,7 @@ public:
     double TessellateVertices(std::shared_ptr<const osd::AdaptiveTessellationPattern> pattern, Buffer& vertices);
 
     Precision GetPrecision() const { return precision_; }  // Float or Double
-    int GetNumPatches() const { return numPatches_; }
+    int GetNumPatchesTotal() const { return numPatches_; }
     int GetNumControlPoints() const { return numControlPoints_; }
     Context& GetContext() const { return *context_; }
 
@@ -138,7 +136,7 @@ private:
     // kind: 0 regular, 1 biseptic, 2 Gregory (one pipeline per kind).
     const Pipeline& evalPipeline(int order, bool record, int kind);
     const Pipeline& tessellatePipeline(bool points, bool draw, int kind);
-    double evalPatches(const Osd::PatchCoord* coords, int numCoords, int order, bool record,
+    double evalPatches(const OpenSubdiv::Osd::PatchCoord* coords, int numCoords, int order, bool record,
                        const std::function<void(int begin, int count, const float* vectors)>& consume);
     // The device tables of a pattern (grids, points, bases) and its chunks.
     std::unique_ptr<DevicePattern> devicePattern(const std::vector<osd::TessellationSample>& vertices,
