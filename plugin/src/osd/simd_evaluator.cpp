@@ -1,8 +1,9 @@
 // Batched patch evaluation: points of one patch kind are gathered into
-// batches of kLanes, and every step (the 1D bases in u and v, the control
-// points, the separable contraction R_a = sum_b B_b(v) C_ab, then
-// P = sum_a B_a(u) R_a and the derivatives from the same rows) is a loop over
-// the lanes, which the compiler turns into vector instructions.
+// batches of kLanes; the patch parameters and the 1D bases in u and v are
+// loops over the lanes (one point per lane), which the compiler turns into
+// vector instructions; the separable contraction R_a = sum_b B_b(v) C_ab,
+// P = sum_a B_a(u) R_a and the derivatives from the same rows then run point
+// by point with the coordinates in the lanes.
 #include "osdg2/osd/simd_evaluator.h"
 
 #include "osdg2/osd/cpu_evaluator.h"
@@ -127,13 +128,61 @@ inline void bernsteinBasis(Lanes<REAL> t, Basis<REAL, 8>& b) {
     }
 }
 
+// One point's x, y, z in the first three lanes of four, and two such
+// quadruples side by side (a row and its v derivative, contracted together).
+template <class REAL>
+struct QuadOf {
+    typedef REAL type __attribute__((vector_size(4 * sizeof(REAL)), aligned(4 * sizeof(REAL))));
+};
+template <class REAL>
+using Quad = typename QuadOf<REAL>::type;
+template <class REAL>
+struct PairOf {
+    typedef REAL type __attribute__((vector_size(8 * sizeof(REAL)), aligned(8 * sizeof(REAL))));
+};
+template <class REAL>
+using Pair = typename PairOf<REAL>::type;
+
+// A control point as a Pair [x y z w x y z w]: one 16- (float) or 32-byte
+// (double) load put in both halves, instead of three scalar loads and
+// their shuffles. w is whatever follows z in the buffer and is never
+// stored; the buffer's last point has nothing after it, so it is copied.
+template <class REAL>
+inline Pair<REAL> loadControlPoint(const REAL* point, bool last) {
+    Quad<REAL> q;
+    if (__builtin_expect(last, 0)) {
+        q = Quad<REAL>{point[0], point[1], point[2], 0};
+    } else {
+        __builtin_memcpy(&q, point, sizeof q);
+    }
+    return __builtin_shufflevector(q, q, 0, 1, 2, 3, 0, 1, 2, 3);
+}
+
+template <class REAL>
+inline Pair<REAL> splat(REAL low, REAL high) {
+    return Pair<REAL>{low, low, low, low, high, high, high, high};
+}
+
+// x, y, z of one half of a Pair into out (3 values, any alignment).
+template <class REAL>
+inline void storeHalf(REAL* out, const Pair<REAL>& pair, int half) {
+    const Quad<REAL> q = half == 0 ? __builtin_shufflevector(pair, pair, 0, 1, 2, 3)
+                                   : __builtin_shufflevector(pair, pair, 4, 5, 6, 7);
+    __builtin_memcpy(out, &q, 3 * sizeof(REAL));
+}
+
 // A batch of up to kLanes points of one patch kind (D = 4: regular, B-spline
-// basis; D = 8: biseptic, Bernstein basis).
+// basis; D = 8: biseptic, Bernstein basis). The parameters and 1D bases are
+// computed across the batch (one lane per point); the contraction with the
+// control points then runs point by point with x, y, z in the lanes, since
+// each point has its own control points (gathering them into lanes across
+// points cost more than the arithmetic).
 template <class REAL, int D, bool FIRST, bool SECOND>
 void evaluateBatch(const PatchEvaluation<REAL>& e, const int* points, int count) {
     constexpr int W = kLanes<REAL>;
     constexpr bool kBspline = D == 4;
     using V = Lanes<REAL>;
+    using P2 = Pair<REAL>;
     const int* indices = e.table->GetPatchControlPoints();
     // The patch parameters per lane; Far::PatchParam::Normalize and the
     // derivative scale 2^depth as vector arithmetic (powers of two: exact).
@@ -168,65 +217,66 @@ void evaluateBatch(const PatchEvaluation<REAL>& e, const int* points, int count)
         bernsteinBasis<REAL, FIRST, SECOND>(s, bu);
         bernsteinBasis<REAL, FIRST, SECOND>(t, bv);
     }
-    // Control points per coordinate, [a][b] with a the u index: Far orders a
-    // B-spline patch's 16 points 4 * (t index) + (s index), the biseptic
-    // patches 8 * (u index) + (v index).
-    V points3[3][D][D];
-    for (int l = 0; l < W; ++l)
-        for (int k = 0; k < D * D; ++k) {
-            const int a = kBspline ? k % 4 : k / 8, b = kBspline ? k / 4 : k % 8;
-            const REAL* in = e.source + static_cast<std::size_t>(cvs[l][k]) * e.sourceStride;
-            points3[0][a][b][l] = in[0];
-            points3[1][a][b][l] = in[1];
-            points3[2][a][b][l] = in[2];
-        }
-    // Relative to the patch's first control point (the weights sum to 1, the
-    // derivatives' to 0): the rounding is at the scale of the patch, not of
-    // its place in the model, and the derivatives are free of the points'
-    // common part.
-    const V zero = s * 0;
-    V origin[3];
-    for (int c = 0; c < 3; ++c) {
-        origin[c] = points3[c][0][0];
-        for (int a = 0; a < D; ++a)
-            for (int b = 0; b < D; ++b) points3[c][a][b] -= origin[c];
+    // Derivatives with respect to ptex u, v: the weights times 2^depth (exact).
+    for (int a = 0; a < D; ++a) {
+        bu.first[a] *= scale;
+        bv.first[a] *= scale;
+        bu.second[a] *= scale * scale;
+        bv.second[a] *= scale * scale;
     }
-    for (int c = 0; c < 3; ++c) {
-        V p = zero, du = zero, dv = zero, duu = zero, duv = zero, dvv = zero;
-        for (int a = 0; a < D; ++a) {
-            V row = zero, rowV = zero, rowVV = zero;
+
+    const std::size_t lastPoint = static_cast<std::size_t>(e.table->GetNumControlPoints()) - 1;
+    for (int l = 0; l < count; ++l) {
+        // The separable contraction: rows[0][a] = [R_a | R_a,v] with
+        // R_a = sum_b B_b(v) C_ab (and R_a,vv in rows[1][a]), then the
+        // outputs from the rows with the u weights. Control points are taken
+        // relative to the patch's first one (the weights sum to 1, the
+        // derivatives' to 0): the rounding is at the scale of the patch, not
+        // of its place in the model.
+        constexpr int kPairs = SECOND ? 2 : 1;
+        P2 weightsV[kPairs][D];
+        for (int b = 0; b < D; ++b) {
+            weightsV[0][b] = splat<REAL>(bv.value[b][l], FIRST ? bv.first[b][l] : REAL(0));
+            if constexpr (SECOND) weightsV[1][b] = splat<REAL>(bv.second[b][l], REAL(0));
+        }
+        const auto controlPoint = [&](int k) {
+            const std::size_t index = static_cast<std::size_t>(cvs[l][k]);
+            return loadControlPoint<REAL>(e.source + index * e.sourceStride, index == lastPoint);
+        };
+        const P2 origin = controlPoint(0);
+        P2 rows[kPairs][D] = {};
+        for (int a = 0; a < D; ++a)
             for (int b = 0; b < D; ++b) {
-                row += bv.value[b] * points3[c][a][b];
-                if constexpr (FIRST) rowV += bv.first[b] * points3[c][a][b];
-                if constexpr (SECOND) rowVV += bv.second[b] * points3[c][a][b];
+                // Far orders a B-spline patch's 16 points 4 * (t index) +
+                // (s index), the biseptic patches 8 * (u index) + (v index).
+                const P2 c = controlPoint(kBspline ? 4 * b + a : 8 * a + b) - origin;
+                for (int p = 0; p < kPairs; ++p) rows[p][a] += weightsV[p][b] * c;
             }
-            p += bu.value[a] * row;
-            if constexpr (FIRST) {
-                du += bu.first[a] * row;
-                dv += bu.value[a] * rowV;
-            }
+        // [P | dv], [du | duv], [duu | -], [dvv | -].
+        P2 positionDv = {}, duDuv = {}, duu = {}, dvv = {};
+        for (int a = 0; a < D; ++a) {
+            const P2 value = splat<REAL>(bu.value[a][l], bu.value[a][l]);
+            positionDv += value * rows[0][a];
+            if constexpr (FIRST) duDuv += splat<REAL>(bu.first[a][l], bu.first[a][l]) * rows[0][a];
             if constexpr (SECOND) {
-                duu += bu.second[a] * row;
-                duv += bu.first[a] * rowV;
-                dvv += bu.value[a] * rowVV;
+                duu += splat<REAL>(bu.second[a][l], bu.second[a][l]) * rows[0][a];
+                dvv += value * rows[1][a];
             }
         }
-        p += origin[c];
-        // Derivatives with respect to ptex u, v: times 2^depth (exact).
+        positionDv += origin * splat<REAL>(1, 0);
+        const std::size_t point = static_cast<std::size_t>(points[l]);
+        const auto store = [&](int o, const P2& pair, int half) {
+            if (e.outputs[o]) storeHalf<REAL>(e.outputs[o] + point * e.strides[o], pair, half);
+        };
+        store(0, positionDv, 0);
         if constexpr (FIRST) {
-            du *= scale;
-            dv *= scale;
+            store(1, duDuv, 0);
+            store(2, positionDv, 1);
         }
         if constexpr (SECOND) {
-            duu *= scale * scale;
-            duv *= scale * scale;
-            dvv *= scale * scale;
-        }
-        const V* values[6] = {&p, &du, &dv, &duu, &duv, &dvv};
-        for (int o = 0; o < 6; ++o) {
-            if (!e.outputs[o]) continue;
-            for (int l = 0; l < count; ++l)
-                e.outputs[o][static_cast<std::size_t>(points[l]) * e.strides[o] + c] = (*values[o])[l];
+            store(3, duu, 0);
+            store(4, duDuv, 1);
+            store(5, dvv, 0);
         }
     }
 }
