@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <type_traits>
 
 // One clone per instruction set, chosen when the library is loaded; the
@@ -128,48 +129,15 @@ inline void bernsteinBasis(Lanes<REAL> t, Basis<REAL, 8>& b) {
     }
 }
 
-// One point's x, y, z in the first three lanes of four, and two such
-// quadruples side by side (a row and its v derivative, contracted together).
+// One point's x, y, z in the first three lanes of four: the contraction
+// runs on these, one control point per load. The fourth lane is whatever
+// follows z in the buffer and is never stored.
 template <class REAL>
 struct QuadOf {
     typedef REAL type __attribute__((vector_size(4 * sizeof(REAL)), aligned(4 * sizeof(REAL))));
 };
 template <class REAL>
 using Quad = typename QuadOf<REAL>::type;
-template <class REAL>
-struct PairOf {
-    typedef REAL type __attribute__((vector_size(8 * sizeof(REAL)), aligned(8 * sizeof(REAL))));
-};
-template <class REAL>
-using Pair = typename PairOf<REAL>::type;
-
-// A control point as a Pair [x y z w x y z w]: one 16- (float) or 32-byte
-// (double) load put in both halves, instead of three scalar loads and
-// their shuffles. w is whatever follows z in the buffer and is never
-// stored; the buffer's last point has nothing after it, so it is copied.
-template <class REAL>
-inline Pair<REAL> loadControlPoint(const REAL* point, bool last) {
-    Quad<REAL> q;
-    if (__builtin_expect(last, 0)) {
-        q = Quad<REAL>{point[0], point[1], point[2], 0};
-    } else {
-        __builtin_memcpy(&q, point, sizeof q);
-    }
-    return __builtin_shufflevector(q, q, 0, 1, 2, 3, 0, 1, 2, 3);
-}
-
-template <class REAL>
-inline Pair<REAL> splat(REAL low, REAL high) {
-    return Pair<REAL>{low, low, low, low, high, high, high, high};
-}
-
-// x, y, z of one half of a Pair into out (3 values, any alignment).
-template <class REAL>
-inline void storeHalf(REAL* out, const Pair<REAL>& pair, int half) {
-    const Quad<REAL> q = half == 0 ? __builtin_shufflevector(pair, pair, 0, 1, 2, 3)
-                                   : __builtin_shufflevector(pair, pair, 4, 5, 6, 7);
-    __builtin_memcpy(out, &q, 3 * sizeof(REAL));
-}
 
 // A batch of up to kLanes points of one patch kind (D = 4: regular, B-spline
 // basis; D = 8: biseptic, Bernstein basis). The parameters and 1D bases are
@@ -182,26 +150,31 @@ void evaluateBatch(const PatchEvaluation<REAL>& e, const int* points, int count)
     constexpr int W = kLanes<REAL>;
     constexpr bool kBspline = D == 4;
     using V = Lanes<REAL>;
-    using P2 = Pair<REAL>;
     const int* indices = e.table->GetPatchControlPoints();
-    // The patch parameters per lane; Far::PatchParam::Normalize and the
-    // derivative scale 2^depth as vector arithmetic (powers of two: exact).
-    V s, t;
-    IntLanes<REAL> depth, fraction, u0, v0, boundary;
+    // The patch parameters per lane: the point's (s, t) and its patch's
+    // Far::PatchParam bits gathered point by point, then unpacked (as
+    // PatchParam's accessors do), Normalize and the derivative scale 2^depth
+    // as vector arithmetic (powers of two: exact).
+    REAL sOf[W], tOf[W];
+    int bitsOf[W];
     const int* cvs[W];
     for (int l = 0; l < W; ++l) {
         // Unused lanes repeat the last point; they are not stored.
         const Osd::PatchCoord& coord = e.coords[points[std::min(l, count - 1)]];
         const far::PatchTable::Patch& patch = e.table->GetPatch(coord.handle.patchIndex);
-        s[l] = static_cast<REAL>(coord.s);
-        t[l] = static_cast<REAL>(coord.t);
-        depth[l] = patch.param.GetDepth();
-        fraction[l] = patch.param.GetDepth() - patch.param.NonQuadRoot();
-        u0[l] = patch.param.GetU();
-        v0[l] = patch.param.GetV();
-        boundary[l] = kBspline ? patch.param.GetBoundary() : 0;
+        sOf[l] = static_cast<REAL>(coord.s);
+        tOf[l] = static_cast<REAL>(coord.t);
+        bitsOf[l] = static_cast<int>(patch.param.field1);
         cvs[l] = indices + patch.firstControlPoint;
     }
+    V s, t;
+    IntLanes<REAL> bits;
+    __builtin_memcpy(&s, sOf, sizeof s);
+    __builtin_memcpy(&t, tOf, sizeof t);
+    __builtin_memcpy(&bits, bitsOf, sizeof bits);
+    const IntLanes<REAL> depth = bits & 15, fraction = depth - ((bits >> 4) & 1);
+    const IntLanes<REAL> boundary = kBspline ? (bits >> 7) & 31 : bits * 0;
+    const IntLanes<REAL> u0 = (bits >> 22) & 1023, v0 = (bits >> 12) & 1023;
     const IntLanes<REAL> one = depth * 0 + 1;
     const V fractionInverse = __builtin_convertvector(one << fraction, V);
     s = s * fractionInverse - __builtin_convertvector(u0, V);
@@ -219,64 +192,86 @@ void evaluateBatch(const PatchEvaluation<REAL>& e, const int* points, int count)
     }
     // Derivatives with respect to ptex u, v: the weights times 2^depth (exact).
     for (int a = 0; a < D; ++a) {
-        bu.first[a] *= scale;
-        bv.first[a] *= scale;
-        bu.second[a] *= scale * scale;
-        bv.second[a] *= scale * scale;
+        if constexpr (FIRST) {
+            bu.first[a] *= scale;
+            bv.first[a] *= scale;
+        }
+        if constexpr (SECOND) {
+            bu.second[a] *= scale * scale;
+            bv.second[a] *= scale * scale;
+        }
     }
 
+    // The addresses of the batch's control points, in a loop the compiler
+    // vectorizes (index times stride; the buffer's last point, which has
+    // nothing after it to load as the fourth lane, redirected to a copy), so
+    // that each control point then costs one load of its address.
     const std::size_t lastPoint = static_cast<std::size_t>(e.table->GetNumControlPoints()) - 1;
-    for (int l = 0; l < count; ++l) {
-        // The separable contraction: rows[0][a] = [R_a | R_a,v] with
-        // R_a = sum_b B_b(v) C_ab (and R_a,vv in rows[1][a]), then the
-        // outputs from the rows with the u weights. Control points are taken
-        // relative to the patch's first one (the weights sum to 1, the
-        // derivatives' to 0): the rounding is at the scale of the patch, not
-        // of its place in the model.
-        constexpr int kPairs = SECOND ? 2 : 1;
-        P2 weightsV[kPairs][D];
-        for (int b = 0; b < D; ++b) {
-            weightsV[0][b] = splat<REAL>(bv.value[b][l], FIRST ? bv.first[b][l] : REAL(0));
-            if constexpr (SECOND) weightsV[1][b] = splat<REAL>(bv.second[b][l], REAL(0));
-        }
-        const auto controlPoint = [&](int k) {
+    const REAL* const last = e.source + lastPoint * e.sourceStride;
+    const REAL lastCopy[4] = {last[0], last[1], last[2], 0};
+    const std::uintptr_t source = reinterpret_cast<std::uintptr_t>(e.source);
+    const std::uintptr_t copy = reinterpret_cast<std::uintptr_t>(lastCopy);
+    const std::uintptr_t pointBytes = static_cast<std::uintptr_t>(e.sourceStride) * sizeof(REAL);
+    std::uintptr_t addresses[W][D * D];
+    for (int l = 0; l < count; ++l)
+        for (int k = 0; k < D * D; ++k) {
             const std::size_t index = static_cast<std::size_t>(cvs[l][k]);
-            return loadControlPoint<REAL>(e.source + index * e.sourceStride, index == lastPoint);
-        };
-        const P2 origin = controlPoint(0);
-        P2 rows[kPairs][D] = {};
+            addresses[l][k] = index == lastPoint ? copy : source + index * pointBytes;
+        }
+
+    // Point by point, the separable contraction: rows[j][a] =
+    // sum_b B^(j)_b(v) C_ab (j: the order of the v derivative), then the
+    // outputs from the rows with the u weights. Control points are taken
+    // relative to the patch's first one (the weights sum to 1, the
+    // derivatives' to 0): the rounding is at the scale of the patch, not of
+    // its place in the model.
+    constexpr int kRows = SECOND ? 3 : FIRST ? 2 : 1;
+    using Q = Quad<REAL>;
+    for (int l = 0; l < count; ++l) {
+        Q origin;
+        __builtin_memcpy(&origin, reinterpret_cast<const REAL*>(addresses[l][0]), sizeof origin);
+        Q rows[kRows][D] = {};
+#pragma GCC unroll 8
         for (int a = 0; a < D; ++a)
+#pragma GCC unroll 8
             for (int b = 0; b < D; ++b) {
                 // Far orders a B-spline patch's 16 points 4 * (t index) +
                 // (s index), the biseptic patches 8 * (u index) + (v index).
-                const P2 c = controlPoint(kBspline ? 4 * b + a : 8 * a + b) - origin;
-                for (int p = 0; p < kPairs; ++p) rows[p][a] += weightsV[p][b] * c;
+                Q c;
+                __builtin_memcpy(&c, reinterpret_cast<const REAL*>(addresses[l][kBspline ? 4 * b + a : 8 * a + b]),
+                                 sizeof c);
+                c -= origin;
+                rows[0][a] += bv.value[b][l] * c;
+                if constexpr (FIRST) rows[1][a] += bv.first[b][l] * c;
+                if constexpr (SECOND) rows[2][a] += bv.second[b][l] * c;
             }
-        // [P | dv], [du | duv], [duu | -], [dvv | -].
-        P2 positionDv = {}, duDuv = {}, duu = {}, dvv = {};
+        Q position = {}, du = {}, dv = {}, duu = {}, duv = {}, dvv = {};
         for (int a = 0; a < D; ++a) {
-            const P2 value = splat<REAL>(bu.value[a][l], bu.value[a][l]);
-            positionDv += value * rows[0][a];
-            if constexpr (FIRST) duDuv += splat<REAL>(bu.first[a][l], bu.first[a][l]) * rows[0][a];
+            position += bu.value[a][l] * rows[0][a];
+            if constexpr (FIRST) {
+                du += bu.first[a][l] * rows[0][a];
+                dv += bu.value[a][l] * rows[1][a];
+            }
             if constexpr (SECOND) {
-                duu += splat<REAL>(bu.second[a][l], bu.second[a][l]) * rows[0][a];
-                dvv += value * rows[1][a];
+                duu += bu.second[a][l] * rows[0][a];
+                duv += bu.first[a][l] * rows[1][a];
+                dvv += bu.value[a][l] * rows[2][a];
             }
         }
-        positionDv += origin * splat<REAL>(1, 0);
+        position += origin;  // last: one rounding at the model's scale
         const std::size_t point = static_cast<std::size_t>(points[l]);
-        const auto store = [&](int o, const P2& pair, int half) {
-            if (e.outputs[o]) storeHalf<REAL>(e.outputs[o] + point * e.strides[o], pair, half);
+        const auto store = [&](int o, const Q& value) {
+            if (e.outputs[o]) __builtin_memcpy(e.outputs[o] + point * e.strides[o], &value, 3 * sizeof(REAL));
         };
-        store(0, positionDv, 0);
+        store(0, position);
         if constexpr (FIRST) {
-            store(1, duDuv, 0);
-            store(2, positionDv, 1);
+            store(1, du);
+            store(2, dv);
         }
         if constexpr (SECOND) {
-            store(3, duu, 0);
-            store(4, duDuv, 1);
-            store(5, dvv, 0);
+            store(3, duu);
+            store(4, duv);
+            store(5, dvv);
         }
     }
 }
