@@ -30,10 +30,12 @@ namespace detail {
 
 namespace {
 
-// Lanes per batch: one 256-bit register (8 floats, 4 doubles). The lanes of
-// a batch are a GCC vector type, so every step below is vector arithmetic
+// Lanes per batch: 512 bits (16 floats, 8 doubles), one AVX-512 register in
+// the x86-64-v4 clone and two AVX2 registers in the v3 one, so that the
+// per-batch steps (parameters, bases) are shared by more points. The lanes
+// of a batch are a GCC vector type, so every step below is vector arithmetic
 // whatever the instruction set of the clone.
-constexpr int kVectorBytes = 32;
+constexpr int kVectorBytes = 64;
 template <class REAL>
 constexpr int kLanes = kVectorBytes / sizeof(REAL);
 // Aligned explicitly: the type's default alignment follows the file's
