@@ -560,8 +560,8 @@ void benchThreadedEvalPatches(PatchBench& bench, const Osd::CpuPatchTable& osdPa
                 fmas, fmasPerPoint(far::PatchKind::Regular), fmasPerPoint(far::PatchKind::Biseptic),
                 fmasPerPoint(far::PatchKind::Gregory));
     std::printf("  2 cores x 2 FMA units x 8 float lanes x 3 GHz = 96 G FMA/s (nominal) -> compute bound %.0f M points/s; "
-                "osdg2 best threaded sorted %.1f M/s = %.1f%% of it (aim: sorted >= 40 M/s)\n",
-                bound, best, 100 * best / bound);
+                "osdg2 best threaded sorted %.1f M/s = %.1f%% of it (aim: sorted >= 40 M/s: %s)\n",
+                bound, best, 100 * best / bound, best >= 40 ? "met" : "missed");
     std::printf("  random access (control points gathered from DRAM) bound ~%.0f M points/s: osdg2 best threaded random "
                 "%.1f M/s = %.0f%% of it\n",
                 randomBound, bestRandom, 100 * bestRandom / randomBound);

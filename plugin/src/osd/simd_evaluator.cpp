@@ -220,6 +220,11 @@ void evaluateBatch(const PatchEvaluation<REAL>& e, const int* points, int count)
             const std::size_t index = static_cast<std::size_t>(cvs[l][k]);
             addresses[l][k] = index == lastPoint ? copy : source + index * pointBytes;
         }
+    // The later points' control points are asked for now, while the first
+    // ones are evaluated; one in four (a row's neighbours tend to share a
+    // cache line) keeps the prefetches few.
+    for (int l = 1; l < count; ++l)
+        for (int k = 0; k < D * D; k += 4) __builtin_prefetch(reinterpret_cast<const void*>(addresses[l][k]));
 
     // Point by point, the separable contraction: rows[j][a] =
     // sum_b B^(j)_b(v) C_ab (j: the order of the v derivative), then the

@@ -1,9 +1,9 @@
 // Batched CPU evaluation of an osdg2::far::PatchTable: the API of
 // osd::CpuEvaluator (the scalar reference), with the points evaluated in
-// batches of one vector register's width, the basis and the control points
-// in structure-of-arrays form (one lane per point) so that the compiler
-// vectorizes the tensor contraction. Compiled for AVX2 + FMA (x86-64-v3),
-// AVX-512 (x86-64-v4) and the baseline, picked at run time.
+// batches of 16 floats' width (8 doubles), the parameters and bases in
+// structure-of-arrays form (one lane per point), then each point's tensor
+// contraction with x, y, z in the lanes. Compiled for AVX2 + FMA
+// (x86-64-v3), AVX-512 (x86-64-v4) and the baseline, picked at run time.
 //
 // Results equal CpuEvaluator's to rounding (tests/evaluator_test.cpp), and a
 // point's result does not depend on the other points of the call, so
