@@ -294,12 +294,13 @@ bool evaluateBatches(const PatchEvaluation<REAL>& e, int begin, int end) {
     int regular[W], biseptic[W], numRegular = 0, numBiseptic = 0;
     const auto patchOf = [&](int i) { return e.coords[i].handle.patchIndex; };
     for (int i = begin; i < end; ++i) {
-        // Random points wait on memory: ask for the patch record 16 points
-        // ahead and its control point indices 8 ahead (the record arrived).
-        if (i + 16 < end && static_cast<unsigned>(patchOf(i + 16)) < static_cast<unsigned>(numPatches))
-            __builtin_prefetch(&table.GetPatch(patchOf(i + 16)));
-        if (i + 8 < end && static_cast<unsigned>(patchOf(i + 8)) < static_cast<unsigned>(numPatches)) {
-            const far::PatchTable::Patch& ahead = table.GetPatch(patchOf(i + 8));
+        // Points wait on memory, sorted ones too: ask for the patch record
+        // 32 points ahead and its control point indices 16 ahead (the
+        // record arrived).
+        if (i + 32 < end && static_cast<unsigned>(patchOf(i + 32)) < static_cast<unsigned>(numPatches))
+            __builtin_prefetch(&table.GetPatch(patchOf(i + 32)));
+        if (i + 16 < end && static_cast<unsigned>(patchOf(i + 16)) < static_cast<unsigned>(numPatches)) {
+            const far::PatchTable::Patch& ahead = table.GetPatch(patchOf(i + 16));
             __builtin_prefetch(indices + ahead.firstControlPoint);
             __builtin_prefetch(indices + ahead.firstControlPoint + ahead.numControlPoints - 1);
         }
