@@ -99,9 +99,9 @@ if(OSDG2_VULKAN)
   set(OSDG2_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders)
   set(OSDG2_SPIRV_HEADERS)
   # Each shader in float (_f32) and double (_f64, -DOSDG2_DOUBLE); the
-  # stencils also with float pairs summed in double (_f32d).
-  foreach(variant stencils:f32 stencils:f64 stencils:f32d eval_patches:f32 eval_patches:f64 tessellate:f32
-                  tessellate:f64)
+  # stencils and the spectral caps also with float pairs summed in double (_f32d).
+  foreach(variant stencils:f32 stencils:f64 stencils:f32d spectral_caps:f32 spectral_caps:f64 spectral_caps:f32d
+                  eval_patches:f32 eval_patches:f64 tessellate:f32 tessellate:f64)
     string(REPLACE ":" ";" parts ${variant})
     list(GET parts 0 shader)
     list(GET parts 1 precision)

@@ -13,6 +13,7 @@
 #include "osdg2/osd/edge_continuity.h"
 #include "osdg2/osd/tessellation.h"
 #include "osdg2/stencil/continuity.h"
+#include "osdg2/stencil/spectral_cap.h"
 #include "osdg2/vk/evaluator.h"
 #include "watertight.h"
 
@@ -26,6 +27,7 @@
 #include <cstring>
 #include <map>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
@@ -326,6 +328,86 @@ TEST(VulkanEval, StencilsFollowTheCage) {
     for (int p = 0; p < table.GetNumPatchesTotal(); ++p)
         e.add(compare(records[p], reference(p, coords[p].s, coords[p].t), diagonalOf(built.mesh.positions)));
     for (int a = 0; a < Errors::kCount; ++a) EXPECT_LE(e.value[a], kTolerance) << Errors::name(a);
+}
+
+// === Both stencil stages on the device
+
+// The CPU's control points in double (osd::CpuEvaluator: stage-1 rows, then
+// stage-2 rows, then the spectral caps).
+std::vector<Eigen::Vector3d> cpuControlPoints(const far::StencilTable& stencils, const std::vector<Eigen::Vector3d>& base) {
+    std::vector<Eigen::Vector3d> points(stencils.GetNumControlPoints());
+    const Osd::BufferDescriptor desc(0, 3, 3);
+    EXPECT_TRUE(osd::CpuEvaluator::EvalStencils<double>(base.front().data(), desc, points.front().data(), desc, stencils));
+    return points;
+}
+
+// Largest |device - cpu| / diagonal over the stage-1 rows (refined
+// vertices), the stage-2 rows (Gregory and fan points) and the spectral
+// caps' points.
+struct StageErrors {
+    double rows = 0, localRows = 0, caps = 0;
+};
+StageErrors stageErrors(const far::StencilTable& stencils, const std::vector<Eigen::Vector3d>& device,
+                        const std::vector<Eigen::Vector3d>& cpu, double diagonal) {
+    StageErrors e;
+    for (int c = stencils.numBaseVertices; c < stencils.GetNumControlPoints(); ++c) {
+        double& worst = c < stencils.FirstLocalPoint() ? e.rows : c < stencils.GetNumStencils() ? e.localRows : e.caps;
+        worst = std::max(worst, (device[c] - cpu[c]).norm() / diagonal);
+    }
+    return e;
+}
+
+// Shapes whose caps have the valences 3, 5..8 (an interior valence-4 vertex
+// is regular: no cap), 64 and 360.
+constexpr const char* kStageShapes[] = {"catmark_cube",   "catmark_xord_interior", "catmark_bishop", "catmark_car",
+                                        "catmark_helmet", "catmark_pole8",         "catmark_pole64", "catmark_pole360"};
+constexpr double kStageDoubleTolerance = 1e-12;
+// Float pairs summed in double (lavapipe has shaderFloat64): the pair's
+// ~46 bits (README: measured maxima).
+constexpr double kStageFloatTolerance = 1e-13;
+
+TEST(VulkanStencils, BothStagesMatchTheCpu) {
+    // Stage 1 (Far's rows) and stage 2 (rows and spectral caps) against the
+    // CPU in double and in float, on caps of valence 3..8 and 64; the
+    // negative control is a CPU reference whose caps miss one mode.
+    REQUIRE_VULKAN(ctx);
+    std::set<int> valences;
+    for (const char* name : kStageShapes) {
+        SCOPED_TRACE(name);
+        const Built built = test::build(test::shape(name));
+        const far::StencilTable& stencils = built.table->GetControlPointStencilTable();
+        for (const auto& table : stencils.caps.tables) valences.insert(table->valence());
+        const double diagonal = diagonalOf(built.mesh.positions);
+        const std::vector<Eigen::Vector3d> cpu = cpuControlPoints(stencils, built.mesh.positions);
+        for (vk::Precision precision : {vk::Precision::Double, vk::Precision::Float}) {
+            vk::Evaluator evaluator(ctx, *built.table, precision);
+            evaluator.EvalStencils(built.mesh.positions);
+            const std::vector<Eigen::Vector3d> device = evaluator.GetControlPoints();
+            ASSERT_EQ(device.size(), cpu.size());
+            const StageErrors e = stageErrors(stencils, device, cpu, diagonal);
+            const double bound = precision == vk::Precision::Double ? kStageDoubleTolerance : kStageFloatTolerance;
+            EXPECT_LE(e.rows, bound) << vk::precisionName(precision);
+            EXPECT_LE(e.localRows, bound) << vk::precisionName(precision);
+            EXPECT_LE(e.caps, bound) << vk::precisionName(precision);
+            std::printf("[ %-21s ] %s: stage-1 rows %.1e, stage-2 rows %.1e, %d caps (%d points) %.1e\n", name,
+                        vk::precisionName(precision), e.rows, e.localRows, stencils.caps.GetNumCaps(),
+                        stencils.caps.GetNumPoints(), e.caps);
+        }
+        if (stencils.caps.GetNumCaps() == 0) continue;
+        // Negative control: mode 1 of the first valence dropped from the
+        // CPU's caps; the device's caps (with every mode) must miss them.
+        far::StencilTable dropped = stencils;
+        stencil::CapModes modes = *stencil::capModes(dropped.caps.tables[0]->valence(), dropped.caps.tables[0]->variant());
+        modes.modes[1].setZero();
+        dropped.caps.tables[0] = std::make_shared<const stencil::SpectralCap>(modes);
+        vk::Evaluator evaluator(ctx, *built.table, vk::Precision::Double);
+        evaluator.EvalStencils(built.mesh.positions);
+        const StageErrors control =
+            stageErrors(stencils, evaluator.GetControlPoints(), cpuControlPoints(dropped, built.mesh.positions), diagonal);
+        EXPECT_LE(control.rows, kStageDoubleTolerance);
+        EXPECT_GT(control.caps, 1e3 * kStageFloatTolerance) << "a cap without mode 1 went unnoticed";
+    }
+    for (int n : {3, 5, 6, 7, 8, 64, 360}) EXPECT_EQ(valences.count(n), 1u) << "no cap of valence " << n;
 }
 
 TEST(VulkanEval, FloatPrecisionPath) {

@@ -1,6 +1,6 @@
-// The Vulkan evaluator: far::PatchTable's flat tables in texel buffers, one
-// compute pipeline per shader variant (shaders/*.comp, embedded as SPIR-V at
-// build time, specialized at pipeline creation).
+// The Vulkan evaluator: far::PatchTable's flat tables in texel and storage
+// buffers, one compute pipeline per shader variant (shaders/*.comp, embedded
+// as SPIR-V at build time, specialized at pipeline creation).
 #include "osdg2/vk/evaluator.h"
 
 #include "osdg2/far/export_table.h"
@@ -10,11 +10,15 @@
 #include "stencils_f32.spv.h"
 #include "stencils_f32d.spv.h"
 #include "stencils_f64.spv.h"
+#include "spectral_caps_f32.spv.h"
+#include "spectral_caps_f32d.spv.h"
+#include "spectral_caps_f64.spv.h"
 #include "tessellate_f32.spv.h"
 #include "tessellate_f64.spv.h"
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstring>
 #include <map>
 #include <numeric>
@@ -37,6 +41,14 @@ constexpr int kLocalSize = 64;
 // allow more (GPUs: up to 4 GiB), to keep the host-visible scratch buffers
 // at a few hundred MB.
 constexpr std::size_t kMaxChunk = std::size_t{1} << 22;
+
+// vk::Error when `bytes` exceed the device's storage buffer range.
+void requireStorageRange(const Context& context, std::size_t bytes, const std::string& what) {
+    if (bytes > context.maxStorageBufferRange())
+        throw Error("vulkan: " + what + " need " + std::to_string(bytes) +
+                    " bytes, over the device's storage buffer range of " +
+                    std::to_string(context.maxStorageBufferRange()) + " bytes");
+}
 
 template <class T>
 std::unique_ptr<Buffer> upload(const std::shared_ptr<Context>& context, const std::vector<T>& values) {
@@ -146,6 +158,13 @@ struct Evaluator::StencilStage {
     std::unique_ptr<Buffer> sliceInfo, entries;
 };
 
+// The spectral caps on the device (spectral_caps.comp's tables): items
+// [firstItem[p], + numItems[p]) of `items` are pass p's.
+struct Evaluator::SpectralPass {
+    int firstItem[3] = {0, 0, 0}, numItems[3] = {0, 0, 0};
+    std::unique_ptr<Buffer> caps, ringPoints, modes, phases, items, modeData, modePatches;
+};
+
 // The device form of a pattern: grid entries (patch, first vertex, N,
 // first basis entry), point entries (patch, s, t, vertex), the bases, and
 // chunks of whole patches whose vertices fit one output buffer.
@@ -220,6 +239,81 @@ void buildSlices(const far::StencilTable& stencils, int begin, int end, int inde
     stage.entries->view(VK_FORMAT_R32G32B32A32_UINT);
 }
 
+// spectral_caps.comp's tables of `caps` (reals as double or float), every
+// ring point checked to precede the caps' points and every cap point to
+// lie in its cap's patches.
+template <class Real, class Pass>
+void buildSpectralPass(const far::SpectralCaps& caps, const std::shared_ptr<Context>& context, Pass& pass) {
+    constexpr int kLabels = 6, kPoints = 64;
+    std::vector<std::uint32_t> capWords, tableModes, tablePhases;
+    std::vector<Real> modes, phases;
+    // Per valence in use: its mode matrices and phase table, once.
+    for (const auto& table : caps.tables) {
+        const int n = table->valence();
+        tableModes.push_back(static_cast<std::uint32_t>(modes.size() / 2));
+        for (const std::complex<double>& value : table->modeMatrices()) {
+            modes.push_back(static_cast<Real>(value.real()));
+            modes.push_back(static_cast<Real>(value.imag()));
+        }
+        tablePhases.push_back(static_cast<std::uint32_t>(phases.size() / 2));
+        const long double pi = std::acos(-1.0L);
+        for (int j = 0; j < n; ++j) {
+            phases.push_back(static_cast<Real>(std::cos(2.0L * pi * j / n)));
+            phases.push_back(static_cast<Real>(std::sin(2.0L * pi * j / n)));
+        }
+    }
+    std::vector<std::uint32_t> items[3];
+    std::size_t modeData = 0, modePatches = 0;
+    for (int cap = 0; cap < caps.GetNumCaps(); ++cap) {
+        const int table = caps.tableOf[cap], n = caps.tables[table]->valence(), modeCount = n / 2 + 1;
+        const int ring = caps.ringOffsets[cap];
+        if (caps.ringOffsets[cap + 1] - ring != 6 * n + 1)
+            throw std::invalid_argument("vk::Evaluator: cap " + std::to_string(cap) + " has a 2-ring of " +
+                                        std::to_string(caps.ringOffsets[cap + 1] - ring) + " points");
+        for (int c = ring; c < ring + 6 * n + 1; ++c)
+            if (caps.ringPoints[c] < 0 || caps.ringPoints[c] >= caps.firstPoint)
+                throw std::invalid_argument("vk::Evaluator: cap " + std::to_string(cap) + " 2-ring point " +
+                                            std::to_string(caps.ringPoints[c]) + " out of range");
+        capWords.insert(capWords.end(),
+                        {static_cast<std::uint32_t>(n), tableModes[table], tablePhases[table],
+                         static_cast<std::uint32_t>(ring), static_cast<std::uint32_t>(modeData),
+                         static_cast<std::uint32_t>(modePatches), 0u, 0u});
+        const std::uint32_t c = static_cast<std::uint32_t>(cap);
+        for (int l = 0; l < modeCount; ++l) {
+            for (int m = 0; m < kLabels; ++m)
+                items[0].insert(items[0].end(), {c, static_cast<std::uint32_t>(l), static_cast<std::uint32_t>(m), 0u});
+            for (int r = 0; r < kPoints; ++r)
+                items[1].insert(items[1].end(), {c, static_cast<std::uint32_t>(l), static_cast<std::uint32_t>(r), 0u});
+        }
+        for (int i = caps.pointOffsets[cap]; i < caps.pointOffsets[cap + 1]; ++i) {
+            const int source = caps.sources[i];
+            if (source < 0 || source >= kPoints * n)
+                throw std::invalid_argument("vk::Evaluator: cap point " + std::to_string(i) + " from patch point " +
+                                            std::to_string(source) + " of a valence-" + std::to_string(n) + " cap");
+            items[2].insert(items[2].end(), {c, static_cast<std::uint32_t>(source / kPoints),
+                                             static_cast<std::uint32_t>(source % kPoints),
+                                             static_cast<std::uint32_t>(caps.firstPoint + i)});
+        }
+        modeData += static_cast<std::size_t>(modeCount) * kLabels;
+        modePatches += static_cast<std::size_t>(modeCount) * kPoints;
+    }
+    requireStorageRange(*context, 6 * sizeof(Real) * modePatches, "the caps' mode patches");
+    requireStorageRange(*context, sizeof(Real) * modes.size(), "the caps' mode matrices");
+    std::vector<std::uint32_t> allItems;
+    for (int p = 0; p < 3; ++p) {
+        pass.firstItem[p] = static_cast<int>(allItems.size() / 4);
+        pass.numItems[p] = static_cast<int>(items[p].size() / 4);
+        allItems.insert(allItems.end(), items[p].begin(), items[p].end());
+    }
+    pass.caps = upload(context, capWords);
+    pass.ringPoints = upload(context, caps.ringPoints);
+    pass.modes = upload(context, modes);
+    pass.phases = upload(context, phases);
+    pass.items = upload(context, allItems);
+    pass.modeData = std::make_unique<Buffer>(context, std::max<std::size_t>(6 * sizeof(Real) * modeData, 16));
+    pass.modePatches = std::make_unique<Buffer>(context, std::max<std::size_t>(6 * sizeof(Real) * modePatches, 16));
+}
+
 }  // namespace
 
 Evaluator::Evaluator(std::shared_ptr<Context> context, const far::PatchTable& table, Precision precision)
@@ -229,14 +323,11 @@ Evaluator::Evaluator(std::shared_ptr<Context> context, const far::PatchTable& ta
     precision_ = precision == Precision::Double ? Precision::Double : Precision::Float;
     const bool useDouble = precision_ == Precision::Double;
     accumulateDouble_ = !useDouble && context_->supportsFloat64();
-    // The interior caps as second-stage rows (far::denseCapStencils): the
-    // local points shader applies rows only.
-    const far::StencilTable& twoStage = table.GetControlPointStencilTable();
-    const far::StencilTable withRows =
-        twoStage.caps.GetNumPoints() > 0 ? far::denseCapStencils(twoStage) : far::StencilTable();
-    const far::StencilTable& stencils = twoStage.caps.GetNumPoints() > 0 ? withRows : twoStage;
+    // Stage 1's and stage 2's rows in slices (stencils.comp), then the
+    // interior caps in the frequency domain (spectral_caps.comp).
+    const far::StencilTable& stencils = table.GetControlPointStencilTable();
     numPatches_ = table.GetNumPatchesTotal();
-    numControlPoints_ = stencils.GetNumStencils();
+    numControlPoints_ = stencils.GetNumControlPoints();
     numBaseVertices_ = stencils.numBaseVertices;
     firstLocalPoint_ = stencils.FirstLocalPoint();
     if (stencils.numCopies != numBaseVertices_ || firstLocalPoint_ < numBaseVertices_)
@@ -247,9 +338,17 @@ Evaluator::Evaluator(std::shared_ptr<Context> context, const far::PatchTable& ta
     buildSlices(stencils, numBaseVertices_, firstLocalPoint_, numBaseVertices_, sliceWidth_, useDouble, context_,
                 "stencil", *stages_[0]);
     stages_[0]->outputBase = numBaseVertices_;
-    buildSlices(stencils, firstLocalPoint_, numControlPoints_, firstLocalPoint_, sliceWidth_, useDouble, context_,
-                "local point", *stages_[1]);
+    buildSlices(stencils, firstLocalPoint_, stencils.GetNumStencils(), firstLocalPoint_, sliceWidth_, useDouble,
+                context_, "local point", *stages_[1]);
     stages_[1]->outputBase = firstLocalPoint_;
+    if (stencils.caps.GetNumPoints() > 0 && stencils.caps.firstPoint != stencils.GetNumStencils())
+        throw std::invalid_argument("vk::Evaluator: the caps' points do not follow the stencil rows");
+    const bool spectralDouble = useDouble || accumulateDouble_;
+    spectral_ = std::make_unique<SpectralPass>();
+    if (spectralDouble)
+        buildSpectralPass<double>(stencils.caps, context_, *spectral_);
+    else
+        buildSpectralPass<float>(stencils.caps, context_, *spectral_);
 
     // Per patch: kind, first index texel, boundary mask, transition mask;
     // ptex range and the derivative scale of far::PatchTable::EvaluateBasis
@@ -303,6 +402,16 @@ Evaluator::Evaluator(std::shared_ptr<Context> context, const far::PatchTable& ta
     stencilPipeline_ = std::make_unique<Pipeline>(
         context_, spirv, bytes, std::vector<Kind>{Kind::Texel, Kind::Texel, Kind::Texel, Kind::Storage},
         std::vector<std::int32_t>{kLocalSize});
+    const std::uint32_t* spectralSpirv = useDouble ? osdg2_spv_spectral_caps_f64
+                                         : accumulateDouble_ ? osdg2_spv_spectral_caps_f32d
+                                                             : osdg2_spv_spectral_caps_f32;
+    const std::size_t spectralBytes = useDouble ? sizeof osdg2_spv_spectral_caps_f64
+                                      : accumulateDouble_ ? sizeof osdg2_spv_spectral_caps_f32d
+                                                          : sizeof osdg2_spv_spectral_caps_f32;
+    for (int pass = 0; pass < 3; ++pass)
+        spectralPipelines_[pass] = std::make_unique<Pipeline>(context_, spectralSpirv, spectralBytes,
+                                                              std::vector<Kind>(8, Kind::Storage),
+                                                              std::vector<std::int32_t>{kLocalSize, pass});
 }
 
 Evaluator::~Evaluator() = default;
@@ -401,9 +510,38 @@ double Evaluator::EvalStencils(const std::vector<Eigen::Vector3d>& basePositions
                        groupsFor(static_cast<std::size_t>(stage->slices) * sliceWidth_, kLocalSize),
                        {stage->slices, stage->outputBase, sliceWidth_});
     }
+    const SpectralPass& spectral = *spectral_;
+    for (int pass = 0; pass < 3; ++pass) {
+        if (spectral.numItems[pass] == 0) continue;
+        batch.dispatch(*spectralPipelines_[pass],
+                       {Binding::storage(*spectral.caps), Binding::storage(*spectral.ringPoints),
+                        Binding::storage(*spectral.modes), Binding::storage(*spectral.phases),
+                        Binding::storage(*spectral.items), Binding::storage(*spectral.modeData),
+                        Binding::storage(*spectral.modePatches), Binding::storage(*controlPoints_)},
+                       groupsFor(static_cast<std::size_t>(spectral.numItems[pass]), kLocalSize),
+                       {spectral.firstItem[pass], spectral.numItems[pass]});
+    }
     const double seconds = batch.submit();
     haveControlPoints_ = true;
     return seconds;
+}
+
+std::vector<Eigen::Vector3d> Evaluator::GetControlPoints() const {
+    requireControlPoints();
+    std::vector<Eigen::Vector3d> points(static_cast<std::size_t>(numControlPoints_));
+    if (precision_ == Precision::Double) {
+        std::vector<double> pairs(6 * points.size());
+        controlPoints_->download(pairs.data(), pairs.size() * sizeof(double));
+        for (std::size_t c = 0; c < points.size(); ++c)
+            for (int k = 0; k < 3; ++k) points[c][k] = pairs[6 * c + k] + pairs[6 * c + 3 + k];
+    } else {
+        std::vector<float> pairs(8 * points.size());
+        controlPoints_->download(pairs.data(), pairs.size() * sizeof(float));
+        for (std::size_t c = 0; c < points.size(); ++c)
+            for (int k = 0; k < 3; ++k)
+                points[c][k] = static_cast<double>(pairs[8 * c + k]) + static_cast<double>(pairs[8 * c + 4 + k]);
+    }
+    return points;
 }
 
 // === EvalPatches

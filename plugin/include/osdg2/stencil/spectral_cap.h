@@ -36,6 +36,10 @@ public:
     double sharedEdgeGap() const { return sharedEdgeGap_; }
     // Bytes of the mode matrices evaluate() reads.
     std::size_t modeBytes() const { return modes_.size() * sizeof(std::complex<double>); }
+    // The mode matrices M^l without their a00 column, for evaluators of
+    // other back ends: entry [(l * 6 + m) * 64 + r], l = 0..n/2, m the six
+    // sector labels, r the point.
+    const std::vector<std::complex<double>>& modeMatrices() const { return modes_; }
 
     // The n patches' 64 control points of one scalar component: ring[stride * c]
     // is 2-ring column c (6n+1 columns, CapStencil's order); out[64 k + r]

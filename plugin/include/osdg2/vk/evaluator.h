@@ -74,10 +74,11 @@ const char* precisionName(Precision precision);  // "automatic", "float", "doubl
 class Evaluator {
 public:
     // Uploads the flat tables of `table` (the control point stencil table's
-    // two stages without its identity rows, in slices of the device's
-    // subgroup size; the patches' control point indices, kind, boundary
-    // mask, ptex range and derivative scale); the same tables
-    // osd::CpuEvaluator evaluates. `table` must outlive the evaluator
+    // two stages of rows without its identity rows, in slices of the
+    // device's subgroup size; its spectral caps: per cap its 2-ring, per
+    // valence in use the mode matrices and phases; the patches' control
+    // point indices, kind, boundary mask, ptex range and derivative scale);
+    // the same tables osd::CpuEvaluator evaluates. `table` must outlive the evaluator
     // (Tessellate builds its patterns from it). Throws vk::Error when the
     // device cannot hold a table (over its maxTexelBufferElements or
     // maxStorageBufferRange, out of memory), std::invalid_argument for an
@@ -89,10 +90,16 @@ public:
 
     // Control points from base positions (the stencil table's
     // numBaseVertices of them, else std::invalid_argument): the base
-    // vertices are written in place (the identity rows), then both stages'
-    // rows run on the device in one submission. Returns the seconds the
-    // device took (the host's writing of the base vertices excluded).
+    // vertices are written in place (the identity rows), then on the device
+    // in one submission: stage 1's rows, stage 2's rows, the spectral caps
+    // (shaders/spectral_caps.comp: forward DFT, mode patches, inverse DFT).
+    // Returns the seconds the device took (the host's writing of the base
+    // vertices excluded).
     double EvalStencils(const std::vector<Eigen::Vector3d>& basePositions);
+
+    // The GetNumControlPoints() control points EvalStencils wrote, read
+    // back (hi + lo in double). Needs EvalStencils first.
+    std::vector<Eigen::Vector3d> GetControlPoints() const;
 
     // One record per coordinate: handle.patchIndex the patch (the patch
     // table's index), (s, t) ptex (u, v) of its face as returned by
@@ -129,6 +136,7 @@ public:
 
 private:
     struct StencilStage;
+    struct SpectralPass;
     struct DevicePattern;
     void requireControlPoints() const;
     // A scratch buffer of at least `bytes`, reallocated when too small.
@@ -157,6 +165,8 @@ private:
     int numPatches_ = 0, numControlPoints_ = 0, numBaseVertices_ = 0, firstLocalPoint_ = 0, sliceWidth_ = 1;
     std::unique_ptr<StencilStage> stages_[2];
     std::unique_ptr<Pipeline> stencilPipeline_;
+    std::unique_ptr<SpectralPass> spectral_;
+    std::unique_ptr<Pipeline> spectralPipelines_[3];  // per pass of spectral_caps.comp
     std::unique_ptr<Pipeline> evalPipelines_[3][2][3], tessellatePipelines_[2][2][3];
     std::vector<std::uint8_t> patchKinds_;
     std::unique_ptr<Buffer> patchInfo_, controlPointIndices_, controlPoints_;
