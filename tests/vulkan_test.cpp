@@ -334,10 +334,12 @@ TEST(VulkanEval, StencilsFollowTheCage) {
 
 // The CPU's control points in double (osd::CpuEvaluator: stage-1 rows, then
 // stage-2 rows, then the spectral caps).
-std::vector<Eigen::Vector3d> cpuControlPoints(const far::StencilTable& stencils, const std::vector<Eigen::Vector3d>& base) {
+std::vector<Eigen::Vector3d> cpuControlPoints(const far::StencilTable& stencils,
+                                              const std::vector<Eigen::Vector3d>& base) {
     std::vector<Eigen::Vector3d> points(stencils.GetNumControlPoints());
     const Osd::BufferDescriptor desc(0, 3, 3);
-    EXPECT_TRUE(osd::CpuEvaluator::EvalStencils<double>(base.front().data(), desc, points.front().data(), desc, stencils));
+    EXPECT_TRUE(
+        osd::CpuEvaluator::EvalStencils<double>(base.front().data(), desc, points.front().data(), desc, stencils));
     return points;
 }
 
@@ -397,13 +399,14 @@ TEST(VulkanStencils, BothStagesMatchTheCpu) {
         // Negative control: mode 1 of the first valence dropped from the
         // CPU's caps; the device's caps (with every mode) must miss them.
         far::StencilTable dropped = stencils;
-        stencil::CapModes modes = *stencil::capModes(dropped.caps.tables[0]->valence(), dropped.caps.tables[0]->variant());
+        const stencil::SpectralCap& first = *dropped.caps.tables[0];
+        stencil::CapModes modes = *stencil::capModes(first.valence(), first.variant());
         modes.modes[1].setZero();
         dropped.caps.tables[0] = std::make_shared<const stencil::SpectralCap>(modes);
         vk::Evaluator evaluator(ctx, *built.table, vk::Precision::Double);
         evaluator.EvalStencils(built.mesh.positions);
-        const StageErrors control =
-            stageErrors(stencils, evaluator.GetControlPoints(), cpuControlPoints(dropped, built.mesh.positions), diagonal);
+        const StageErrors control = stageErrors(stencils, evaluator.GetControlPoints(),
+                                                cpuControlPoints(dropped, built.mesh.positions), diagonal);
         EXPECT_LE(control.rows, kStageDoubleTolerance);
         EXPECT_GT(control.caps, 1e3 * kStageFloatTolerance) << "a cap without mode 1 went unnoticed";
     }
