@@ -8,6 +8,7 @@
 #include "osdg2/far/face_varying.h"
 #include "osdg2/far/stencil_table_factory.h"
 #include "osdg2/osd/cpu_evaluator.h"
+#include "osdg2/osd/tessellation.h"
 
 #include <opensubdiv/far/patchMap.h>
 #include <opensubdiv/far/patchTableFactory.h>
@@ -17,11 +18,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <type_traits>
 #include <vector>
 
@@ -320,68 +323,130 @@ std::vector<UV> refinedUVs(const OpenSubdiv::Far::TopologyRefiner& refiner, cons
     return all;
 }
 
+// Face-varying values at the same random points of two tables on one
+// refiner: ours (EvalPatchesFaceVarying on the G2 table, its values from
+// far::refineFaceVaryingValues) and OpenSubdiv's own (Far::PatchTableFactory
+// with the same options, Far's basis and local point stencils), and ours at
+// each point's neighbouring patch (a control).
+struct FaceVaryingRun {
+    std::vector<double> ours, theirs, shifted;
+    int biseptic = 0;  // G2 cap patches in our table
+};
+
+FaceVaryingRun compareFaceVarying(const far::Mesh& mesh, bool legacyLinear) {
+    namespace Far = OpenSubdiv::Far;
+    FaceVaryingRun run;
+    const std::unique_ptr<Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh);
+    far::PatchTableFactory::Options options(3);
+    options.generateFVarTables = true;
+    options.generateFVarLegacyLinearPatches = legacyLinear;
+    Far::PatchTableFactory::Options farOptions(3);
+    farOptions.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
+    farOptions.useInfSharpPatch = true;
+    farOptions.generateFVarTables = true;
+    farOptions.generateFVarLegacyLinearPatches = legacyLinear;
+    farOptions.SetFVarPatchPrecision<double>();
+    farOptions.shareEndCapPatchPoints = false;  // as the G2 table's Far table (one set of points per patch)
+    // Far's own choice of face-varying isolation is ours.
+    EXPECT_EQ(options.GetRefineAdaptiveOptions().considerFVarChannels,
+              farOptions.GetRefineAdaptiveOptions().considerFVarChannels);
+    refiner->RefineAdaptive(options.GetRefineAdaptiveOptions());
+    const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*refiner, options));
+    EXPECT_EQ(table->GetRefinementNote(), "");
+    EXPECT_EQ(table->GetNumFVarChannels(), 1);
+    for (int p = 0; p < table->GetNumPatchesTotal(); ++p) run.biseptic += table->GetPatch(p).kind == far::PatchKind::Biseptic;
+    const std::unique_ptr<const Far::PatchTable> farTable(Far::PatchTableFactory::Create(*refiner, farOptions));
+    const Far::PatchMap farMap(*farTable);
+    const far::PatchMap map(*table);
+
+    std::vector<UV> theirValues = refinedUVs(*refiner, mesh);
+    theirValues.resize(theirValues.size() + farTable->GetNumLocalPointsFaceVarying());
+    if (const Far::StencilTableReal<double>* local = farTable->GetLocalPointFaceVaryingStencilTable<double>())
+        local->UpdateValues(theirValues.data(), theirValues.data() + refiner->GetNumFVarValuesTotal(0));
+    const std::vector<Eigen::Vector2d> ourValues = far::refineFaceVaryingValues(*refiner, *table, 0, mesh.uvs);
+
+    std::mt19937 random(5);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    std::vector<Osd::PatchCoord> coords;
+    while (coords.size() < 2000) {
+        const int face = static_cast<int>(unit(random) * (table->GetNumPtexFaces() - 1));
+        const float u = unit(random), v = unit(random);
+        const Far::PatchTable::PatchHandle* farHandle = farMap.FindPatch(face, u, v);
+        const far::PatchMap::Handle* handle = map.FindPatch(face, u, v);
+        if (!farHandle || !handle) continue;
+        coords.emplace_back(*handle, u, v);
+        double w[20];
+        farTable->EvaluateBasisFaceVarying<double>(*farHandle, u, v, w);
+        const Far::ConstIndexArray values = farTable->GetPatchFVarValues(*farHandle);
+        UV sum;
+        for (int k = 0; k < values.size(); ++k) sum.AddWithWeight(theirValues[values[k]], w[k]);
+        run.theirs.push_back(sum.u);
+        run.theirs.push_back(sum.v);
+    }
+    const Osd::BufferDescriptor desc(0, 2, 2);
+    run.ours.resize(run.theirs.size());
+    EXPECT_TRUE(osd::CpuEvaluator::EvalPatchesFaceVarying<double>(ourValues[0].data(), desc, run.ours.data(), desc,
+                                                                  static_cast<int>(coords.size()), coords.data(),
+                                                                  *table));
+    for (Osd::PatchCoord& coord : coords)
+        coord.handle.patchIndex = (coord.handle.patchIndex + 1) % table->GetNumPatchesTotal();
+    run.shifted.resize(run.theirs.size());
+    EXPECT_TRUE(osd::CpuEvaluator::EvalPatchesFaceVarying<double>(ourValues[0].data(), desc, run.shifted.data(), desc,
+                                                                  static_cast<int>(coords.size()), coords.data(),
+                                                                  *table));
+    return run;
+}
+
+double largestDifference(const std::vector<double>& a, const std::vector<double>& b) {
+    double worst = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - b[k]));
+    return worst;
+}
+
 // The UVs at the G2 table's patch handles are OpenSubdiv's own face-varying
 // evaluation (its table with Gregory end caps on the same refiner) bit for
 // bit: the caps replace the vertex channel only.
 TEST(DropIn, FaceVaryingIsOpenSubdivsOwn) {
-    namespace Far = OpenSubdiv::Far;
     for (const char* name : {"catmark_car", "catmark_cube", "catmark_bishop"}) {
         SCOPED_TRACE(name);
         const far::Mesh mesh = shape(name);
         ASSERT_FALSE(mesh.uvs.empty());
-        const std::unique_ptr<Far::TopologyRefiner> refiner = far::createTopologyRefiner(mesh);
-        far::PatchTableFactory::Options options(3);
-        options.generateFVarTables = true;
-        refiner->RefineAdaptive(options.GetRefineAdaptiveOptions());
-        const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*refiner, options));
-        ASSERT_EQ(table->GetRefinementNote(), "");
-        ASSERT_EQ(table->GetNumFVarChannels(), 1);
+        const FaceVaryingRun run = compareFaceVarying(mesh, true);
+        EXPECT_EQ(run.ours, run.theirs);
+        EXPECT_NE(run.shifted, run.theirs);  // control: the patch's neighbour in the table gives other UVs
+    }
+}
 
-        Far::PatchTableFactory::Options farOptions(3);
-        farOptions.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
-        farOptions.useInfSharpPatch = true;
-        farOptions.generateFVarTables = true;
-        farOptions.generateFVarLegacyLinearPatches = true;
-        farOptions.SetFVarPatchPrecision<double>();
-        const std::unique_ptr<const Far::PatchTable> farTable(Far::PatchTableFactory::Create(*refiner, farOptions));
-        const Far::PatchMap farMap(*farTable);
-        const far::PatchMap map(*table);
-
-        const std::vector<UV> uvs = refinedUVs(*refiner, mesh);
-        std::mt19937 random(5);
-        std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-        std::vector<Osd::PatchCoord> coords;
-        std::vector<double> expected;
-        while (coords.size() < 2000) {
-            const int face = static_cast<int>(unit(random) * (table->GetNumPtexFaces() - 1));
-            const float u = unit(random), v = unit(random);
-            const Far::PatchTable::PatchHandle* farHandle = farMap.FindPatch(face, u, v);
-            const far::PatchMap::Handle* handle = map.FindPatch(face, u, v);
-            if (!farHandle || !handle) continue;
-            coords.emplace_back(*handle, u, v);
-            double w[20];
-            farTable->EvaluateBasisFaceVarying<double>(*farHandle, u, v, w);
-            const Far::ConstIndexArray values = farTable->GetPatchFVarValues(*farHandle);
-            UV sum;
-            for (int k = 0; k < values.size(); ++k) sum.AddWithWeight(uvs[values[k]], w[k]);
-            expected.push_back(sum.u);
-            expected.push_back(sum.v);
+// Every Sdc face-varying mode, with Far's smooth face-varying patches
+// (generateFVarLegacyLinearPatches = false, face-varying features isolated
+// as Far isolates them): the same bits as OpenSubdiv's evaluation. Controls:
+// the neighbouring patch, and the modes themselves (smooth `none` is not
+// linear `all`, nor Far's legacy bilinear patches of the same mode).
+TEST(DropIn, EveryFaceVaryingModeIsOpenSubdivsOwn) {
+    using Mode = far::FaceVaryingInterpolation;
+    for (const char* name : {"catmark_car", "catmark_fvar_bound1", "catmark_bishop"}) {
+        SCOPED_TRACE(name);
+        far::Mesh mesh = shape(name);
+        ASSERT_FALSE(mesh.uvs.empty());
+        std::vector<std::vector<double>> byMode;
+        for (const Mode mode : {Mode::None, Mode::CornersOnly, Mode::CornersPlus1, Mode::CornersPlus2,
+                                Mode::Boundaries, Mode::All}) {
+            SCOPED_TRACE(static_cast<int>(mode));
+            mesh.faceVaryingInterpolation = mode;
+            const FaceVaryingRun run = compareFaceVarying(mesh, false);
+            EXPECT_EQ(run.ours, run.theirs);
+            EXPECT_NE(run.shifted, run.theirs);
+            // The caps are still there on the face-varying isolation (fvar_bound1 has no extraordinary vertex).
+            if (std::string(name) != "catmark_fvar_bound1") EXPECT_GT(run.biseptic, 0);
+            byMode.push_back(run.ours);
         }
-        std::vector<double> ours(expected.size());
-        const Osd::BufferDescriptor desc(0, 2, 2);
-        ASSERT_TRUE(osd::CpuEvaluator::EvalPatchesFaceVarying<double>(&uvs[0].u, desc, ours.data(), desc,
-                                                                      static_cast<int>(coords.size()), coords.data(),
-                                                                      *table));
-        EXPECT_EQ(ours, expected);
-        // Control: the patch's neighbour in the table gives other UVs.
-        std::vector<Osd::PatchCoord> shifted = coords;
-        for (Osd::PatchCoord& coord : shifted)
-            coord.handle.patchIndex = (coord.handle.patchIndex + 1) % table->GetNumPatchesTotal();
-        std::vector<double> other(expected.size());
-        ASSERT_TRUE(osd::CpuEvaluator::EvalPatchesFaceVarying<double>(&uvs[0].u, desc, other.data(), desc,
-                                                                      static_cast<int>(shifted.size()), shifted.data(),
-                                                                      *table));
-        EXPECT_NE(other, expected);
+        mesh.faceVaryingInterpolation = Mode::None;
+        const FaceVaryingRun legacy = compareFaceVarying(mesh, true);
+        EXPECT_EQ(legacy.ours, legacy.theirs);
+        std::printf("%s: smooth (none) vs linear (all) UVs differ by up to %.3g, vs legacy bilinear by %.3g\n", name,
+                    largestDifference(byMode.front(), byMode.back()), largestDifference(byMode.front(), legacy.ours));
+        EXPECT_GT(largestDifference(byMode.front(), byMode.back()), 1e-3);
+        EXPECT_GT(largestDifference(byMode.front(), legacy.ours), 1e-3);
     }
 }
 
@@ -399,8 +464,27 @@ TEST(DropIn, FaceVaryingRefusesWhatItCannotEvaluate) {
     far::PatchTableFactory::Options keeping = options;
     keeping.keepTopology = true;  // its copy of the base level has no face-varying channels
     EXPECT_THROW((void)far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), keeping), std::invalid_argument);
-    mesh.faceVaryingInterpolation = far::FaceVaryingInterpolation::CornersOnly;
-    EXPECT_THROW((void)far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh), options), std::invalid_argument);
+    // The values need the refiner refined as the table was (its local points
+    // take the refined values): an unrefined refiner is refused.
+    mesh.faceVaryingInterpolation = far::FaceVaryingInterpolation::None;
+    options.generateFVarLegacyLinearPatches = false;
+    const std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> unrefined = far::createTopologyRefiner(mesh);
+    const std::unique_ptr<far::PatchTable> smooth(far::PatchTableFactory::Create(*unrefined, options));
+    ASSERT_GT(smooth->GetNumLocalPointsFaceVarying(), 0);
+    EXPECT_THROW((void)far::refineFaceVaryingValues(*unrefined, *smooth, 0, mesh.uvs), std::invalid_argument);
+    unrefined->RefineAdaptive(options.GetRefineAdaptiveOptions());
+    EXPECT_NO_THROW((void)far::refineFaceVaryingValues(*unrefined, *smooth, 0, mesh.uvs));
+    // A refinement without face-varying isolation is not used for smooth
+    // face-varying patches, and Create says why.
+    const std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> vertexOnly = far::createTopologyRefiner(mesh);
+    far::PatchTableFactory::Options linear = options;
+    linear.generateFVarLegacyLinearPatches = true;
+    vertexOnly->RefineAdaptive(linear.GetRefineAdaptiveOptions());
+    const std::unique_ptr<far::PatchTable> refinedAgain(far::PatchTableFactory::Create(*vertexOnly, options));
+    EXPECT_NE(refinedAgain->GetRefinementNote().find("considerFVarChannels"), std::string::npos)
+        << refinedAgain->GetRefinementNote();
+    EXPECT_EQ(std::unique_ptr<far::PatchTable>(far::PatchTableFactory::Create(*vertexOnly, linear))->GetRefinementNote(),
+              "");
 }
 
 // One output line of examples/osd_port's programs.
@@ -511,6 +595,139 @@ TEST(DropIn, EvalFvarAppendsTheTextureCoordinates) {
     EXPECT_EQ(noUV.exitCode, 1) << noUV.output;
     EXPECT_NE(noUV.output.find("no texture coordinates"), std::string::npos) << noUV.output;
     EXPECT_EQ(test::runTool("eval " + mesh + " --points " + pointsPath + " --fvar --backend vulkan").exitCode, 2);
+    test::expectOneLineError(test::runTool("eval " + mesh + " --points " + pointsPath + " --fvar --fvar-interpolation smooth"),
+                             2, "--fvar-interpolation: unknown mode 'smooth'");
+}
+
+
+// The UVs at the tessellation's samples of a shape (N per patch edge):
+// EvalPatchesFaceVarying on the table the CLI builds (Far's smooth
+// face-varying patches except for mode all); `transposed` evaluates each
+// sample at (t, s) of its patch instead (a control).
+std::vector<Eigen::Vector2d> sampleUVs(far::Mesh mesh, far::FaceVaryingInterpolation mode, int isolation, int samples,
+                                       bool transposed = false) {
+    mesh.faceVaryingInterpolation = mode;
+    far::PatchTableOptions options(isolation);
+    options.generateFVarTables = true;
+    options.generateFVarLegacyLinearPatches = mode == far::FaceVaryingInterpolation::All;
+    const Built built = build(mesh, options);
+    const far::PatchTable& table = *built.table;
+    far::PatchTableOptions depths(table.GetIsolationLevel());
+    depths.secondaryLevel = table.GetSecondaryLevel();
+    depths.generateFVarTables = true;
+    depths.generateFVarLegacyLinearPatches = options.generateFVarLegacyLinearPatches;
+    const std::unique_ptr<OpenSubdiv::Far::TopologyRefiner> refiner = far::createTopologyRefiner(built.mesh);
+    refiner->RefineAdaptive(depths.GetRefineAdaptiveOptions());
+    const std::vector<Eigen::Vector2d> values = far::refineFaceVaryingValues(*refiner, table, 0, built.mesh.uvs);
+    const osd::TessellationPattern pattern = osd::tessellationPattern(table, samples);
+    std::vector<Osd::PatchCoord> coords(pattern.vertices.size());
+    for (std::size_t k = 0; k < coords.size(); ++k) {
+        const far::PtexRange range = far::ptexRange(table.GetPatch(pattern.vertices[k].patch).param);
+        const float s = transposed ? pattern.vertices[k].t : pattern.vertices[k].s;
+        const float t = transposed ? pattern.vertices[k].s : pattern.vertices[k].t;
+        coords[k].handle.patchIndex = pattern.vertices[k].patch;
+        coords[k].s = static_cast<float>(range.u0 + s * range.size);
+        coords[k].t = static_cast<float>(range.v0 + t * range.size);
+    }
+    std::vector<Eigen::Vector2d> uvs(coords.size());
+    const Osd::BufferDescriptor desc(0, 2, 2);
+    EXPECT_TRUE(osd::CpuEvaluator::EvalPatchesFaceVarying<double>(values[0].data(), desc, uvs[0].data(), desc,
+                                                                  static_cast<int>(coords.size()), coords.data(),
+                                                                  table));
+    return uvs;
+}
+
+// The `vt` lines of an OBJ and its number of `v` lines.
+std::vector<Eigen::Vector2d> objUVs(const std::string& path, int& numVertices) {
+    std::ifstream in(path);
+    std::vector<Eigen::Vector2d> uvs;
+    numVertices = 0;
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("v ", 0) == 0) ++numVertices;
+        if (line.rfind("vt ", 0) != 0) continue;
+        std::istringstream fields(line.substr(3));
+        double u, v;
+        fields >> u >> v;
+        uvs.emplace_back(u, v);
+    }
+    return uvs;
+}
+
+// A binary PLY's header and, with texture_u/texture_v after the ten floats
+// osdg2 writes, its UVs.
+std::vector<Eigen::Vector2d> plyUVs(const std::string& path, std::string& header) {
+    std::ifstream in(path, std::ios::binary);
+    header.clear();
+    int numVertices = 0;
+    for (std::string line; std::getline(in, line) && line != "end_header";) {
+        header += line + "\n";
+        if (line.rfind("element vertex ", 0) == 0) numVertices = std::stoi(line.substr(15));
+    }
+    std::vector<Eigen::Vector2d> uvs;
+    if (header.find("property float texture_u\nproperty float texture_v\n") == std::string::npos) return uvs;
+    for (int k = 0; k < numVertices; ++k) {
+        float record[12];
+        in.read(reinterpret_cast<char*>(record), sizeof record);
+        uvs.emplace_back(record[10], record[11]);
+    }
+    return uvs;
+}
+
+double largestDifference(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+    double worst = 0;
+    for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) worst = std::max(worst, (a[k] - b[k]).cwiseAbs().maxCoeff());
+    return worst;
+}
+
+// `osdg2 tessellate` writes the UVs of a shape with `vt` into OBJ and PLY:
+// EvalPatchesFaceVarying's at the samples (to float), in the mode asked for
+// (smooth UVs isolate the seams: more patches, so more samples). Controls:
+// the samples at (t, s) of their patches give other UVs; a shape without `vt`
+// writes none.
+TEST(DropIn, TessellateWritesTheFaceVaryingUVs) {
+    const far::Mesh car = shape("catmark_car");
+    std::size_t numSamples[2] = {};
+    for (const far::FaceVaryingInterpolation mode : {far::FaceVaryingInterpolation::All, far::FaceVaryingInterpolation::None}) {
+        const std::string name = mode == far::FaceVaryingInterpolation::All ? "all" : "none";
+        SCOPED_TRACE(name);
+        const std::vector<Eigen::Vector2d> expected = sampleUVs(car, mode, 2, 2);
+        const std::vector<Eigen::Vector2d> transposed = sampleUVs(car, mode, 2, 2, true);
+        const std::string obj = ::testing::TempDir() + "drop_in_car_" + name + ".obj";
+        const std::string ply = ::testing::TempDir() + "drop_in_car_" + name + ".ply";
+        for (const std::string& out : {obj, ply}) {
+            const test::ToolRun run = test::runTool("tessellate " + test::meshPath("catmark_car") +
+                                                    " --isolation 2 --level 2 --fvar-interpolation " + name + " --out " + out);
+            ASSERT_EQ(run.exitCode, 0) << run.output;
+            EXPECT_NE(run.output.find(", UVs"), std::string::npos) << run.output;
+        }
+        int numVertices = 0;
+        const std::vector<Eigen::Vector2d> fromObj = objUVs(obj, numVertices);
+        std::string header;
+        const std::vector<Eigen::Vector2d> fromPly = plyUVs(ply, header);
+        ASSERT_EQ(fromObj.size(), expected.size());
+        ASSERT_EQ(static_cast<int>(fromObj.size()), numVertices);
+        ASSERT_EQ(fromPly.size(), expected.size()) << header;
+        numSamples[mode == far::FaceVaryingInterpolation::None] = expected.size();
+        std::printf("tessellate car --isolation 2 --level 2 (%s): %zu UVs, OBJ %.2e and PLY %.2e from "
+                    "EvalPatchesFaceVarying; at (t, s) %.3g\n",
+                    name.c_str(), fromObj.size(), largestDifference(fromObj, expected),
+                    largestDifference(fromPly, expected), largestDifference(fromObj, transposed));
+        EXPECT_LE(largestDifference(fromObj, expected), 1e-6);
+        EXPECT_LE(largestDifference(fromPly, expected), 1e-6);
+        EXPECT_GT(largestDifference(fromObj, transposed), 1e-3);
+    }
+    EXPECT_GT(numSamples[1], numSamples[0]);
+    const std::string noUV = ::testing::TempDir() + "drop_in_pole8.obj";
+    const std::string noUVPly = ::testing::TempDir() + "drop_in_pole8.ply";
+    for (const std::string& out : {noUV, noUVPly})
+        ASSERT_EQ(test::runTool("tessellate " + test::meshPath("catmark_pole8") + " --level 2 --out " + out).exitCode, 0);
+    int numVertices = 0;
+    EXPECT_TRUE(objUVs(noUV, numVertices).empty());
+    EXPECT_GT(numVertices, 0);
+    std::string header;
+    EXPECT_TRUE(plyUVs(noUVPly, header).empty());
+    EXPECT_EQ(header.find("texture_u"), std::string::npos) << header;
+    EXPECT_NE(header.find("element vertex"), std::string::npos) << header;
 }
 
 }  // namespace

@@ -14,7 +14,6 @@
 #include "osdg2/vk/evaluator.h"
 #endif
 
-#include <opensubdiv/far/primvarRefiner.h>
 
 #include <cerrno>
 #include <cmath>
@@ -115,29 +114,16 @@ struct UV {
     }
 };
 
-// The texture coordinates at the points (--fvar): the cage's refiner refined
-// as the table's copy was (its depths), the UVs refined through its levels,
-// then EvalPatchesFaceVarying at the points' handles.
+// The texture coordinates at the points (--fvar): EvalPatchesFaceVarying at
+// the points' handles.
 std::vector<UV> evaluateUVs(const Surface& surface, const std::vector<Osd::PatchCoord>& coords) {
     const far::PatchTable& table = *surface.table;
     if (table.GetNumFVarChannels() == 0)
         throw std::runtime_error(surface.mesh.name + ": --fvar: the mesh has no texture coordinates (vt, f v/vt)");
-    far::PatchTableOptions depths(table.GetIsolationLevel());
-    depths.secondaryLevel = table.GetSecondaryLevel();
-    OpenSubdiv::Far::TopologyRefiner& refiner = *surface.refiner;
-    refiner.RefineAdaptive(depths.GetRefineAdaptiveOptions());
-    std::vector<UV> uvs(refiner.GetNumFVarValuesTotal(0));
-    for (std::size_t k = 0; k < surface.mesh.uvs.size(); ++k) uvs[k] = {surface.mesh.uvs[k].x(), surface.mesh.uvs[k].y()};
-    const OpenSubdiv::Far::PrimvarRefinerReal<double> primvar(refiner);
-    UV* source = uvs.data();
-    for (int level = 1; level < refiner.GetNumLevels(); ++level) {
-        UV* destination = source + refiner.GetLevel(level - 1).GetNumFVarValues(0);
-        primvar.InterpolateFaceVarying(level, source, destination, 0);
-        source = destination;
-    }
+    const std::vector<Eigen::Vector2d> uvs = faceVaryingValues(surface);
     std::vector<UV> out(coords.size());
     const Osd::BufferDescriptor desc(0, 2, 2);
-    if (!osd::CpuEvaluator::EvalPatchesFaceVarying<double>(&uvs[0].u, desc, &out[0].u, desc,
+    if (!osd::CpuEvaluator::EvalPatchesFaceVarying<double>(uvs[0].data(), desc, &out[0].u, desc,
                                                            static_cast<int>(coords.size()), coords.data(), table))
         throw std::logic_error("eval: the face-varying evaluation refused the points");
     return out;

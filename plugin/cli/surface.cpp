@@ -2,12 +2,34 @@
 
 #include "command.h"
 
+#include "osdg2/far/face_varying.h"
 #include "osdg2/far/resource_limits.h"
 
 #include <chrono>
 #include <cstdio>
 
 namespace osdg2::cli {
+
+namespace {
+
+constexpr far::FaceVaryingInterpolation kFaceVaryingModes[] = {
+    far::FaceVaryingInterpolation::None,         far::FaceVaryingInterpolation::CornersOnly,
+    far::FaceVaryingInterpolation::CornersPlus1, far::FaceVaryingInterpolation::CornersPlus2,
+    far::FaceVaryingInterpolation::Boundaries,   far::FaceVaryingInterpolation::All};
+
+}  // namespace
+
+const char* faceVaryingName(far::FaceVaryingInterpolation mode) {
+    switch (mode) {
+        case far::FaceVaryingInterpolation::None: return "none";
+        case far::FaceVaryingInterpolation::CornersOnly: return "corners-only";
+        case far::FaceVaryingInterpolation::CornersPlus1: return "corners-plus1";
+        case far::FaceVaryingInterpolation::CornersPlus2: return "corners-plus2";
+        case far::FaceVaryingInterpolation::Boundaries: return "boundaries";
+        case far::FaceVaryingInterpolation::All: return "all";
+    }
+    return "?";
+}
 
 bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index, SurfaceOptions& options) {
     const std::string& arg = args[index];
@@ -30,6 +52,16 @@ bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index
         options.table.isolationLevel = level;
         return true;
     }
+    if (arg == "--fvar-interpolation") {
+        const std::string& name = optionValue(args, index);
+        for (const far::FaceVaryingInterpolation mode : kFaceVaryingModes)
+            if (name == faceVaryingName(mode)) {
+                options.faceVarying = mode;
+                return true;
+            }
+        throw UsageError("--fvar-interpolation: unknown mode '" + name +
+                         "' (expected none, corners-only, corners-plus1, corners-plus2, boundaries or all)");
+    }
     if (arg == "--default") {
         if (!options.meshPath.empty()) throw UsageError("--default: a mesh file was given too (one mesh only)");
         options.defaultMesh = true;
@@ -42,20 +74,42 @@ bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index
     return true;
 }
 
+// Far's bilinear patches for mode all (the same as its smooth ones there,
+// without isolating face-varying features), its smooth ones otherwise.
+bool legacyLinearPatches(const far::Mesh& mesh) {
+    return mesh.faceVaryingInterpolation == far::FaceVaryingInterpolation::All;
+}
+
 Surface loadSurface(const SurfaceOptions& options) {
     if (options.meshPath.empty() && !options.defaultMesh) throw UsageError("MESH.obj (or --default) is required");
     Surface surface;
     surface.mesh = options.defaultMesh ? far::defaultMesh() : far::readObj(options.meshPath);
+    if (options.faceVarying) surface.mesh.faceVaryingInterpolation = *options.faceVarying;
     surface.refiner = far::createTopologyRefiner(surface.mesh);
+    far::PatchTableOptions tableOptions = options.table;
+    tableOptions.generateFVarLegacyLinearPatches = legacyLinearPatches(surface.mesh);
     const auto start = std::chrono::steady_clock::now();
     try {
-        surface.table.reset(far::PatchTableFactory::Create(*surface.refiner, options.table));
+        surface.table.reset(far::PatchTableFactory::Create(*surface.refiner, tableOptions));
     } catch (const far::LimitError& error) {
         throw far::InputError(surface.mesh.name + ": " + error.what());
     }
     surface.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!surface.table) throw std::runtime_error(surface.mesh.name + ": could not build a patch table");
     return surface;
+}
+
+std::vector<Eigen::Vector2d> faceVaryingValues(const Surface& surface) {
+    const far::PatchTable& table = *surface.table;
+    if (table.GetNumFVarChannels() == 0)
+        throw std::runtime_error(surface.mesh.name + ": the mesh has no texture coordinates (vt, f v/vt)");
+    far::PatchTableOptions depths(table.GetIsolationLevel());
+    depths.secondaryLevel = table.GetSecondaryLevel();
+    depths.generateFVarTables = true;
+    depths.generateFVarLegacyLinearPatches = legacyLinearPatches(surface.mesh);
+    OpenSubdiv::Far::TopologyRefiner& refiner = *surface.refiner;
+    if (refiner.GetMaxLevel() == 0) refiner.RefineAdaptive(depths.GetRefineAdaptiveOptions());
+    return far::refineFaceVaryingValues(refiner, table, 0, surface.mesh.uvs);
 }
 
 std::string formatNumber(double value) {

@@ -3,7 +3,7 @@
 // watertight), evaluated by osd::tessellateVertices on the CPU (one thread,
 // or OpenMP or oneTBB threads: the same values) or vk::Evaluator::Tessellate
 // on Vulkan, written as OBJ (positions, UVs, normals), binary PLY (positions,
-// normals, H, K, k1, k2) or glTF 2.0 (.glb/.gltf: positions, normals, UVs,
+// normals, H, K, k1, k2, UVs) or glTF 2.0 (.glb/.gltf: positions, normals, UVs,
 // _MEAN_CURVATURE, _GAUSSIAN_CURVATURE).
 #include "command.h"
 #include "surface.h"
@@ -11,8 +11,8 @@
 #include "gltf_output.h"
 
 #include "osdg2/far/export_table.h"
-#include "osdg2/far/face_varying.h"
 #include "osdg2/far/resource_limits.h"
+#include "osdg2/osd/cpu_evaluator.h"
 #include "osdg2/osd/tessellation.h"
 #if OSDG2_VULKAN
 #include "osdg2/vk/evaluator.h"
@@ -33,13 +33,14 @@ struct OutputVertex {
     float uv[2];
 };
 
-// Before any sample is evaluated: about 360 bytes per vertex (the pattern,
-// the double samples and their curvature, the output vertex, two triangles).
+// Before any sample is evaluated: about 400 bytes per vertex (the pattern,
+// the double samples and their curvature, the output vertex, two triangles,
+// the UVs' patch coordinates and values).
 void requireTessellationMemory(const Surface& surface, int samples) {
     const std::uint64_t perPatch = static_cast<std::uint64_t>(samples) * samples + 4 * static_cast<std::uint64_t>(samples - 1);
     const std::uint64_t vertices = perPatch * static_cast<std::uint64_t>(surface.table->GetNumPatchesTotal());
     try {
-        far::requireMemory(360 * vertices,
+        far::requireMemory(400 * vertices,
                            "tessellating " + std::to_string(surface.table->GetNumPatchesTotal()) + " patches at --level " +
                                std::to_string(samples) + " (" + std::to_string(vertices) + " vertices)",
                            "a lower --level needs less");
@@ -80,16 +81,20 @@ void writeObj(std::ostream& out, const std::vector<OutputVertex>& vertices, cons
 
 // Binary little-endian PLY (the format's byte order is declared; x86 and ARM
 // hosts write it natively).
-void writePly(std::ostream& out, const std::vector<OutputVertex>& vertices, const std::vector<std::uint32_t>& indices) {
+void writePly(std::ostream& out, const std::vector<OutputVertex>& vertices, const std::vector<std::uint32_t>& indices,
+              bool withUvs) {
     out << "ply\nformat binary_little_endian 1.0\ncomment osdg2 tessellate: limit surface, curvature w.r.t. the normal\n"
         << "element vertex " << vertices.size() << "\n"
         << "property float x\nproperty float y\nproperty float z\n"
         << "property float nx\nproperty float ny\nproperty float nz\n"
         << "property float mean_curvature\nproperty float gaussian_curvature\n"
         << "property float k1\nproperty float k2\n"
-        << "element face " << indices.size() / 3 << "\n"
+        << (withUvs ? "property float texture_u\nproperty float texture_v\n" : "") << "element face " << indices.size() / 3 << "\n"
         << "property list uchar uint vertex_indices\nend_header\n";
-    for (const OutputVertex& v : vertices) out.write(reinterpret_cast<const char*>(v.values), sizeof v.values);
+    for (const OutputVertex& v : vertices) {
+        out.write(reinterpret_cast<const char*>(v.values), sizeof v.values);
+        if (withUvs) out.write(reinterpret_cast<const char*>(v.uv), sizeof v.uv);
+    }
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
         const unsigned char three = 3;
         out.write(reinterpret_cast<const char*>(&three), 1);
@@ -97,27 +102,29 @@ void writePly(std::ostream& out, const std::vector<OutputVertex>& vertices, cons
     }
 }
 
-// The texture coordinates of every sample from Far's face-varying tables
-// (far::FaceVaryingTable), when the mesh has them in a form it takes;
-// false (and a note for the unsupported form) otherwise.
+// The texture coordinates of every sample, when the mesh has them:
+// EvalPatchesFaceVarying at the samples' patches and ptex (u, v).
 bool addTextureCoordinates(const Surface& surface, const std::vector<osd::TessellationSample>& samples,
                            std::vector<OutputVertex>& vertices) {
-    if (surface.mesh.faceUvIndices.empty()) return false;
-    std::unique_ptr<far::FaceVaryingTable> faceVarying;
-    try {
-        faceVarying = std::make_unique<far::FaceVaryingTable>(*surface.refiner, *surface.table,
-                                                              std::vector<std::vector<Eigen::Vector2d>>{surface.mesh.uvs});
-    } catch (const std::invalid_argument& error) {
-        std::cerr << "osdg2 tessellate: " << surface.mesh.name << ": no texture coordinates written: " << error.what()
-                  << "\n";
-        return false;
-    }
+    if (surface.table->GetNumFVarChannels() == 0) return false;
+    const std::vector<Eigen::Vector2d> values = faceVaryingValues(surface);
+    std::vector<OpenSubdiv::Osd::PatchCoord> coords(samples.size());
     for (std::size_t k = 0; k < samples.size(); ++k) {
         const far::PtexRange range = far::ptexRange(surface.table->GetPatch(samples[k].patch).param);
-        const Eigen::Vector2d uv = faceVarying->Evaluate(0, samples[k].patch, range.u0 + samples[k].s * range.size,
-                                                         range.v0 + samples[k].t * range.size);
-        vertices[k].uv[0] = static_cast<float>(uv.x());
-        vertices[k].uv[1] = static_cast<float>(uv.y());
+        coords[k].handle.patchIndex = samples[k].patch;
+        coords[k].s = static_cast<float>(range.u0 + samples[k].s * range.size);
+        coords[k].t = static_cast<float>(range.v0 + samples[k].t * range.size);
+    }
+    std::vector<Eigen::Vector2d> uvs(samples.size());
+    const OpenSubdiv::Osd::BufferDescriptor desc(0, 2, 2);
+    if (!samples.empty() &&
+        !osd::CpuEvaluator::EvalPatchesFaceVarying<double>(values[0].data(), desc, uvs[0].data(), desc,
+                                                           static_cast<int>(coords.size()), coords.data(),
+                                                           *surface.table))
+        throw std::logic_error("tessellate: the face-varying evaluation refused the samples");
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+        vertices[k].uv[0] = static_cast<float>(uvs[k].x());
+        vertices[k].uv[1] = static_cast<float>(uvs[k].y());
     }
     return true;
 }
@@ -187,6 +194,7 @@ int runTessellate(const std::vector<std::string>& args) {
     if (!ply && !glb && !gltf && !endsWith(output, ".obj"))
         throw UsageError("--out: expected a .obj, .ply, .glb or .gltf file, got '" + output + "'");
 
+    options.table.generateFVarTables = true;  // the UVs, when the mesh has them
     const Surface surface = loadSurface(options);
     const far::PatchTable& table = *surface.table;
     requireTessellationMemory(surface, samples);
@@ -232,7 +240,7 @@ int runTessellate(const std::vector<std::string>& args) {
     }
     writeOutput(output, [&](std::ostream& out) {
         if (ply)
-            writePly(out, vertices, indices);
+            writePly(out, vertices, indices, withUvs);
         else
             writeObj(out, vertices, indices, withUvs);
     });

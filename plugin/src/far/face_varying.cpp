@@ -17,6 +17,7 @@
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -35,6 +36,44 @@ struct Value {
 };
 
 }  // namespace
+
+std::vector<Eigen::Vector2d> refineFaceVaryingValues(const Far::TopologyRefiner& refiner, const PatchTable& table,
+                                                     int channel, const std::vector<Eigen::Vector2d>& base) {
+    if (channel < 0 || channel >= refiner.GetNumFVarChannels() || channel >= table.GetNumFVarChannels())
+        throw std::invalid_argument("face-varying: channel " + std::to_string(channel) + " of " +
+                                    std::to_string(table.GetNumFVarChannels()));
+    if (static_cast<int>(base.size()) != refiner.GetLevel(0).GetNumFVarValues(channel))
+        throw std::invalid_argument("face-varying: channel " + std::to_string(channel) + " has " +
+                                    std::to_string(refiner.GetLevel(0).GetNumFVarValues(channel)) +
+                                    " base values, given " + std::to_string(base.size()));
+    // Far's face-varying patches index the refined values of every level,
+    // then the local points: a refiner refined less deeply than the table's
+    // leaves indices beyond the values.
+    const int refined = refiner.GetNumFVarValuesTotal(channel);
+    const Far::StencilTableReal<double>* local = table.GetLocalPointFaceVaryingStencilTable(channel);
+    const int numLocal = local ? local->GetNumStencils() : 0;
+    int largest = -1;
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p)
+        for (const Far::Index index : table.GetPatchFVarValues(PatchTable::PatchHandle{0, p, 0}, channel))
+            largest = std::max(largest, index);
+    if (largest >= refined + numLocal)
+        throw std::invalid_argument("face-varying: the refiner is not refined as the table was (the patches index "
+                                    "value " + std::to_string(largest) + " of " + std::to_string(refined) +
+                                    " refined values and " + std::to_string(numLocal) + " local points)");
+    std::vector<Value> all(static_cast<std::size_t>(refined + numLocal));
+    for (std::size_t k = 0; k < base.size(); ++k) all[k] = {base[k].x(), base[k].y()};
+    const Far::PrimvarRefinerReal<double> primvar(refiner);
+    Value* source = all.data();
+    for (int level = 1; level < refiner.GetNumLevels(); ++level) {
+        Value* destination = source + refiner.GetLevel(level - 1).GetNumFVarValues(channel);
+        primvar.InterpolateFaceVarying(level, source, destination, channel);
+        source = destination;
+    }
+    if (local) local->UpdateValues(all.data(), all.data() + refined);
+    std::vector<Eigen::Vector2d> out(all.size());
+    for (std::size_t k = 0; k < all.size(); ++k) out[k] = Eigen::Vector2d(all[k].u, all[k].v);
+    return out;
+}
 
 FaceVaryingTable::FaceVaryingTable(const Far::TopologyRefiner& base, const PatchTable& table,
                                    const std::vector<std::vector<Eigen::Vector2d>>& values)

@@ -71,6 +71,12 @@ void PatchTable::EvaluateBasisFaceVarying(const PatchHandle& handle, REAL u, REA
                                         channel);
 }
 
+int PatchTable::GetNumLocalPointsFaceVarying(int channel) const { return farTable_->GetNumLocalPointsFaceVarying(channel); }
+
+const Far::StencilTableReal<double>* PatchTable::GetLocalPointFaceVaryingStencilTable(int channel) const {
+    return farTable_->GetLocalPointFaceVaryingStencilTable<double>(channel);
+}
+
 template void PatchTable::EvaluateBasisFaceVarying<float>(const PatchHandle&, float, float, float[], float[], float[],
                                                           float[], float[], float[], int) const;
 template void PatchTable::EvaluateBasisFaceVarying<double>(const PatchHandle&, double, double, double[], double[],
@@ -111,18 +117,19 @@ Far::TopologyRefiner::AdaptiveOptions PatchTableOptions::GetRefineAdaptiveOption
             "PatchTableOptions::GetRefineAdaptiveOptions: automatic isolation (isolationLevel 0) depends on the mesh: "
             "set Options(maxIsolation), or pass the unrefined refiner to Create");
     const int secondary = secondaryLevel > 0 ? std::min(secondaryLevel, isolationLevel) : isolationLevel;
-    return adaptiveOptionsFor(isolationLevel, secondary);
+    return adaptiveOptionsFor(isolationLevel, secondary, isolatesFaceVarying(*this));
 }
 
 namespace {
 
 // Why the caller's refinement cannot be used at (isolation, secondary), or
 // an empty string.
-std::string refinementMismatch(const Far::TopologyRefiner& refiner, int isolation, int secondary) {
+std::string refinementMismatch(const Far::TopologyRefiner& refiner, int isolation, int secondary,
+                               bool faceVarying) {
     if (refiner.GetMaxLevel() == 0) return "the refiner holds its base level only";
     if (refiner.IsUniform()) return "the refiner was refined uniformly, not adaptively";
     const Far::TopologyRefiner::AdaptiveOptions given = refiner.GetAdaptiveOptions();
-    const Far::TopologyRefiner::AdaptiveOptions wanted = adaptiveOptionsFor(isolation, secondary);
+    const Far::TopologyRefiner::AdaptiveOptions wanted = adaptiveOptionsFor(isolation, secondary, faceVarying);
     const int givenSecondary = std::min<int>(given.secondaryLevel, given.isolationLevel);
     if (static_cast<int>(given.isolationLevel) != isolation || givenSecondary != secondary)
         return "the refiner's isolation levels (" + std::to_string(given.isolationLevel) + ", secondary " +
@@ -132,7 +139,11 @@ std::string refinementMismatch(const Far::TopologyRefiner& refiner, int isolatio
         return "the refiner was refined without useInfSharpPatch (the caps need OpenSubdiv's boundary patches along "
                "infinitely sharp creases)";
     if (given.useSingleCreasePatch) return "the refiner was refined with useSingleCreasePatch (not supported)";
-    if (given.considerFVarChannels) return "the refiner isolated face-varying features (considerFVarChannels)";
+    if (given.considerFVarChannels != wanted.considerFVarChannels)
+        return given.considerFVarChannels
+                   ? "the refiner isolated face-varying features (considerFVarChannels) that the options do not ask for"
+                   : "the options' face-varying patches (generateFVarLegacyLinearPatches = false) need the refiner to "
+                     "isolate face-varying features (considerFVarChannels)";
     return "";
 }
 
@@ -147,13 +158,6 @@ PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Optio
         throw std::invalid_argument(
             "PatchTableFactory::Create: generateFVarTables with keepTopology is not supported (the kept copy of the "
             "base level has no face-varying channels)");
-    if (options.generateFVarTables)
-        for (int c = 0; c < refiner.GetNumFVarChannels(); ++c)
-            if (refiner.GetFVarLinearInterpolation(c) != OpenSubdiv::Sdc::Options::FVAR_LINEAR_ALL)
-                throw std::invalid_argument(
-                    "PatchTableFactory::Create: generateFVarTables takes linear face-varying channels only (channel " +
-                    std::to_string(c) + " is not FVAR_LINEAR_ALL; the caps' refinement does not isolate face-varying "
-                    "features)");
     if (options.variant == stencil::Variant::Proxy)
         throw std::invalid_argument("the patch table takes biseptic caps only (variant proxy is a stencil-level output)");
     if (options.isolationLevel < 0 || options.isolationLevel > Options::kMaxIsolationLevel ||
@@ -176,7 +180,7 @@ PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Optio
             isolation = refiner.GetAdaptiveOptions().isolationLevel;
             secondary = std::min<int>(refiner.GetAdaptiveOptions().secondaryLevel, isolation);
         }
-        const std::string mismatch = refinementMismatch(refiner, isolation, secondary);
+        const std::string mismatch = refinementMismatch(refiner, isolation, secondary, isolatesFaceVarying(options));
         const std::string note =
             mismatch.empty() || !adaptive ? mismatch
                                           : mismatch + ": a copy of its base level was refined as the options ask, so "

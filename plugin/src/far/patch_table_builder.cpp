@@ -62,7 +62,7 @@ Far::PatchTableFactory::Options farPatchOptions(int isolationLevel, const PatchT
         patchOptions.generateFVarTables = true;
         patchOptions.numFVarChannels = options.numFVarChannels;
         patchOptions.fvarChannelIndices = options.fvarChannelIndices;
-        patchOptions.generateFVarLegacyLinearPatches = true;  // linear channels only (PatchTableOptions)
+        patchOptions.generateFVarLegacyLinearPatches = options.generateFVarLegacyLinearPatches;
         patchOptions.SetFVarPatchPrecision<double>();
     }
     return patchOptions;
@@ -70,9 +70,16 @@ Far::PatchTableFactory::Options farPatchOptions(int isolationLevel, const PatchT
 
 // Adaptive refinement and Far's table with Gregory end caps, the baseline
 // that the caps then replace patch by patch.
-Far::TopologyRefiner::AdaptiveOptions adaptiveOptionsFor(int isolationLevel, int secondaryLevel) {
+// Face-varying features are isolated when the table takes Far's
+// non-legacy face-varying patches, as Far's GetRefineAdaptiveOptions does.
+bool isolatesFaceVarying(const PatchTableOptions& options) {
+    return options.generateFVarTables && !options.generateFVarLegacyLinearPatches;
+}
+
+Far::TopologyRefiner::AdaptiveOptions adaptiveOptionsFor(int isolationLevel, int secondaryLevel, bool faceVarying) {
     Far::TopologyRefiner::AdaptiveOptions adaptiveOptions = farPatchOptions(isolationLevel).GetRefineAdaptiveOptions();
     adaptiveOptions.SetSecondaryLevel(secondaryLevel);
+    adaptiveOptions.considerFVarChannels = faceVarying;
     return adaptiveOptions;
 }
 
@@ -82,7 +89,7 @@ void PatchTableBuilder::refine(const Far::TopologyRefiner& source, bool refinedA
         refined_ = &source;
     } else {
         ownRefiner_ = refinerToRefine(source, options_.keepTopology);
-        ownRefiner_->RefineAdaptive(adaptiveOptionsFor(isolationLevel_, secondaryLevel_));
+        ownRefiner_->RefineAdaptive(adaptiveOptionsFor(isolationLevel_, secondaryLevel_, isolatesFaceVarying(options_)));
         refined_ = ownRefiner_.get();
     }
     out_.farTable_.reset(Far::PatchTableFactory::Create(*refined_, patchOptions));

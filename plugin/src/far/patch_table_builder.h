@@ -28,10 +28,13 @@ namespace Far = OpenSubdiv::Far;
 // patches of (Gregory basis end caps, not shared, double precision); the
 // face-varying tables (face_varying.cpp) are built with the same.
 Far::PatchTableFactory::Options farPatchOptions(int isolationLevel);
-// The same with the face-varying tables `options` asks for (linear patches).
+// The same with the face-varying tables `options` asks for.
 Far::PatchTableFactory::Options farPatchOptions(int isolationLevel, const PatchTableOptions& options);
+// Whether the refinement isolates face-varying features for `options`
+// (Far's non-legacy face-varying patches).
+bool isolatesFaceVarying(const PatchTableOptions& options);
 // The adaptive refinement the builder uses at these depths.
-Far::TopologyRefiner::AdaptiveOptions adaptiveOptionsFor(int isolationLevel, int secondaryLevel);
+Far::TopologyRefiner::AdaptiveOptions adaptiveOptionsFor(int isolationLevel, int secondaryLevel, bool faceVarying);
 
 // base_level.cpp: a copy of `source`'s base level to refine adaptively: an
 // independent copy (the table keeps it), or one sharing the base level with

@@ -12,6 +12,18 @@
 
 namespace osdg2::far {
 
+// Channel `channel`'s values at every point the table's face-varying patches
+// index (osd::CpuEvaluator::EvalPatchesFaceVarying's source): `base`, the
+// base level's values, refined through every level of `refiner`
+// (Far::PrimvarRefiner), then the table's face-varying local points.
+// `refiner` is refined as the table was (the caller's refinement that
+// Create used, or RefineAdaptive with the table's options and depths);
+// `channel` is both the refiner's and the table's (all channels taken).
+// Throws std::invalid_argument when `base` or the refinement does not match
+// the channel.
+std::vector<Eigen::Vector2d> refineFaceVaryingValues(const OpenSubdiv::Far::TopologyRefiner& refiner,
+                                                     const PatchTable& table, int channel,
+                                                     const std::vector<Eigen::Vector2d>& base);
 
 class FaceVaryingTable {
 public:

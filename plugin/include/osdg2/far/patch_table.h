@@ -169,12 +169,17 @@ struct PatchTableOptions {
     // Far's face-varying options: OpenSubdiv's face-varying patches of the
     // refiner's channels (all, or numFVarChannels of fvarChannelIndices) in
     // the table, at the vertex patches' handles (PatchTable's
-    // GetPatchFVarValues, EvaluateBasisFaceVarying). Linear channels only
-    // (Sdc FVAR_LINEAR_ALL, the default): the caps' refinement does not
-    // isolate face-varying features, so Create throws std::invalid_argument
-    // for channels of other modes, and for generateFVarTables together with
+    // GetPatchFVarValues, EvaluateBasisFaceVarying), for every Sdc
+    // FVarLinearInterpolation mode, as Far builds them:
+    // generateFVarLegacyLinearPatches true (Far's default): bilinear patches
+    // whatever the mode; false: patches that follow each channel's mode,
+    // with face-varying features isolated in the refinement
+    // (GetRefineAdaptiveOptions' considerFVarChannels, as Far's), which
+    // refines the vertex patches near UV seams deeper too. Create throws
+    // std::invalid_argument for generateFVarTables together with
     // keepTopology (the kept copy has no face-varying channels).
     bool generateFVarTables = false;
+    bool generateFVarLegacyLinearPatches = true;
     int numFVarChannels = -1;
     const int* fvarChannelIndices = nullptr;
     static constexpr int kMaxAutomaticLevel = 5;
@@ -290,6 +295,12 @@ public:
     void EvaluateBasisFaceVarying(const PatchHandle& handle, REAL u, REAL v, REAL wP[], REAL wDu[] = nullptr,
                                   REAL wDv[] = nullptr, REAL wDuu[] = nullptr, REAL wDuv[] = nullptr,
                                   REAL wDvv[] = nullptr, int channel = 0) const;
+    // Far's face-varying local points (the Gregory patches of non-linear
+    // channels): their number, appended after the refined values, and the
+    // stencils that compute them from those (UpdateValues(values, values +
+    // numRefined)); null when there are none.
+    int GetNumLocalPointsFaceVarying(int channel = 0) const;
+    const OpenSubdiv::Far::StencilTableReal<double>* GetLocalPointFaceVaryingStencilTable(int channel = 0) const;
 
     // The adaptively refined refiner (needs Options::keepTopology).
     const OpenSubdiv::Far::TopologyRefiner& GetRefiner() const;
