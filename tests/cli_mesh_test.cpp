@@ -279,10 +279,12 @@ TEST(TessellateCommand, CpuBackendsWriteTheSameFile) {
     const osd::CpuTessellation reference = osd::tessellate(*table, cage.positions, 3);
     const std::string& ply = files["cpu"];
     const std::size_t header = ply.find("end_header\n") + 11;
-    ASSERT_GE(ply.size(), header + 40 * reference.vertices.size());
+    // Ten floats per vertex, then the UVs (the shape has `vt`).
+    const std::size_t stride = ply.substr(0, header).find("texture_u") != std::string::npos ? 48 : 40;
+    ASSERT_GE(ply.size(), header + stride * reference.vertices.size());
     for (std::size_t k = 0; k < reference.vertices.size(); ++k) {
         float position[3];
-        std::memcpy(position, ply.data() + header + 40 * k, sizeof position);
+        std::memcpy(position, ply.data() + header + stride * k, sizeof position);
         for (int c = 0; c < 3; ++c)
             ASSERT_EQ(position[c], static_cast<float>(reference.vertices[k].position[c])) << "vertex " << k;
     }

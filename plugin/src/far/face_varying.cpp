@@ -1,13 +1,13 @@
-// Face-varying patches alongside the G2 patch table: a second adaptive
-// refinement of the base level with the table's options and Far's
-// face-varying tables, the channel values refined through every level
-// (Far::PrimvarRefiner) and completed by Far's local point stencils.
-// Smooth face-varying interpolation needs the refinement to isolate
-// face-varying features (AdaptiveOptions::considerFVarChannels), which
-// changes the vertex patches; without it Far's smooth face-varying patches
-// are off by up to a fifth of the UV range (catmark_lefthanded against
-// Bfr), so only linear channels are taken until the patch table isolates
-// them itself.
+// Face-varying values for the patch table's own face-varying patches
+// (refineFaceVaryingValues), and FaceVaryingTable: the linear channels on a
+// second adaptive refinement of the base level with the table's options,
+// for tables built without them (export). Both refine the channel values
+// through every level (Far::PrimvarRefiner) and complete them by Far's
+// local point stencils. Smooth face-varying patches need the refinement to
+// isolate face-varying features (AdaptiveOptions::considerFVarChannels),
+// which changes the vertex patches, so FaceVaryingTable, whose patches must
+// be the table's one for one, takes linear channels only; the table itself
+// takes every mode (PatchTableOptions::generateFVarLegacyLinearPatches).
 #include "osdg2/far/face_varying.h"
 
 #include "osdg2/far/export_table.h"

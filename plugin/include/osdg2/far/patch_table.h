@@ -337,8 +337,9 @@ public:
     using Options = PatchTableOptions;
     // Builds the table on `refiner` as the caller refined it adaptively
     // (RefineAdaptive with options.GetRefineAdaptiveOptions(), or with
-    // isolationLevel 0 any adaptive refinement with useInfSharpPatch and
-    // without single-crease patches or face-varying isolation), as Far's
+    // isolationLevel 0 any adaptive refinement with useInfSharpPatch,
+    // without single-crease patches, and isolating face-varying features
+    // exactly when the options' face-varying patches need it), as Far's
     // factory does. Otherwise (a base level only, other depths or flags, or
     // keepTopology, which needs a copy of its own) it refines a copy of the
     // base level and says why in GetRefinementNote(). The table does not
