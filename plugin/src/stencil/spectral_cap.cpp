@@ -137,6 +137,136 @@ void SpectralCap::evaluate(const Real* ring, std::ptrdiff_t stride, Real* out, W
     }
 }
 
+// === Low-pass filter (Section 11). With real data mode n-l is the conjugate
+// of mode l, so each kept pair 0 < l < n/2 counts twice in the real form
+// c Re(E^(k l) C^l), c = 2, and mode n/2 (even n) once.
+namespace {
+double pairWeight(int valence, int l) { return (l == 0 || 2 * l == valence) ? 1.0 : 2.0; }
+}  // namespace
+
+int keptModes(int valence, int lowPassModes) { return std::max(0, std::min(lowPassModes, valence / 2)); }
+
+template <class Real>
+void modePhases(int valence, int sector, int kept, Real* phases) {
+    const long double pi = std::acos(-1.0L);
+    phases[0] = 1;
+    for (int l = 1; l <= kept; ++l) {
+        const long double angle = 2.0L * pi * static_cast<long double>((static_cast<long>(sector) * l) % valence) / valence;
+        phases[2 * l - 1] = static_cast<Real>(std::cos(angle));
+        phases[2 * l] = static_cast<Real>(std::sin(angle));
+    }
+}
+template void modePhases<float>(int, int, int, float*);
+template void modePhases<double>(int, int, int, double*);
+template void modePhases<long double>(int, int, int, long double*);
+
+std::vector<double> lowPassKernel(int valence, int lowPassModes) {
+    const int kept = keptModes(valence, lowPassModes);
+    const long double pi = std::acos(-1.0L);
+    std::vector<double> kernel(valence);
+    for (int d = 0; d < valence; ++d) {
+        long double sum = 1.0L;
+        for (int l = 1; l <= kept; ++l)
+            sum += pairWeight(valence, l) *
+                   std::cos(2.0L * pi * static_cast<long double>((static_cast<long>(d) * l) % valence) / valence);
+        kernel[d] = static_cast<double>(sum / valence);
+    }
+    return kernel;
+}
+
+template <class Real>
+void SpectralCap::evaluateLowPass(const Real* ring, std::ptrdiff_t stride, int lowPassModes, Real* modePoints,
+                                  Real* filteredRing, Workspace& workspace) const {
+    const int n = valence_, kept = keptModes(n, lowPassModes);
+    Workspace& w = workspace;
+    if (w.phaseValence_ != n) {
+        w.cosines_.resize(n);
+        w.sines_.resize(n);
+        const long double pi = std::acos(-1.0L);
+        for (int j = 0; j < n; ++j) {
+            w.cosines_[j] = static_cast<double>(std::cos(2.0L * pi * j / n));
+            w.sines_[j] = static_cast<double>(std::sin(2.0L * pi * j / n));
+        }
+        w.phaseValence_ = n;
+    }
+    const double a00 = static_cast<double>(ring[0]);
+    // === Mode data x^l_m = (1/n) sum_k conj(E)^(k l) (a^k_m - a00), l = 0..kept: direct sums.
+    w.data_.resize(static_cast<std::size_t>(kept + 1) * kLabels);
+    w.sequence_.resize(n);
+    for (int m = 0; m < kLabels; ++m) {
+        for (int k = 0; k < n; ++k) w.sequence_[k] = static_cast<double>(ring[stride * (1 + kLabels * k + m)]) - a00;
+        for (int l = 0; l <= kept; ++l) {
+            double re = 0.0, im = 0.0;
+            for (int k = 0; k < n; ++k) {
+                const int j = static_cast<int>((static_cast<long>(k) * l) % n);
+                re += w.sequence_[k] * w.cosines_[j];
+                im -= w.sequence_[k] * w.sines_[j];
+            }
+            w.data_[l * kLabels + m] = std::complex<double>(re, im) / static_cast<double>(n);
+        }
+    }
+    // === The filtered 2-ring: a00 + sum_{l <= kept} c Re(E^(k l) x^l_m).
+    filteredRing[0] = ring[0];
+    for (int k = 0; k < n; ++k)
+        for (int m = 0; m < kLabels; ++m) {
+            double sum = 0.0;
+            for (int l = 0; l <= kept; ++l) {
+                const std::complex<double> x = w.data_[l * kLabels + m];
+                const int j = static_cast<int>((static_cast<long>(k) * l) % n);
+                sum += pairWeight(n, l) * (x.real() * w.cosines_[j] - x.imag() * w.sines_[j]);
+            }
+            filteredRing[1 + kLabels * k + m] = static_cast<Real>(a00 + sum);
+        }
+    // === Mode patches C^l_r = sum_m M^l_rm x^l_m, in the real form of modePhases.
+    for (int l = 0; l <= kept; ++l)
+        for (int r = 0; r < kPoints; ++r) {
+            std::complex<double> c = 0.0;
+            for (int m = 0; m < kLabels; ++m)
+                c += modes_[(static_cast<std::size_t>(l) * kLabels + m) * kPoints + r] * w.data_[l * kLabels + m];
+            const double weight = pairWeight(n, l);
+            if (l == 0) {
+                modePoints[r] = static_cast<Real>(a00 + c.real());
+            } else {
+                modePoints[kPoints * (2 * l - 1) + r] = static_cast<Real>(weight * c.real());
+                modePoints[kPoints * (2 * l) + r] = static_cast<Real>(-weight * c.imag());
+            }
+        }
+}
+
+template void SpectralCap::evaluateLowPass<float>(const float*, std::ptrdiff_t, int, float*, float*,
+                                                  Workspace&) const;
+template void SpectralCap::evaluateLowPass<double>(const double*, std::ptrdiff_t, int, double*, double*,
+                                                   Workspace&) const;
+
+Eigen::MatrixXd SpectralCap::lowPassModeRows(int lowPassModes) const {
+    const int n = valence_, kept = keptModes(n, lowPassModes);
+    const long double pi = std::acos(-1.0L);
+    Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(kPoints * (2 * kept + 1), 6 * n + 1);
+    for (int l = 0; l <= kept; ++l) {
+        const double weight = pairWeight(n, l) / n;
+        for (int k = 0; k < n; ++k) {
+            // conj(E)^(k l)
+            const long double angle = -2.0L * pi * static_cast<long double>((static_cast<long>(k) * l) % n) / n;
+            const std::complex<double> phase(static_cast<double>(std::cos(angle)), static_cast<double>(std::sin(angle)));
+            for (int m = 0; m < kLabels; ++m)
+                for (int r = 0; r < kPoints; ++r) {
+                    const std::complex<double> c =
+                        modes_[(static_cast<std::size_t>(l) * kLabels + m) * kPoints + r] * phase * weight;
+                    const int column = 1 + kLabels * k + m;
+                    if (l == 0) {
+                        rows(r, column) = c.real();
+                    } else {
+                        rows(kPoints * (2 * l - 1) + r, column) = c.real();
+                        rows(kPoints * (2 * l) + r, column) = -c.imag();
+                    }
+                }
+        }
+    }
+    // a00: the rest of mode 0's affine sum (the modes above sum to 0).
+    for (int r = 0; r < kPoints; ++r) rows(r, 0) = 1.0 - rows.row(r).sum();
+    return rows;
+}
+
 template void SpectralCap::evaluate<float>(const float*, std::ptrdiff_t, float*, Workspace&) const;
 template void SpectralCap::evaluate<double>(const double*, std::ptrdiff_t, double*, Workspace&) const;
 

@@ -45,6 +45,22 @@ public:
     template <class Real>
     void evaluate(const Real* ring, std::ptrdiff_t stride, Real* out, Workspace& workspace) const;
 
+    // === Low-pass filter (Section 11): modes |l| <= L of the 2-ring kept.
+    // The mode patches and the filtered 2-ring of one scalar component, for
+    // L >= 0 (keptModes(n, L) = min(L, n/2) modes above 0):
+    // - modePoints[64 b + r], b = 0 .. 2 keptModes, are the real mode-patch
+    //   points of modePhases(): patch k's point r is sum_b phase_b modePoints[64 b + r],
+    //   the cap of the filtered 2-ring (evaluate() on filteredRing);
+    // - filteredRing[c], c = 0 .. 6n: the 2-ring with its six sector columns'
+    //   modes |l| > L removed (a00 unchanged).
+    // Relative to a00 as evaluate(); O(n L) per call.
+    template <class Real>
+    void evaluateLowPass(const Real* ring, std::ptrdiff_t stride, int lowPassModes, Real* modePoints,
+                         Real* filteredRing, Workspace& workspace) const;
+    // The same as rows over the unfiltered 2-ring (6n+1 columns): row 64 b + r
+    // gives modePoints[64 b + r]; rows of b > 0 sum to 0 (vectors). O(n L).
+    Eigen::MatrixXd lowPassModeRows(int lowPassModes) const;
+
 private:
     int valence_ = 0;
     Variant variant_ = kDefaultVariant;
@@ -69,6 +85,16 @@ private:
     std::vector<std::complex<double>> data_, patches_;
     int phaseValence_ = 0;
 };
+
+// Modes above 0 that a low-pass filter of L >= 0 keeps at valence n: min(L, n/2).
+int keptModes(int valence, int lowPassModes);
+// The phases of patch `sector` for modePoints: phases[0] = 1, then for
+// l = 1 .. keptModes cos and sin of 2 pi sector l / n (2 keptModes + 1 values).
+template <class Real>
+void modePhases(int valence, int sector, int keptModes, Real* phases);
+// The filter's weight of 2-ring column (k', m) in the filtered column (k, m),
+// d = (k - k') mod n: (1/n) sum_{|l| <= L} cos(2 pi d l / n), over l = -n/2+1 .. n/2.
+std::vector<double> lowPassKernel(int valence, int lowPassModes);
 
 // The cached evaluator of a biseptic variant (capModes() and capStencil()
 // shared); std::invalid_argument for Proxy or a valence outside
