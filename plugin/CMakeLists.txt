@@ -57,6 +57,7 @@ osdg2_library(far
   src/far/vertex_stencils.cpp
   src/far/local_points.cpp
   src/far/cap_composition.cpp
+  src/far/low_pass.cpp
   src/far/base_cage_stencils.cpp
   src/far/table_memory.cpp
   src/far/stencil_table_factory.cpp
@@ -66,6 +67,7 @@ osdg2_library(far
   src/far/resource_limits.cpp
   src/far/output_file.cpp
   src/osd/edge_continuity.cpp
+  src/osd/low_pass.cpp
   src/osd/fairness.cpp
 )
 target_link_libraries(osdg2_far PUBLIC osdg2_stencil OpenSubdiv::osdCPU)

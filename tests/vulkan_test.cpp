@@ -168,6 +168,7 @@ int categoryOf(const far::PatchTable& table, int patch) {
         case far::PatchKind::Regular: return p.param.GetBoundary() ? kRegularBoundary : kRegular;
         case far::PatchKind::Biseptic: return kBiseptic;
         case far::PatchKind::Gregory: return kGregory;
+        case far::PatchKind::BisepticModes: break;  // low-pass tables: VkEvaluator refuses them
     }
     return kRegular;
 }

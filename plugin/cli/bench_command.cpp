@@ -6,6 +6,7 @@
 // CPU grid tessellation against the per-point path), in one process on the
 // same input, and prints the ratios.
 #include "command.h"
+#include "surface.h"
 
 #include "osdg2/far/mesh.h"
 #include "osdg2/far/patch_table.h"
@@ -212,6 +213,7 @@ struct PatchBenchOptions {
     std::string meshPath;
     bool embedded = false;
     int levels = 5, isolation = 2, numPoints = 1000000, repeats = 3, threads = 2, tessellationLevel = 8;
+    int lowPassModes = -1;
 };
 
 PatchBenchOptions parsePatchBenchOptions(const std::vector<std::string>& args) {
@@ -236,6 +238,10 @@ PatchBenchOptions parsePatchBenchOptions(const std::vector<std::string>& args) {
         } else if (args[i] == "--threads") {
             o.threads = parseInteger("--threads", optionValue(args, i));
             if (o.threads < 1 || o.threads > 256) throw UsageError("--threads must lie in 1..256");
+        } else if (args[i] == "--low-pass") {
+            o.lowPassModes = parseInteger("--low-pass", optionValue(args, i));
+            if (o.lowPassModes < 0 || o.lowPassModes > stencil::kMaxValence / 2)
+                throw UsageError("--low-pass must lie in 0.." + std::to_string(stencil::kMaxValence / 2));
         } else if (args[i] == "--tessellation-level") {
             o.tessellationLevel = parseInteger("--tessellation-level", optionValue(args, i));
             if (o.tessellationLevel < 2 || o.tessellationLevel > 64)
@@ -245,6 +251,10 @@ PatchBenchOptions parsePatchBenchOptions(const std::vector<std::string>& args) {
         }
     }
     if (o.embedded && !o.meshPath.empty()) throw UsageError("--mesh and --default exclude each other");
+    if (o.lowPassModes >= 0 && o.isolation < far::PatchTableOptions::kMinLowPassLevel)
+        throw UsageError("--low-pass needs --isolation " + std::to_string(far::PatchTableOptions::kMinLowPassLevel) +
+                         " or more (the filtered 2-rings must be isolated), --isolation " +
+                         std::to_string(o.isolation) + " given");
     if (!o.embedded && o.meshPath.empty()) o.meshPath = std::string(OSDG2_SHAPES_DIR) + "/catmark_bishop.obj";
     return o;
 }
@@ -299,6 +309,7 @@ void benchConstruction(PatchBench& bench) {
     // Like Far::PatchTable, the evaluation tables only (no topology kept: the default).
     far::PatchTableOptions g2Options;
     g2Options.isolationLevel = isolation;
+    g2Options.lowPassModes = bench.options.lowPassModes;
     const auto build = bestOfAlternating(
         repeats, [&] { bench.osd = buildOpenSubdiv(baseRefiner, isolation); },
         [&] { bench.g2.reset(far::PatchTableFactory::Create(baseRefiner, g2Options)); });
@@ -314,10 +325,16 @@ void benchConstruction(PatchBench& bench) {
     }
     {
         // The level osdg2 picks by itself, and OpenSubdiv at that level.
-        int level = std::unique_ptr<far::PatchTable>(far::PatchTableFactory::Create(baseRefiner))->GetIsolationLevel();
+        far::PatchTableOptions automaticOptions;
+        automaticOptions.lowPassModes = bench.options.lowPassModes;
+        int level = std::unique_ptr<far::PatchTable>(far::PatchTableFactory::Create(baseRefiner, automaticOptions))
+                        ->GetIsolationLevel();
         const auto automatic = bestOfAlternating(
             repeats, [&] { buildOpenSubdiv(baseRefiner, level); },
-            [&] { level = std::unique_ptr<far::PatchTable>(far::PatchTableFactory::Create(baseRefiner))->GetIsolationLevel(); });
+            [&] {
+                level = std::unique_ptr<far::PatchTable>(far::PatchTableFactory::Create(baseRefiner, automaticOptions))
+                            ->GetIsolationLevel();
+            });
         bench.rows.push_back({"construction, osdg2 automatic (level " + std::to_string(level) + ")", "s",
                               automatic.first, automatic.second, false});
     }
@@ -351,9 +368,11 @@ void benchConstruction(PatchBench& bench) {
         separator = "; ";
     }
     std::printf("%s\n", fallbacks.empty() ? "" : ")");
-    std::printf("patches: %d (regular %d, biseptic %d, gregory %d); OpenSubdiv: %d\n", g2.GetNumPatchesTotal(),
-                byKind[far::PatchKind::Regular], byKind[far::PatchKind::Biseptic], byKind[far::PatchKind::Gregory],
+    std::printf("patches: %d (regular %d, biseptic %d, gregory %d, biseptic-modes %d); OpenSubdiv: %d\n",
+                g2.GetNumPatchesTotal(), byKind[far::PatchKind::Regular], byKind[far::PatchKind::Biseptic],
+                byKind[far::PatchKind::Gregory], byKind[far::PatchKind::BisepticModes],
                 bench.osd.patchTable->GetNumPatchesTotal());
+    if (bench.options.lowPassModes >= 0) std::printf("%s", lowPassReport(baseRefiner, bench.cage.positions, g2Options).c_str());
 }
 
 // === (c) Stencil update: new cage positions -> every control point
@@ -471,6 +490,8 @@ double fmasPerPoint(far::PatchKind kind) {
         case far::PatchKind::Regular: return 150;
         case far::PatchKind::Biseptic: return 460;
         case far::PatchKind::Gregory: return 280;
+        // 64 (2K+1) weights times 3 outputs and coordinates, over the biseptic basis (K = 2).
+        case far::PatchKind::BisepticModes: return 460 + 320 * 9;
     }
     return 0;
 }

@@ -239,6 +239,7 @@ int kindCode(far::PatchKind kind) {
         case far::PatchKind::Regular: return 0;
         case far::PatchKind::Biseptic: return 1;
         case far::PatchKind::Gregory: return 2;
+        case far::PatchKind::BisepticModes: break;  // buildExportTable refuses low-pass tables
     }
     return -1;
 }
@@ -307,6 +308,8 @@ int runExport(const std::vector<std::string>& args) {
             stencilPath = optionValue(args, i);
         else if (args[i] == "--precision")
             precision = optionValue(args, i);
+        else if (args[i] == "--low-pass")
+            throw UsageError("--low-pass: the export format has no mode patches (use info, eval or tessellate)");
         else if (!parseSurfaceOption(args, i, options))
             throw UsageError("unknown argument '" + args[i] + "'");
     }

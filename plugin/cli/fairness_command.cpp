@@ -23,6 +23,8 @@ int runFairness(const std::vector<std::string>& args) {
         } else if (args[i] == "--reference-level") {
             referenceLevel = parseInteger("--reference-level", optionValue(args, i));
             if (referenceLevel < 2 || referenceLevel > 10) throw UsageError("--reference-level must lie in 2..10");
+        } else if (args[i] == "--low-pass") {
+            throw UsageError("--low-pass: fairness measures spatial biseptic caps only (use info)");
         } else if (!parseSurfaceOption(args, i, options)) {
             throw UsageError("unknown argument '" + args[i] + "'");
         }

@@ -32,12 +32,14 @@ std::string formatGap(double value) {
 void writeContinuity(std::ostream& out, const Surface& surface, const SurfaceOptions& options) {
     SurfaceOptions gregoryOptions = options;
     gregoryOptions.table.g2EndCaps = false;
+    gregoryOptions.table.lowPassModes = -1;
     gregoryOptions.table.isolationLevel = surface.table->GetIsolationLevel();
     gregoryOptions.table.secondaryLevel = surface.table->GetSecondaryLevel();
     const auto refiner = far::createTopologyRefiner(surface.mesh);
     const std::unique_ptr<far::PatchTable> gregory(far::PatchTableFactory::Create(*refiner, gregoryOptions.table));
-    const osd::EdgeGap g2 =
-        osd::measureEdgeContinuity(*surface.table, surface.mesh.positions, far::PatchKind::Biseptic);
+    const far::PatchKind capKind =
+        surface.table->GetLowPassModes() >= 0 ? far::PatchKind::BisepticModes : far::PatchKind::Biseptic;
+    const osd::EdgeGap g2 = osd::measureEdgeContinuity(*surface.table, surface.mesh.positions, capKind);
     const osd::EdgeGap gregoryGap =
         osd::measureEdgeContinuity(*gregory, surface.mesh.positions, far::PatchKind::Gregory);
     char line[160];
@@ -155,13 +157,17 @@ int runInfo(const std::vector<std::string>& args) {
         for (const auto& [reason, count] : fallbacks) out << "  " << reason << ": " << count << "\n";
         out << "patches: " << table.GetNumPatchesTotal();
         separator = " (";
-        for (far::PatchKind kind : {far::PatchKind::Regular, far::PatchKind::Biseptic, far::PatchKind::Gregory}) {
+        for (far::PatchKind kind : {far::PatchKind::Regular, far::PatchKind::Biseptic, far::PatchKind::Gregory,
+                                    far::PatchKind::BisepticModes}) {
+            if (kind == far::PatchKind::BisepticModes && byKind[kind] == 0) continue;
             out << separator << far::patchKindName(kind) << " " << byKind[kind];
             separator = ", ";
         }
         out << ")\n"
             << "control points: " << table.GetNumControlPoints() << "\n";
         writeCost(out, surface);
+        if (options.table.lowPassModes >= 0)
+            out << lowPassReport(*surface.refiner, mesh.positions, options.table);
         if (continuity) writeContinuity(out, surface, options);
     });
     return 0;

@@ -3,6 +3,8 @@
 #include "command.h"
 
 #include "osdg2/far/resource_limits.h"
+#include "osdg2/osd/edge_continuity.h"
+#include "osdg2/osd/low_pass.h"
 
 #include <chrono>
 #include <cstdio>
@@ -30,6 +32,14 @@ bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index
         options.table.isolationLevel = level;
         return true;
     }
+    if (arg == "--low-pass") {
+        const int modes = parseInteger("--low-pass", optionValue(args, index));
+        if (modes < 0 || modes > stencil::kMaxValence / 2)
+            throw UsageError("--low-pass " + std::to_string(modes) + " is outside 0.." +
+                             std::to_string(stencil::kMaxValence / 2));
+        options.table.lowPassModes = modes;
+        return true;
+    }
     if (arg == "--default") {
         if (!options.meshPath.empty()) throw UsageError("--default: a mesh file was given too (one mesh only)");
         options.defaultMesh = true;
@@ -44,6 +54,12 @@ bool parseSurfaceOption(const std::vector<std::string>& args, std::size_t& index
 
 Surface loadSurface(const SurfaceOptions& options) {
     if (options.meshPath.empty() && !options.defaultMesh) throw UsageError("MESH.obj (or --default) is required");
+    const int minimumLevel = far::PatchTableOptions::kMinLowPassLevel;
+    if (options.table.lowPassModes >= 0 && options.table.isolationLevel > 0 &&
+        options.table.isolationLevel < minimumLevel)
+        throw UsageError("--low-pass needs an isolation level of " + std::to_string(minimumLevel) +
+                         " or more (the filtered 2-rings must be isolated), " +
+                         std::to_string(options.table.isolationLevel) + " given");
     Surface surface;
     surface.mesh = options.defaultMesh ? far::defaultMesh() : far::readObj(options.meshPath);
     surface.refiner = far::createTopologyRefiner(surface.mesh);
@@ -56,6 +72,38 @@ Surface loadSurface(const SurfaceOptions& options) {
     surface.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!surface.table) throw std::runtime_error(surface.mesh.name + ": could not build a patch table");
     return surface;
+}
+
+std::string lowPassReport(const OpenSubdiv::Far::TopologyRefiner& base, const std::vector<Eigen::Vector3d>& positions,
+                          const far::PatchTableOptions& options) {
+    far::PatchTableOptions filteredOptions = options;
+    filteredOptions.keepTopology = true;  // the G2 test walks the refined faces
+    const auto filtered = far::PatchTableFactory::Create(base, filteredOptions);
+    far::PatchTableOptions unfilteredOptions = options;
+    unfilteredOptions.lowPassModes = -1;
+    unfilteredOptions.isolationLevel = filtered->GetIsolationLevel();
+    unfilteredOptions.secondaryLevel = filtered->GetSecondaryLevel();
+    const auto unfiltered = far::PatchTableFactory::Create(base, unfilteredOptions);
+    const far::CapStorage low = far::measureCapStorage(*filtered), full = far::measureCapStorage(*unfiltered);
+    const osd::EdgeGap g2 = osd::measureEdgeContinuity(*filtered, positions, far::PatchKind::BisepticModes);
+    const osd::LowPassDisplacement moved = osd::measureLowPassDisplacement(*filtered, *unfiltered, positions);
+    const double perCap = low.caps > 0 ? static_cast<double>(low.bytes()) / low.caps : 0.0;
+    const double perCapFull = full.caps > 0 ? static_cast<double>(full.bytes()) / full.caps : 0.0;
+    char text[1600];
+    std::snprintf(
+        text, sizeof text,
+        "low-pass filter: modes |l| <= %d kept, caps at level %d\n"
+        "  cap storage: %d caps, %zu mode-patch points (3 doubles) + index blocks = %zu bytes (%.0f per cap); "
+        "unfiltered: %zu points, %zu bytes (%.0f per cap)\n"
+        "  filtered 2-ring points: %zu (6n per cap, beside the 2-rings' own points)\n"
+        "  G2 across the mode patches' edges: curvature gap %.3e, position %.3e, normal %.3e rad (%d edges)\n"
+        "  displacement from the unfiltered surface: %.3e of the bbox diagonal (largest over %d samples of the %d "
+        "patches that take filtered points)\n"
+        "  gap where those patches meet unfiltered ones: %.3e of the bbox diagonal (%d edge samples)\n",
+        filtered->GetLowPassModes(), filtered->GetSecondaryLevel(), low.caps, low.capPoints, low.bytes(), perCap,
+        full.capPoints, full.bytes(), perCapFull, low.filteredRingPoints, g2.curvature, g2.position, g2.normalAngle,
+        g2.edges, moved.largest, moved.samples, moved.patches, moved.boundary, moved.boundarySamples);
+    return text;
 }
 
 std::string formatNumber(double value) {

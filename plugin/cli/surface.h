@@ -18,7 +18,7 @@ struct SurfaceOptions {
 };
 
 // Consumes args[index] (and its value) when it is --variant V, --level N,
-// --default, or the mesh path (the first argument not starting with "--").
+// --low-pass L, --default, or the mesh path (the first argument not starting with "--").
 // Returns false for anything else. Throws UsageError for bad values (the proxy
 // variant included: the patch table takes biseptic caps only), a second mesh
 // path, or a mesh path together with --default.
@@ -32,9 +32,18 @@ struct Surface {
 };
 
 // Reads the OBJ (or takes the embedded default mesh) and builds the patch
-// table. Throws UsageError when no mesh was given, far::InputError (exit 1) for a bad file, std::runtime_error when
+// table. Throws UsageError when no mesh was given or --low-pass comes with a
+// --level below PatchTableOptions::kMinLowPassLevel, far::InputError (exit 1) for a bad file, std::runtime_error when
 // OpenSubdiv cannot build the table.
 Surface loadSurface(const SurfaceOptions& options);
+
+// The low-pass filter's cost and effect (options.lowPassModes >= 0): the
+// caps' storage beside the unfiltered table's at the same levels, the G2 test
+// across the mode patches' edges (osd::measureEdgeContinuity), and the
+// surface's displacement from the unfiltered one (osd::measureLowPassDisplacement).
+// Builds both tables (the filtered one with its topology); lines of text.
+std::string lowPassReport(const OpenSubdiv::Far::TopologyRefiner& base, const std::vector<Eigen::Vector3d>& positions,
+                          const far::PatchTableOptions& options);
 
 // "%.17g": round-trips a double exactly.
 std::string formatNumber(double value);

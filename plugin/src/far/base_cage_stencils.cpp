@@ -15,6 +15,7 @@ int SpectralCaps::CapOfPoint(int i) const {
 // (CapStencil::sectorWeight): the dense form of what SpectralCap sums.
 void SpectralCaps::AppendRow(int i, std::vector<int>& rowIndices, std::vector<double>& rowWeights) const {
     const int cap = CapOfPoint(i);
+    if (lowPassModes >= 0) return appendLowPassRow(cap, i - pointOffsets[cap], rowIndices, rowWeights);
     const stencil::CapStencil& dense = tables[tableOf[cap]]->dense();
     const int n = dense.valence, k = sources[i] / 64, r = sources[i] % 64;
     const int* ring = ringPoints.data() + ringOffsets[cap];
@@ -24,6 +25,28 @@ void SpectralCaps::AppendRow(int i, std::vector<int>& rowIndices, std::vector<do
         const int label = column == 0 ? 0 : 1 + 6 * (((column - 1) / 6 + k) % n) + (column - 1) % 6;
         rowIndices.push_back(ring[label]);
         rowWeights.push_back(w);
+    }
+}
+
+// A low-pass cap's point: a mode point's row (SpectralCap::lowPassModeRow)
+// or a filtered column's (lowPassKernel: column (k, m) = sum_k' f(k - k') (k', m)).
+void SpectralCaps::appendLowPassRow(int cap, int local, std::vector<int>& rowIndices,
+                                    std::vector<double>& rowWeights) const {
+    const stencil::SpectralCap& table = *tables[tableOf[cap]];
+    const int n = table.valence(), modePoints = 64 * (2 * stencil::keptModes(n, lowPassModes) + 1);
+    const int* ring = ringPoints.data() + ringOffsets[cap];
+    std::vector<double> weights(6 * static_cast<std::size_t>(n) + 1, 0.0);
+    if (local < modePoints) {
+        table.lowPassModeRow(lowPassModes, local, weights.data());
+    } else {
+        const int k = (local - modePoints) / 6, m = (local - modePoints) % 6;
+        const std::vector<double> kernel = stencil::lowPassKernel(n, lowPassModes);
+        for (int j = 0; j < n; ++j) weights[1 + 6 * j + m] = kernel[(k - j + n) % n];
+    }
+    for (std::size_t column = 0; column < weights.size(); ++column) {
+        if (weights[column] == 0.0) continue;
+        rowIndices.push_back(ring[column]);
+        rowWeights.push_back(weights[column]);
     }
 }
 

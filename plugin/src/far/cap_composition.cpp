@@ -62,6 +62,7 @@ void PatchTableBuilder::composeCap(const Cover& cover) {
         for (int p = 0; p < 8; ++p) stencilOf[64 * side.sector + p * side.step] = shared->second[p];
     }
     StencilTable& stencils = out_.stencils_;
+    if (!cover.fanCap && options_.lowPassModes >= 0) return composeModeCap(cover, controlPointOf);
     if (!cover.fanCap) beginSpectralCap(cover, controlPointOf);
     for (int k = 0; k < n; ++k) {
         if (shareEdges && k > 0)

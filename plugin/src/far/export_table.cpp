@@ -71,6 +71,8 @@ int levelOf(double size) {
 }  // namespace
 
 ExportTable buildExportTable(const PatchTable& table) {
+    if (table.GetLowPassModes() >= 0)
+        throw std::invalid_argument("export: a low-pass table's mode patches have no form in the export format");
     ExportTable out;
     // One stage over the base cage, the export format's form.
     const StencilTable source = baseCageStencils(table.GetControlPointStencilTable());

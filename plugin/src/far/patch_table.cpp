@@ -19,6 +19,7 @@ const char* patchKindName(PatchKind kind) {
         case PatchKind::Regular: return "regular";
         case PatchKind::Biseptic: return "biseptic";
         case PatchKind::Gregory: return "gregory";
+        case PatchKind::BisepticModes: return "biseptic-modes";
     }
     return "?";
 }
@@ -27,7 +28,7 @@ template <class REAL>
 void PatchTable::EvaluateBasis(int patch, REAL u, REAL v, REAL wP[], REAL wDu[], REAL wDv[], REAL wDuu[],
                                REAL wDuv[], REAL wDvv[]) const {
     const Patch& p = patches_[patch];
-    if (p.kind != PatchKind::Biseptic) {
+    if (p.kind != PatchKind::Biseptic && p.kind != PatchKind::BisepticModes) {
         farTable_->EvaluateBasis(p.farHandle, u, v, wP, wDu, wDv, wDuu, wDuv, wDvv);
         return;
     }
@@ -49,7 +50,36 @@ void PatchTable::EvaluateBasis(int patch, REAL u, REAL v, REAL wP[], REAL wDu[],
             if (wDuv) wDuv[k] = static_cast<REAL>(scale * scale * bu.first[i] * bv.first[j]);
             if (wDvv) wDvv[k] = static_cast<REAL>(scale * scale * bu.value[i] * bv.second[j]);
         }
+    if (p.kind == PatchKind::Biseptic) return;
+    // Mode patches: block b's weights are the Bernstein weights times phase b
+    // (P_k = sum_b phase_b C_b), written from the last block down so that
+    // block 0 is overwritten last.
+    const ModePatch& mode = GetModePatch(patch);
+    REAL phases[2 * (stencil::kMaxValence / 2) + 1];
+    stencil::modePhases(mode.valence, mode.sector, mode.keptModes, phases);
+    for (REAL* w : {wP, wDu, wDv, wDuu, wDuv, wDvv}) {
+        if (!w) continue;
+        for (int b = 2 * mode.keptModes; b >= 0; --b)
+            for (int k = 0; k < 64; ++k) w[64 * b + k] = phases[b] * w[k];
+    }
 }
+
+const PatchTable::ModePatch& PatchTable::GetModePatch(int patch) const {
+    const auto found = std::lower_bound(modePatches_.begin(), modePatches_.end(), patch,
+                                        [](const ModePatch& m, int p) { return m.patch < p; });
+    if (found == modePatches_.end() || found->patch != patch)
+        throw std::invalid_argument("patch " + std::to_string(patch) + " is not a mode patch (biseptic-modes)");
+    return *found;
+}
+
+template <class REAL>
+void PatchTable::GetModePhases(int patch, REAL phases[]) const {
+    const ModePatch& mode = GetModePatch(patch);
+    stencil::modePhases(mode.valence, mode.sector, mode.keptModes, phases);
+}
+template void PatchTable::GetModePhases<float>(int, float[]) const;
+template void PatchTable::GetModePhases<double>(int, double[]) const;
+template void PatchTable::GetModePhases<long double>(int, long double[]) const;
 
 template void PatchTable::EvaluateBasis<float>(int, float, float, float[], float[], float[], float[], float[],
                                                float[]) const;
@@ -160,6 +190,17 @@ PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Optio
         options.secondaryLevel < 0 || options.secondaryLevel > Options::kMaxIsolationLevel)
         throw std::invalid_argument("isolation levels lie in 0 (automatic).." +
                                     std::to_string(Options::kMaxIsolationLevel));
+    // Section 11: filter on 2-rings that refinement has isolated (the
+    // paper's three steps), so that no two caps' 2-rings share a point.
+    const int minimumLevel = options.lowPassModes >= 0 ? Options::kMinLowPassLevel : 0;
+    const int explicitLevel = options.isolationLevel > 0
+                                  ? (options.secondaryLevel > 0 ? std::min(options.secondaryLevel, options.isolationLevel)
+                                                                : options.isolationLevel)
+                                  : options.secondaryLevel;
+    if (explicitLevel > 0 && explicitLevel < minimumLevel)
+        throw std::invalid_argument("lowPassModes needs the extraordinary vertices isolated to level " +
+                                    std::to_string(minimumLevel) + " at least (secondary level " +
+                                    std::to_string(explicitLevel) + " given)");
     // Every attempt is checked against the limits before it refines anything.
     auto build = [&](int isolation, int secondary, bool asRefined, const std::string& note) {
         requireTableResources(tableFootprint(refiner, isolation, secondary));
@@ -176,6 +217,10 @@ PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Optio
             isolation = refiner.GetAdaptiveOptions().isolationLevel;
             secondary = std::min<int>(refiner.GetAdaptiveOptions().secondaryLevel, isolation);
         }
+        if (secondary < minimumLevel)
+            throw std::invalid_argument("lowPassModes needs the extraordinary vertices isolated to level " +
+                                        std::to_string(minimumLevel) + " at least (the refiner's secondary level " +
+                                        std::to_string(secondary) + ")");
         const std::string mismatch = refinementMismatch(refiner, isolation, secondary);
         const std::string note =
             mismatch.empty() || !adaptive ? mismatch
@@ -189,8 +234,15 @@ PatchTable* PatchTableFactory::Create(const Far::TopologyRefiner& refiner, Optio
     if (options.secondaryLevel > 0)
         return build(depthsFor(options.secondaryLevel), options.secondaryLevel, false, note).table.release();
     Attempt best;
-    for (int secondary = 2; secondary <= Options::kMaxAutomaticLevel; ++secondary) {
-        best = build(depthsFor(secondary), secondary, false, note);
+    for (int secondary = std::max(2, minimumLevel); secondary <= Options::kMaxAutomaticLevel; ++secondary) {
+        // The low-pass filter's 2-rings may need more levels to come apart
+        // (a non-quad face next to an extraordinary vertex: one more).
+        try {
+            best = build(depthsFor(secondary), secondary, false, note);
+        } catch (const LowPassRingsOverlap&) {
+            if (secondary == Options::kMaxAutomaticLevel) throw;
+            continue;
+        }
         if (best.depthFixable == 0 || !options.g2EndCaps) break;
     }
     return best.table.release();

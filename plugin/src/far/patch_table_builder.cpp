@@ -32,6 +32,7 @@ Attempt PatchTableBuilder::build(const Far::TopologyRefiner& source, int isolati
         if (cover.fanCap) builder.composeCap(cover);
     for (const Cover& cover : builder.covers_)
         if (!cover.fanCap) builder.composeCap(cover);
+    if (options.lowPassModes >= 0) builder.takeFilteredRings();
     PatchTable& out = builder.out_;
     out.stencils_.numLocalPoints = out.stencils_.GetNumStencils() - builder.refined_->GetNumVerticesTotal();
     makeRowsAffine(out.stencils_, out.stencils_.numCopies);

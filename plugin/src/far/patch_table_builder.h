@@ -13,6 +13,7 @@
 
 #include <array>
 #include <map>
+#include <stdexcept>
 #include <memory>
 #include <tuple>
 #include <string>
@@ -85,6 +86,12 @@ struct Cover {
     std::vector<int> capPatches;  // patch of sector k; -1 on a face tagged as a hole
 };
 
+// low_pass.cpp: two caps' 2-rings share a point at the caps' level, so the
+// low-pass filter cannot be applied to each alone (a deeper level separates them).
+struct LowPassRingsOverlap : std::invalid_argument {
+    using std::invalid_argument::invalid_argument;
+};
+
 // The result of one construction at a fixed isolation level.
 struct Attempt {
     std::unique_ptr<PatchTable> table;
@@ -120,6 +127,10 @@ private:
     // cap_composition.cpp
     void reserveCapRows();
     void composeCap(const Cover& cover);
+    // low_pass.cpp: an interior cap of a low-pass table (its mode patches and
+    // filtered 2-ring), then the regular patches moved onto the filtered points.
+    void composeModeCap(const Cover& cover, const std::vector<int>& controlPointOf);
+    void takeFilteredRings();
     void beginSpectralCap(const Cover& cover, const std::vector<int>& controlPointOf);
     void orientCapPatch(const Cover& cover, int sector, const std::vector<int>& stencilOf);
 
@@ -136,6 +147,8 @@ private:
     // (level, vertex, boundary neighbour) -> the 8 stencils of a fan's
     // boundary edge from the vertex outward, for the other fan of a crease.
     std::map<std::tuple<int, Far::Index, Far::Index>, std::array<int, 8>> creaseEdgePoints_;
+    // Low-pass tables: stage-1 control point -> its filtered point, or -1.
+    std::vector<int> filteredPointOf_;
 };
 
 }  // namespace osdg2::far

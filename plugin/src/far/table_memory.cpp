@@ -2,6 +2,7 @@
 #include "osdg2/far/patch_table.h"
 
 #include <algorithm>
+#include <set>
 
 namespace osdg2::far {
 
@@ -49,6 +50,28 @@ TableMemory measureMemory(const PatchTable& table) {
         memory.farTable += bytesOf(local->GetSizes()) + bytesOf(local->GetOffsets()) +
                            bytesOf(local->GetControlIndices()) + bytesOf(local->GetWeights());
     return memory;
+}
+
+CapStorage measureCapStorage(const PatchTable& table) {
+    const SpectralCaps& caps = table.GetControlPointStencilTable().caps;
+    CapStorage storage;
+    storage.caps = caps.GetNumCaps();
+    for (int cap = 0; cap < caps.GetNumCaps(); ++cap) {
+        const std::size_t points = caps.pointOffsets[cap + 1] - caps.pointOffsets[cap];
+        const std::size_t ring = caps.lowPassModes >= 0 ? caps.ringOffsets[cap + 1] - caps.ringOffsets[cap] - 1 : 0;
+        storage.capPoints += points - ring;
+        storage.filteredRingPoints += ring;
+    }
+    // The index blocks of the biseptic patches (fans' included) and of the
+    // mode patches, each block once (a low-pass cap's patches share theirs).
+    std::set<int> modeBlocks;
+    for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
+        const PatchTable::Patch& patch = table.GetPatch(p);
+        const bool counted = patch.kind == PatchKind::Biseptic ||
+                             (patch.kind == PatchKind::BisepticModes && modeBlocks.insert(patch.firstControlPoint).second);
+        if (counted) storage.patchIndexBytes += static_cast<std::size_t>(patch.numControlPoints) * sizeof(int);
+    }
+    return storage;
 }
 
 }  // namespace osdg2::far

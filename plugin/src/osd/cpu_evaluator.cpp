@@ -165,11 +165,39 @@ template void evaluateStencilRange<double>(const double*, int, double*, int, int
 // The interior caps [begin, end) from their 2-rings, written by the stages
 // before: per cap and component, the 2-ring gathered, SpectralCap's
 // transforms, and the cap's points picked from its n patches.
+// Low-pass caps (Section 11): per cap and component, the mode patches and the
+// filtered 2-ring, the cap's points in that order.
+template <class REAL>
+void evaluateLowPassCapRange(REAL* dst, int dstStride, int length, const far::SpectralCaps& caps, int begin,
+                             int end) {
+    stencil::SpectralCap::Workspace workspace;
+    std::vector<REAL> ring, modes, filtered;
+    for (int cap = begin; cap < end; ++cap) {
+        const stencil::SpectralCap& table = *caps.tables[caps.tableOf[cap]];
+        const int* ringPoints = caps.ringPoints.data() + caps.ringOffsets[cap];
+        const int columns = caps.ringOffsets[cap + 1] - caps.ringOffsets[cap];
+        const int modePoints = 64 * (2 * stencil::keptModes(table.valence(), caps.lowPassModes) + 1);
+        ring.resize(columns);
+        filtered.resize(columns);
+        modes.resize(modePoints);
+        REAL* out = dst + static_cast<std::size_t>(caps.firstPoint + caps.pointOffsets[cap]) * dstStride;
+        for (int c = 0; c < length; ++c) {
+            for (int column = 0; column < columns; ++column)
+                ring[column] = dst[static_cast<std::size_t>(ringPoints[column]) * dstStride + c];
+            table.evaluateLowPass(ring.data(), 1, caps.lowPassModes, modes.data(), filtered.data(), workspace);
+            for (int i = 0; i < modePoints; ++i) out[static_cast<std::size_t>(i) * dstStride + c] = modes[i];
+            for (int column = 1; column < columns; ++column)
+                out[static_cast<std::size_t>(modePoints + column - 1) * dstStride + c] = filtered[column];
+        }
+    }
+}
+
 template <class REAL>
 void evaluateSpectralCapRange(REAL* dst, int dstStride, int length, const far::SpectralCaps& caps, int begin,
                               int end) {
     stencil::SpectralCap::Workspace workspace;
     std::vector<REAL> ring, patches;
+    if (caps.lowPassModes >= 0) return evaluateLowPassCapRange(dst, dstStride, length, caps, begin, end);
     for (int cap = begin; cap < end; ++cap) {
         const stencil::SpectralCap& table = *caps.tables[caps.tableOf[cap]];
         const int* ringPoints = caps.ringPoints.data() + caps.ringOffsets[cap];
@@ -273,10 +301,13 @@ bool CpuEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& src
     // One weight buffer per call (not per point). Far's EvaluateBasis fills
     // first derivatives only when both are asked for, and second derivatives
     // only all three together, so request the whole group of any output.
-    REAL weights[6 * 64] = {};
+    // Mode patches (low-pass tables) take 64 (2K+1) weights per output.
+    const int maxPoints = table.GetMaxNumControlPoints();
+    std::vector<REAL> weights(6 * static_cast<std::size_t>(maxPoints));
     REAL* w[6];
     const bool first = du || dv, second = duu || duv || dvv;
-    for (int o = 0; o < 6; ++o) w[o] = (o == 0 ? dst != nullptr : o < 3 ? first : second) ? weights + 64 * o : nullptr;
+    for (int o = 0; o < 6; ++o)
+        w[o] = (o == 0 ? dst != nullptr : o < 3 ? first : second) ? weights.data() + maxPoints * o : nullptr;
     int active[6], numActive = 0;
     for (int o = 0; o < 6; ++o)
         if (outputs[o]) active[numActive++] = o;
@@ -449,16 +480,40 @@ LimitSample evaluatePatch(const far::PatchTable& table, int patch, const Eigen::
                           double v) {
     // Osd::PatchCoord holds float parameters; this path keeps (u, v) in double.
     const far::PatchTable::Patch& p = table.GetPatch(patch);
-    double w[6 * 64];
-    table.EvaluateBasis<double>(patch, u, v, &w[0], &w[64], &w[128], &w[192], &w[256], &w[320]);
+    double fixed[6 * 64];
+    std::vector<double> large;
+    if (p.numControlPoints > 64) large.resize(6 * static_cast<std::size_t>(p.numControlPoints));
+    double* w = p.numControlPoints > 64 ? large.data() : fixed;
+    const int m = std::max(64, p.numControlPoints);
+    table.EvaluateBasis<double>(patch, u, v, &w[0], &w[m], &w[2 * m], &w[3 * m], &w[4 * m], &w[5 * m]);
     LimitSample sample;
     Eigen::Vector3d* outputs[6] = {&sample.position, &sample.du, &sample.dv, &sample.duu, &sample.duv, &sample.dvv};
     for (int o = 0; o < 6; ++o) {
         outputs[o]->setZero();
-        for (int k = 0; k < p.numControlPoints; ++k) *outputs[o] += w[64 * o + k] * patchPoints[k];
+        for (int k = 0; k < p.numControlPoints; ++k) *outputs[o] += w[m * o + k] * patchPoints[k];
     }
     return sample;
 }
+
+template <class Real>
+void instantiatePatch(const far::PatchTable& table, int patch, const Eigen::Matrix<Real, 3, 1>* points,
+                      Eigen::Matrix<Real, 3, 1>* spatial) {
+    const far::PatchTable::Patch& p = table.GetPatch(patch);
+    if (p.kind != far::PatchKind::BisepticModes) {
+        std::copy(points, points + std::min(64, p.numControlPoints), spatial);
+        return;
+    }
+    const int blocks = p.numControlPoints / 64;
+    Real phases[2 * (stencil::kMaxValence / 2) + 1];
+    table.GetModePhases<Real>(patch, phases);
+    for (int r = 0; r < 64; ++r) {
+        spatial[r] = points[r];
+        for (int b = 1; b < blocks; ++b) spatial[r] += phases[b] * points[64 * b + r];
+    }
+}
+template void instantiatePatch<double>(const far::PatchTable&, int, const Eigen::Vector3d*, Eigen::Vector3d*);
+template void instantiatePatch<long double>(const far::PatchTable&, int, const Eigen::Matrix<long double, 3, 1>*,
+                                            Eigen::Matrix<long double, 3, 1>*);
 
 LimitSample evaluate(const far::PatchTable& table, const std::vector<Eigen::Vector3d>& points, int patch, double u,
                      double v) {

@@ -31,6 +31,10 @@ bool evaluateInLongDouble(const far::PatchTable& table, int patch, const std::ve
     if (p.kind == far::PatchKind::Biseptic) {
         degree = 7;
         net = points;
+    } else if (p.kind == far::PatchKind::BisepticModes) {
+        degree = 7;
+        net.resize(64);
+        instantiatePatch<long double>(table, patch, points.data(), net.data());
     } else if (p.kind == far::PatchKind::Regular && p.param.GetBoundary() == 0) {
         // Far's regular patch: point 4 * row + column, the column along u.
         degree = 3;

@@ -321,7 +321,8 @@ bool evaluateBatches(const PatchEvaluation<REAL>& e, int begin, int end) {
                     numBiseptic = 0;
                 }
                 break;
-            case far::PatchKind::Gregory: {
+            case far::PatchKind::Gregory:
+            case far::PatchKind::BisepticModes: {
                 REAL* outputs[6];
                 for (int o = 0; o < 6; ++o)
                     outputs[o] = e.outputs[o] ? e.outputs[o] + static_cast<std::size_t>(i) * e.strides[o] : nullptr;

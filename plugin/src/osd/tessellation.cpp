@@ -332,15 +332,19 @@ Eigen::Vector3d evaluatePatchSamples(const GridEvaluator& grid, int patch, Sampl
     const far::PatchTable& table = grid.table;
     const far::PatchTable::Patch& p = table.GetPatch(patch);
     const Eigen::Vector3d anchor = patchAnchor(table, patch, grid.basePositions);
-    Eigen::Vector3d relative[64];
+    // A mode patch (low-pass table): its mode points, and the 64 Bezier points they instantiate for the grid.
+    Eigen::Vector3d fixed[64], spatial[64];
+    std::vector<Eigen::Vector3d> modes(p.kind == far::PatchKind::BisepticModes ? p.numControlPoints : 0);
+    Eigen::Vector3d* relative = modes.empty() ? fixed : modes.data();
     patchPointsRelativeTo<double>(table, patch, grid.basePositions, anchor, relative);
+    if (!modes.empty()) instantiatePatch<double>(table, patch, relative, spatial);
     const std::uint32_t first = grid.pattern.patchVertices[patch];
     const std::uint32_t count = grid.pattern.patchVertices[patch + 1] - first;
     const std::uint32_t n = static_cast<std::uint32_t>(grid.pattern.samples);
     std::uint32_t alone = 0;  // the pattern vertices from here on are evaluated on their own
     if (p.kind != far::PatchKind::Gregory) {
         double points[3 * 64];
-        canonicalPoints(p, relative, points);
+        canonicalPoints(p, modes.empty() ? relative : spatial, points);
         evaluateGrid(p.kind == far::PatchKind::Regular ? grid.bspline : grid.bernstein, points, grid.second,
                      static_cast<double>(1 << p.param.GetDepth()), &scratch.data()->row, block);
         alone = n * n;

@@ -238,32 +238,36 @@ template void SpectralCap::evaluateLowPass<float>(const float*, std::ptrdiff_t, 
 template void SpectralCap::evaluateLowPass<double>(const double*, std::ptrdiff_t, int, double*, double*,
                                                    Workspace&) const;
 
-Eigen::MatrixXd SpectralCap::lowPassModeRows(int lowPassModes) const {
+void SpectralCap::lowPassModeRow(int lowPassModes, int row, double* weights) const {
     const int n = valence_, kept = keptModes(n, lowPassModes);
+    if (row < 0 || row >= kPoints * (2 * kept + 1))
+        throw std::invalid_argument("lowPassModeRow: row " + std::to_string(row) + " of " +
+                                    std::to_string(kPoints * (2 * kept + 1)));
+    const int block = row / kPoints, r = row % kPoints, l = (block + 1) / 2;
+    const bool sine = block > 0 && block % 2 == 0;
     const long double pi = std::acos(-1.0L);
-    Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(kPoints * (2 * kept + 1), 6 * n + 1);
-    for (int l = 0; l <= kept; ++l) {
-        const double weight = pairWeight(n, l) / n;
-        for (int k = 0; k < n; ++k) {
-            // conj(E)^(k l)
-            const long double angle = -2.0L * pi * static_cast<long double>((static_cast<long>(k) * l) % n) / n;
-            const std::complex<double> phase(static_cast<double>(std::cos(angle)), static_cast<double>(std::sin(angle)));
-            for (int m = 0; m < kLabels; ++m)
-                for (int r = 0; r < kPoints; ++r) {
-                    const std::complex<double> c =
-                        modes_[(static_cast<std::size_t>(l) * kLabels + m) * kPoints + r] * phase * weight;
-                    const int column = 1 + kLabels * k + m;
-                    if (l == 0) {
-                        rows(r, column) = c.real();
-                    } else {
-                        rows(kPoints * (2 * l - 1) + r, column) = c.real();
-                        rows(kPoints * (2 * l) + r, column) = -c.imag();
-                    }
-                }
+    const double weight = pairWeight(n, l) / n;
+    double sum = 0.0;
+    weights[0] = 0.0;
+    for (int k = 0; k < n; ++k) {
+        // conj(E)^(k l)
+        const long double angle = -2.0L * pi * static_cast<long double>((static_cast<long>(k) * l) % n) / n;
+        const std::complex<double> phase(static_cast<double>(std::cos(angle)), static_cast<double>(std::sin(angle)));
+        for (int m = 0; m < kLabels; ++m) {
+            const std::complex<double> c = modes_[(static_cast<std::size_t>(l) * kLabels + m) * kPoints + r] * phase * weight;
+            const double w = sine ? -c.imag() : c.real();
+            weights[1 + kLabels * k + m] = w;
+            sum += w;
         }
     }
     // a00: the rest of mode 0's affine sum (the modes above sum to 0).
-    for (int r = 0; r < kPoints; ++r) rows(r, 0) = 1.0 - rows.row(r).sum();
+    if (block == 0) weights[0] = 1.0 - sum;
+}
+
+Eigen::MatrixXd SpectralCap::lowPassModeRows(int lowPassModes) const {
+    const int kept = keptModes(valence_, lowPassModes);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows(kPoints * (2 * kept + 1), 6 * valence_ + 1);
+    for (int row = 0; row < rows.rows(); ++row) lowPassModeRow(lowPassModes, row, rows.row(row).data());
     return rows;
 }
 

@@ -56,6 +56,7 @@ int kindCode(far::PatchKind kind) {
         case far::PatchKind::Regular: return 0;
         case far::PatchKind::Biseptic: return 1;
         case far::PatchKind::Gregory: return 2;
+        case far::PatchKind::BisepticModes: break;  // refused by the constructor
     }
     return 0;
 }
@@ -226,6 +227,11 @@ Evaluator::Evaluator(std::shared_ptr<Context> context, const far::PatchTable& ta
     : context_(std::move(context)), table_(&table) {
     if (precision == Precision::Double && !context_->supportsFloat64())
         throw Error("vulkan: " + context_->deviceName() + " has no shaderFloat64 (use float precision)");
+    // Mode patches (Section 11) are instantiated on the CPU only.
+    if (table.GetLowPassModes() >= 0)
+        throw std::invalid_argument("vk::Evaluator: a low-pass table (lowPassModes " +
+                                    std::to_string(table.GetLowPassModes()) +
+                                    ") has mode patches, which the shaders do not evaluate; use the CPU evaluators");
     precision_ = precision == Precision::Double ? Precision::Double : Precision::Float;
     const bool useDouble = precision_ == Precision::Double;
     accumulateDouble_ = !useDouble && context_->supportsFloat64();

@@ -60,6 +60,7 @@ struct ExportTable {
     std::vector<int> controlPoints;
     std::vector<ExportPatch> patches;
 };
+// Throws std::invalid_argument for a low-pass table (PatchTableOptions::lowPassModes).
 ExportTable buildExportTable(const PatchTable& table);
 
 // Where ptex face f comes from: base face baseFace, and for a non-quad face

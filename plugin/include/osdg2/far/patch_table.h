@@ -22,8 +22,12 @@ namespace osdg2::far {
 
 class FaceLocator;
 
-enum class PatchKind { Regular, Biseptic, Gregory };
-// "regular", "biseptic", "gregory".
+// BisepticModes: a biseptic cap patch of a low-pass table
+// (PatchTableOptions::lowPassModes), given by its cap's mode patches:
+// 64 (2K+1) control points, patch k = sum_b phase_b (points 64 b .. 64 b + 63)
+// with the phases of PatchTable::GetModePhases (stencil::modePhases).
+enum class PatchKind { Regular, Biseptic, Gregory, BisepticModes };
+// "regular", "biseptic", "gregory", "biseptic-modes".
 const char* patchKindName(PatchKind kind);
 
 // Stage 2's interior caps, evaluated per vertex in the frequency domain
@@ -35,19 +39,30 @@ const char* patchKindName(PatchKind kind);
 // point i is point sources[i] % 64 of the cap's patch sources[i] / 64.
 // Neighbouring patches share their common edge points (one number each),
 // so they meet bitwise.
+//
+// With lowPassModes = L >= 0 (the paper's low-pass filter, Section 11) a
+// cap's points are instead its K = stencil::keptModes(n, L) mode patches,
+// 64 (2K+1) points (SpectralCap::evaluateLowPass's modePoints), then its
+// filtered 2-ring, columns 1..6n (6n points), and sources is empty.
 struct SpectralCaps {
-    int firstPoint = 0;  // the control point of sources[0]
+    int firstPoint = 0;  // the control point of sources[0] (of cap 0's first point)
+    int lowPassModes = -1;
     std::vector<std::shared_ptr<const stencil::SpectralCap>> tables;  // one per valence in use
     std::vector<int> tableOf, ringOffsets, ringPoints, pointOffsets, sources;
 
     int GetNumCaps() const { return static_cast<int>(tableOf.size()); }
-    int GetNumPoints() const { return static_cast<int>(sources.size()); }
+    int GetNumPoints() const {
+        return lowPassModes < 0 ? static_cast<int>(sources.size()) : pointOffsets.empty() ? 0 : pointOffsets.back();
+    }
     // The cap of point i (0 <= i < GetNumPoints()).
     int CapOfPoint(int i) const;
     // Point i as a row over stage-1 control points (the dense weights of
     // its valence's CapStencil, rotated to its patch): appended to indices
     // and weights, zero weights left out.
     void AppendRow(int i, std::vector<int>& indices, std::vector<double>& weights) const;
+
+private:
+    void appendLowPassRow(int cap, int local, std::vector<int>& indices, std::vector<double>& weights) const;
 };
 
 // Every control point as a stencil, in Far::StencilTable's flat form:
@@ -177,6 +192,18 @@ struct PatchTableOptions {
     bool generateFVarTables = false;
     int numFVarChannels = -1;
     const int* fvarChannelIndices = nullptr;
+    // -1: off. L >= 0: the paper's low-pass filter (Section 11) at every
+    // interior cap: the modes |l| > L of its level's 2-ring are removed, both
+    // for the cap and for the regular patches that share the 2-ring (which
+    // then take the filtered points), and the cap is stored as its mode
+    // patches (PatchKind::BisepticModes): 64 (2L+1) points instead of 56n+1.
+    // Needs the caps' 2-rings isolated by kMinLowPassLevel refinement steps
+    // and disjoint (automatic levels start there and go deeper until they
+    // are; a non-quad face next to an extraordinary vertex needs one more):
+    // Create throws std::invalid_argument for a smaller explicit level or
+    // one at which two caps' 2-rings share a point.
+    int lowPassModes = -1;
+    static constexpr int kMinLowPassLevel = 3;
     static constexpr int kMaxAutomaticLevel = 5;
     static constexpr int kMaxIsolationLevel = 10;  // Far's limit
 };
@@ -239,6 +266,19 @@ public:
     // StencilTableFactory::AppendLocalPointStencilTable. Null when there are
     // none. Built on first use (not thread-safe with a concurrent first call).
     const StencilTable* GetLocalPointStencilTable() const;
+    // The most control points of one patch (64 (2K+1) for BisepticModes patches, else <= 64).
+    int GetMaxNumControlPoints() const { return maxControlPoints_; }
+    // -1, or the table's PatchTableOptions::lowPassModes.
+    int GetLowPassModes() const { return stencils_.caps.lowPassModes; }
+    // For a BisepticModes patch: its valence, sector and kept modes K, and
+    // the 2K+1 phases of its mode points (stencil::modePhases). Throws
+    // std::invalid_argument for another patch.
+    struct ModePatch {
+        int patch = -1, valence = 0, sector = 0, keptModes = 0;
+    };
+    const ModePatch& GetModePatch(int patch) const;
+    template <class REAL>
+    void GetModePhases(int patch, REAL phases[]) const;
 
     // The depths the table was built with (secondary <= isolation).
     int GetIsolationLevel() const { return isolationLevel_; }
@@ -318,6 +358,8 @@ private:
     int secondaryLevel_ = 0;
     int numPtexFaces_ = 0;
     std::string refinementNote_;
+    int maxControlPoints_ = 64;
+    std::vector<ModePatch> modePatches_;  // sorted by patch
     stencil::Variant variant_ = stencil::kDefaultVariant;
 };
 
@@ -389,6 +431,19 @@ struct TableMemory {
     }
 };
 TableMemory measureMemory(const PatchTable& table);
+
+// What the interior caps store per vertex: the points stage 2 writes for
+// them (spatial: the 56n+1 distinct points of the n patches; low-pass: the
+// 64 (2K+1) mode-patch points, and apart the 6n filtered 2-ring points the
+// regular patches take) and the index blocks of the biseptic patches (fans'
+// included) and mode patches. Bytes of points at 3 doubles (a position).
+struct CapStorage {
+    int caps = 0;
+    std::size_t capPoints = 0, filteredRingPoints = 0;
+    std::size_t patchIndexBytes = 0;
+    std::size_t bytes() const { return capPoints * 3 * sizeof(double) + patchIndexBytes; }
+};
+CapStorage measureCapStorage(const PatchTable& table);
 
 // Far::PatchMap over a PatchTable: the patch containing ptex coordinates.
 class PatchMap {

@@ -254,6 +254,13 @@ template <class Real = double>
 std::vector<Eigen::Matrix<Real, 3, 1>> patchPointsRelativeTo(const far::PatchTable& table, int patch,
                                                              const std::vector<Eigen::Vector3d>& basePositions,
                                                              const Eigen::Vector3d& origin);
+// A BisepticModes patch's 64 Bezier points from its mode points (points[0 ..
+// numControlPoints), as patchPointsRelativeTo returns them): point r = sum_b
+// phase_b points[64 b + r] (far::PatchTable::GetModePhases), Loop 2004 Sec. 11.
+// Any other patch: its first 64 (or fewer) points copied.
+template <class Real>
+void instantiatePatch(const far::PatchTable& table, int patch, const Eigen::Matrix<Real, 3, 1>* points,
+                      Eigen::Matrix<Real, 3, 1>* spatial);
 // The same into points[0 .. numControlPoints) without allocating (Real = double).
 template <class Real>
 void patchPointsRelativeTo(const far::PatchTable& table, int patch, const std::vector<Eigen::Vector3d>& basePositions,

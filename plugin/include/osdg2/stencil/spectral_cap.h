@@ -60,6 +60,8 @@ public:
     // The same as rows over the unfiltered 2-ring (6n+1 columns): row 64 b + r
     // gives modePoints[64 b + r]; rows of b > 0 sum to 0 (vectors). O(n L).
     Eigen::MatrixXd lowPassModeRows(int lowPassModes) const;
+    // One of those rows into weights[0 .. 6n]; std::invalid_argument for a row out of range.
+    void lowPassModeRow(int lowPassModes, int row, double* weights) const;
 
 private:
     int valence_ = 0;

@@ -81,8 +81,9 @@ public:
     // (Tessellate builds its patterns from it). Throws vk::Error when the
     // device cannot hold a table (over its maxTexelBufferElements or
     // maxStorageBufferRange, out of memory), std::invalid_argument for an
-    // index out of range or a table whose identity rows are not its base
-    // vertices.
+    // index out of range, a table whose identity rows are not its base
+    // vertices, or a low-pass table (far::PatchTableOptions::lowPassModes:
+    // its mode patches are evaluated on the CPU only).
     Evaluator(std::shared_ptr<Context> context, const far::PatchTable& table,
               Precision precision = Precision::Automatic);
     ~Evaluator();
