@@ -84,7 +84,9 @@ std::string lowPassReport(const OpenSubdiv::Far::TopologyRefiner& base, const st
     unfilteredOptions.isolationLevel = filtered->GetIsolationLevel();
     unfilteredOptions.secondaryLevel = filtered->GetSecondaryLevel();
     const auto unfiltered = far::PatchTableFactory::Create(base, unfilteredOptions);
-    const far::CapStorage low = far::measureCapStorage(*filtered), full = far::measureCapStorage(*unfiltered);
+    const far::CapStorage lowByValence = far::measureCapStorage(*filtered);
+    const far::CapStorage fullByValence = far::measureCapStorage(*unfiltered);
+    const far::CapStorage::Part low = lowByValence.total(), full = fullByValence.total();
     const osd::EdgeGap g2 = osd::measureEdgeContinuity(*filtered, positions, far::PatchKind::BisepticModes);
     const osd::LowPassDisplacement moved = osd::measureLowPassDisplacement(*filtered, *unfiltered, positions);
     const double perCap = low.caps > 0 ? static_cast<double>(low.bytes()) / low.caps : 0.0;
@@ -103,7 +105,20 @@ std::string lowPassReport(const OpenSubdiv::Far::TopologyRefiner& base, const st
         filtered->GetLowPassModes(), filtered->GetSecondaryLevel(), low.caps, low.capPoints, low.bytes(), perCap,
         full.capPoints, full.bytes(), perCapFull, low.filteredRingPoints, g2.curvature, g2.position, g2.normalAngle,
         g2.edges, moved.largest, moved.samples, moved.patches, moved.boundary, moved.boundarySamples);
-    return text;
+    std::string report = text;
+    for (const auto& [valence, part] : lowByValence.byValence) {
+        const auto unfilteredPart = fullByValence.byValence.find(valence);
+        const double unfilteredBytes = unfilteredPart == fullByValence.byValence.end()
+                                           ? 0.0
+                                           : static_cast<double>(unfilteredPart->second.bytes()) / unfilteredPart->second.caps;
+        std::snprintf(text, sizeof text,
+                      "  cap storage per valence-%d cap: %.0f bytes (%zu mode-patch points, %zu index bytes); "
+                      "unfiltered %.0f bytes\n",
+                      valence, static_cast<double>(part.bytes()) / part.caps, part.capPoints / part.caps,
+                      part.patchIndexBytes / part.caps, unfilteredBytes);
+        report += text;
+    }
+    return report;
 }
 
 std::string formatNumber(double value) {

@@ -52,24 +52,39 @@ TableMemory measureMemory(const PatchTable& table) {
     return memory;
 }
 
+CapStorage::Part CapStorage::total() const {
+    Part sum;
+    for (const auto& [valence, part] : byValence) {
+        sum.caps += part.caps;
+        sum.capPoints += part.capPoints;
+        sum.filteredRingPoints += part.filteredRingPoints;
+        sum.patchIndexBytes += part.patchIndexBytes;
+    }
+    return sum;
+}
+
 CapStorage measureCapStorage(const PatchTable& table) {
     const SpectralCaps& caps = table.GetControlPointStencilTable().caps;
     CapStorage storage;
-    storage.caps = caps.GetNumCaps();
+    const auto valenceOf = [&](int cap) { return caps.tables[caps.tableOf[cap]]->valence(); };
     for (int cap = 0; cap < caps.GetNumCaps(); ++cap) {
+        CapStorage::Part& part = storage.byValence[valenceOf(cap)];
         const std::size_t points = caps.pointOffsets[cap + 1] - caps.pointOffsets[cap];
         const std::size_t ring = caps.lowPassModes >= 0 ? caps.ringOffsets[cap + 1] - caps.ringOffsets[cap] - 1 : 0;
-        storage.capPoints += points - ring;
-        storage.filteredRingPoints += ring;
+        ++part.caps;
+        part.capPoints += points - ring;
+        part.filteredRingPoints += ring;
     }
-    // The index blocks of the biseptic patches (fans' included) and of the
-    // mode patches, each block once (a low-pass cap's patches share theirs).
-    std::set<int> modeBlocks;
+    // The interior caps' patches (their first point is a cap point), each index block once.
+    std::set<int> blocks;
     for (int p = 0; p < table.GetNumPatchesTotal(); ++p) {
         const PatchTable::Patch& patch = table.GetPatch(p);
-        const bool counted = patch.kind == PatchKind::Biseptic ||
-                             (patch.kind == PatchKind::BisepticModes && modeBlocks.insert(patch.firstControlPoint).second);
-        if (counted) storage.patchIndexBytes += static_cast<std::size_t>(patch.numControlPoints) * sizeof(int);
+        if (patch.kind != PatchKind::Biseptic && patch.kind != PatchKind::BisepticModes) continue;
+        const int first = table.GetPatchControlPoints()[patch.firstControlPoint] - caps.firstPoint;
+        if (caps.GetNumCaps() == 0 || first < 0 || first >= caps.GetNumPoints()) continue;  // a fan's patch
+        if (!blocks.insert(patch.firstControlPoint).second) continue;
+        storage.byValence[valenceOf(caps.CapOfPoint(first))].patchIndexBytes +=
+            static_cast<std::size_t>(patch.numControlPoints) * sizeof(int);
     }
     return storage;
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <utility>
 #include <type_traits>
+#include <unordered_map>
 #include <vector>
 
 namespace osdg2::osd {
@@ -548,12 +549,19 @@ void patchPointsRelativeTo(const far::PatchTable& table, int patch, const std::v
     constexpr int kSlots = 512;
     int keys[kSlots], slots[kSlots];
     std::vector<PointLong> shared;
+    std::unordered_map<int, PointLong> large;
     bool anyLocal = false;
     const auto sharedPoint = [&](int index) -> PointLong {
         unsigned h = (static_cast<unsigned>(index) * 2654435761u) >> 23;  // 9 bits: kSlots
         while (keys[h] != -1 && keys[h] != index) h = (h + 1) & (kSlots - 1);
         if (keys[h] == index) return shared[slots[h]];
-        if (shared.size() >= kSlots / 2) return fromBase(index);  // a table this large: no cache
+        if (shared.size() >= kSlots / 2) {
+            // A large 2-ring (high valence; a low-pass cap's mode points
+            // read all of it): each point still summed once per patch.
+            const auto found = large.find(index);
+            if (found != large.end()) return found->second;
+            return large.emplace(index, fromBase(index)).first->second;
+        }
         keys[h] = index;
         slots[h] = static_cast<int>(shared.size());
         shared.push_back(fromBase(index));

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <cstddef>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -432,16 +433,19 @@ struct TableMemory {
 };
 TableMemory measureMemory(const PatchTable& table);
 
-// What the interior caps store per vertex: the points stage 2 writes for
+// What the interior caps store, by valence: the points stage 2 writes for
 // them (spatial: the 56n+1 distinct points of the n patches; low-pass: the
 // 64 (2K+1) mode-patch points, and apart the 6n filtered 2-ring points the
-// regular patches take) and the index blocks of the biseptic patches (fans'
-// included) and mode patches. Bytes of points at 3 doubles (a position).
+// regular patches take) and the index blocks of their patches (a low-pass
+// cap's patches share theirs). Bytes of points at 3 doubles (a position).
 struct CapStorage {
-    int caps = 0;
-    std::size_t capPoints = 0, filteredRingPoints = 0;
-    std::size_t patchIndexBytes = 0;
-    std::size_t bytes() const { return capPoints * 3 * sizeof(double) + patchIndexBytes; }
+    struct Part {
+        int caps = 0;
+        std::size_t capPoints = 0, filteredRingPoints = 0, patchIndexBytes = 0;
+        std::size_t bytes() const { return capPoints * 3 * sizeof(double) + patchIndexBytes; }
+    };
+    std::map<int, Part> byValence;
+    Part total() const;
 };
 CapStorage measureCapStorage(const PatchTable& table);
 
