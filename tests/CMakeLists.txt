@@ -208,3 +208,8 @@ add_test(NAME package.plugin COMMAND bash ${osdg2_package_test} plugin ${osdg2_p
          "libraries=${OpenSubdiv_CPU_LIBRARY};$<TARGET_LINKER_FILE:TBB::tbb>;${OpenMP_CXX_FLAGS};-l${CMAKE_DL_LIBS}")
 set_tests_properties(package.plugin PROPERTIES TIMEOUT 120)
 set_tests_properties(${osdg2_package_tests} PROPERTIES LABELS package SKIP_RETURN_CODE 77)
+
+# The low-pass option (issue 15): tables, measurements and the command line.
+osdg2_add_test(low_pass_test low_pass_test.cpp)
+target_link_libraries(low_pass_test PRIVATE osdg2_far)
+add_dependencies(low_pass_test osdg2)
