@@ -303,12 +303,15 @@ bool CpuEvaluator::EvalPatches(const REAL* src, const Osd::BufferDescriptor& src
     // first derivatives only when both are asked for, and second derivatives
     // only all three together, so request the whole group of any output.
     // Mode patches (low-pass tables) take 64 (2K+1) weights per output.
-    const int maxPoints = table.GetMaxNumControlPoints();
-    std::vector<REAL> weights(6 * static_cast<std::size_t>(maxPoints));
+    // (allocated only then: the SIMD evaluator calls this point by point for Gregory patches).
+    const int maxPoints = std::max(64, table.GetMaxNumControlPoints());
+    REAL fixed[6 * 64] = {};
+    std::vector<REAL> large(maxPoints > 64 ? 6 * static_cast<std::size_t>(maxPoints) : 0);
+    REAL* weights = maxPoints > 64 ? large.data() : fixed;
     REAL* w[6];
     const bool first = du || dv, second = duu || duv || dvv;
     for (int o = 0; o < 6; ++o)
-        w[o] = (o == 0 ? dst != nullptr : o < 3 ? first : second) ? weights.data() + maxPoints * o : nullptr;
+        w[o] = (o == 0 ? dst != nullptr : o < 3 ? first : second) ? weights + maxPoints * o : nullptr;
     int active[6], numActive = 0;
     for (int o = 0; o < 6; ++o)
         if (outputs[o]) active[numActive++] = o;
