@@ -437,7 +437,9 @@ TEST(DropIn, EveryFaceVaryingModeIsOpenSubdivsOwn) {
             EXPECT_EQ(run.ours, run.theirs);
             EXPECT_NE(run.shifted, run.theirs);
             // The caps are still there on the face-varying isolation (fvar_bound1 has no extraordinary vertex).
-            if (std::string(name) != "catmark_fvar_bound1") EXPECT_GT(run.biseptic, 0);
+            if (std::string(name) != "catmark_fvar_bound1") {
+                EXPECT_GT(run.biseptic, 0);
+            }
             byMode.push_back(run.ours);
         }
         mesh.faceVaryingInterpolation = Mode::None;

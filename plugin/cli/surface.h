@@ -22,7 +22,7 @@ struct SurfaceOptions {
 };
 
 // Consumes args[index] (and its value) when it is --variant V, --level N,
-// --fvar-interpolation MODE, --default, or the mesh path (the first argument not starting with "--").
+// --fvar-interpolation MODE, --low-pass L, --default, or the mesh path (the first argument not starting with "--").
 // Returns false for anything else. Throws UsageError for bad values (the proxy
 // variant included: the patch table takes biseptic caps only), a second mesh
 // path, or a mesh path together with --default.
@@ -39,7 +39,9 @@ struct Surface {
 // table. With table.generateFVarTables, the face-varying patches follow the
 // channel's mode (Far's generateFVarLegacyLinearPatches = false, except for
 // mode all, whose patches are bilinear either way, so that positions do not
-// change with the UVs asked for). Throws UsageError when no mesh was given, far::InputError (exit 1) for a bad file, std::runtime_error when
+// change with the UVs asked for). Throws UsageError when no mesh was given or
+// --low-pass comes with a --level below PatchTableOptions::kMinLowPassLevel,
+// far::InputError (exit 1) for a bad file, std::runtime_error when
 // OpenSubdiv cannot build the table.
 Surface loadSurface(const SurfaceOptions& options);
 
@@ -54,6 +56,14 @@ std::vector<Eigen::Vector2d> faceVaryingValues(const Surface& surface);
 // The mode's name as the CLI takes it (OpenSubdiv's FVAR_LINEAR_* names):
 // none, corners-only, corners-plus1, corners-plus2, boundaries, all.
 const char* faceVaryingName(far::FaceVaryingInterpolation mode);
+
+// The low-pass filter's cost and effect (options.lowPassModes >= 0): the
+// caps' storage beside the unfiltered table's at the same levels, the G2 test
+// across the mode patches' edges (osd::measureEdgeContinuity), and the
+// surface's displacement from the unfiltered one (osd::measureLowPassDisplacement).
+// Builds both tables (the filtered one with its topology); lines of text.
+std::string lowPassReport(const OpenSubdiv::Far::TopologyRefiner& base, const std::vector<Eigen::Vector3d>& positions,
+                          const far::PatchTableOptions& options);
 
 // "%.17g": round-trips a double exactly.
 std::string formatNumber(double value);
