@@ -51,6 +51,12 @@ target_link_libraries(drop_in_test PRIVATE osdg2_far)
 find_package(OpenSubdiv REQUIRED)
 add_executable(osd_port_opensubdiv ${CMAKE_CURRENT_SOURCE_DIR}/../examples/osd_port/opensubdiv.cpp)
 target_link_libraries(osd_port_opensubdiv PRIVATE OpenSubdiv::osdCPU)
+# OpenSubdiv's Far::StencilTableFactory::Create (inline in its header) casts
+# the float table it builds down to Far::StencilTable, which UBSan's vptr
+# check reports; the program is OpenSubdiv's usual code and stays as it is.
+if(OSDG2_SANITIZE)
+  target_compile_options(osd_port_opensubdiv PRIVATE -fno-sanitize=vptr)
+endif()
 add_executable(osd_port_osdg2 ${CMAKE_CURRENT_SOURCE_DIR}/../examples/osd_port/osdg2.cpp)
 target_link_libraries(osd_port_osdg2 PRIVATE osdg2_far)
 target_compile_definitions(drop_in_test PRIVATE
