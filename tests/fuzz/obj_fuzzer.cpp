@@ -59,8 +59,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const std::vector<Eigen::Vector3d> points = osd::controlPoints(*table, mesh.positions);
         const far::PatchMap map(*table);
         for (int face = 0; face < table->GetNumPtexFaces() && face < 16; ++face) {
-            const int patch = map.FindPatch(face, 0.25, 0.75);
-            if (patch >= 0) (void)osd::curvatureOf(osd::evaluate(*table, points, patch, 0.25, 0.75));
+            if (const far::PatchMap::Handle* handle = map.FindPatch(face, 0.25, 0.75))
+                (void)osd::curvatureOf(osd::evaluate(*table, points, handle->patchIndex, 0.25, 0.75));
         }
     } catch (const far::InputError& error) {
         requireOneLine(error.what());

@@ -23,7 +23,7 @@ using namespace osdg2;
 
 struct Cube {
     far::Mesh mesh = far::readObj(OSDG2_FUZZ_CUBE);
-    std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh)));
+    std::unique_ptr<far::PatchTable> table{far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh))};
     std::vector<Eigen::Vector3d> points = osd::controlPoints(*table, mesh.positions);
     far::PatchMap map{*table};
 };
@@ -45,9 +45,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         return 0;
     }
     for (const cli::EvalPoint& point : points) {
-        const int patch = cube.map.FindPatch(point.face, point.u, point.v);
-        if (patch < 0) std::abort();  // every (u, v) in [0,1] of a cube face lies on a patch
-        (void)osd::curvatureOf(osd::evaluate(*cube.table, cube.points, patch, point.u, point.v));
+        const far::PatchMap::Handle* handle = cube.map.FindPatch(point.face, point.u, point.v);
+        if (!handle) std::abort();  // every (u, v) in [0,1] of a cube face lies on a patch
+        (void)osd::curvatureOf(osd::evaluate(*cube.table, cube.points, handle->patchIndex, point.u, point.v));
     }
     return 0;
 }
