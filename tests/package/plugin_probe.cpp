@@ -13,7 +13,8 @@ extern "C" int osdg2_probe_limit_point(int face, double u, double v, double out[
     try {
         const far::Mesh mesh = far::defaultMesh();
         const std::unique_ptr<far::PatchTable> table(far::PatchTableFactory::Create(*far::createTopologyRefiner(mesh)));
-        const far::PatchMap::Handle* handle = far::PatchMap(*table).FindPatch(face, u, v);
+        const far::PatchMap map(*table);  // the handle points into the map
+        const far::PatchMap::Handle* handle = map.FindPatch(face, u, v);
         if (!handle) return -1;
         const int patch = handle->patchIndex;
         const osd::LimitSample sample = osd::evaluate(*table, osd::controlPoints(*table, mesh.positions), patch, u, v);
