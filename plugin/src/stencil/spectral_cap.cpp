@@ -35,6 +35,18 @@ struct SpectralCap::Workspace::Fft {
 SpectralCap::Workspace::Workspace() : fft_(std::make_unique<Fft>()) {}
 SpectralCap::Workspace::~Workspace() = default;
 
+void SpectralCap::Workspace::usePhases(int valence) {
+    if (phaseValence_ == valence) return;
+    cosines_.resize(valence);
+    sines_.resize(valence);
+    const long double pi = std::acos(-1.0L);
+    for (int j = 0; j < valence; ++j) {
+        cosines_[j] = static_cast<double>(std::cos(2.0L * pi * j / valence));
+        sines_[j] = static_cast<double>(std::sin(2.0L * pi * j / valence));
+    }
+    phaseValence_ = valence;
+}
+
 SpectralCap::SpectralCap(const CapModes& modes) : valence_(modes.valence), variant_(modes.variant) {
     const int modeCount = valence_ / 2 + 1;
     if (valence_ < kMinValence || static_cast<int>(modes.modes.size()) != modeCount)
@@ -70,17 +82,7 @@ void SpectralCap::evaluate(const Real* ring, std::ptrdiff_t stride, Real* out, W
     const int n = valence_, modeCount = n / 2 + 1;
     const bool direct = n <= kDirectValence;
     Workspace& w = workspace;
-    if (direct && w.phaseValence_ != n) {
-        // E^j = cos + i sin of 2 pi j / n, j = (k l) mod n.
-        w.cosines_.resize(n);
-        w.sines_.resize(n);
-        const long double pi = std::acos(-1.0L);
-        for (int j = 0; j < n; ++j) {
-            w.cosines_[j] = static_cast<double>(std::cos(2.0L * pi * j / n));
-            w.sines_[j] = static_cast<double>(std::sin(2.0L * pi * j / n));
-        }
-        w.phaseValence_ = n;
-    }
+    if (direct) w.usePhases(n);  // E^j = cos + i sin of 2 pi j / n, j = (k l) mod n
     const double a00 = static_cast<double>(ring[0]);
     // === Forward DFT of the six sector columns, relative to a00: data_[l * 6 + m] = n x^l_m.
     w.data_.resize(static_cast<std::size_t>(modeCount) * kLabels);
@@ -179,16 +181,7 @@ void SpectralCap::evaluateLowPass(const Real* ring, std::ptrdiff_t stride, int l
                                   Real* filteredRing, Workspace& workspace) const {
     const int n = valence_, kept = keptModes(n, lowPassModes);
     Workspace& w = workspace;
-    if (w.phaseValence_ != n) {
-        w.cosines_.resize(n);
-        w.sines_.resize(n);
-        const long double pi = std::acos(-1.0L);
-        for (int j = 0; j < n; ++j) {
-            w.cosines_[j] = static_cast<double>(std::cos(2.0L * pi * j / n));
-            w.sines_[j] = static_cast<double>(std::sin(2.0L * pi * j / n));
-        }
-        w.phaseValence_ = n;
-    }
+    w.usePhases(n);
     const double a00 = static_cast<double>(ring[0]);
     // === Mode data x^l_m = (1/n) sum_k conj(E)^(k l) (a^k_m - a00), l = 0..kept: direct sums.
     w.data_.resize(static_cast<std::size_t>(kept + 1) * kLabels);

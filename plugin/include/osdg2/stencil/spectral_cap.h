@@ -85,6 +85,9 @@ public:
 
 private:
     friend class SpectralCap;
+    // cosines_ and sines_ of 2 pi j / n, j = 0..n-1, for the direct sums;
+    // kept while the valence stays the same.
+    void usePhases(int valence);
     struct Fft;
     std::unique_ptr<Fft> fft_;
     std::vector<double> sequence_, layer_, cosines_, sines_;
