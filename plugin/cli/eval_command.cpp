@@ -105,34 +105,25 @@ std::vector<osd::LimitSample> evaluateThreaded(const far::PatchTable& table,
     return samples;
 }
 
-struct UV {
-    double u = 0, v = 0;
-    void Clear(void* = nullptr) { u = v = 0; }
-    void AddWithWeight(const UV& source, double weight) {
-        u += weight * source.u;
-        v += weight * source.v;
-    }
-};
-
 // The texture coordinates at the points (--fvar): EvalPatchesFaceVarying at
 // the points' handles.
-std::vector<UV> evaluateUVs(const Surface& surface, const std::vector<Osd::PatchCoord>& coords) {
+std::vector<Eigen::Vector2d> evaluateUVs(const Surface& surface, const std::vector<Osd::PatchCoord>& coords) {
     const far::PatchTable& table = *surface.table;
     if (table.GetNumFVarChannels() == 0)
         throw std::runtime_error(surface.mesh.name + ": --fvar: the mesh has no texture coordinates (vt, f v/vt)");
     const std::vector<Eigen::Vector2d> uvs = faceVaryingValues(surface);
-    std::vector<UV> out(coords.size());
+    std::vector<Eigen::Vector2d> out(coords.size());
     const Osd::BufferDescriptor desc(0, 2, 2);
-    if (!osd::CpuEvaluator::EvalPatchesFaceVarying<double>(uvs[0].data(), desc, &out[0].u, desc,
+    if (!osd::CpuEvaluator::EvalPatchesFaceVarying<double>(uvs[0].data(), desc, out[0].data(), desc,
                                                            static_cast<int>(coords.size()), coords.data(), table))
         throw std::logic_error("eval: the face-varying evaluation refused the points");
     return out;
 }
 
 // A formatted line with the UV appended before its newline.
-std::string withUV(std::string line, const UV& uv) {
+std::string withUV(std::string line, const Eigen::Vector2d& uv) {
     line.pop_back();
-    return line + " " + formatNumber(uv.u) + " " + formatNumber(uv.v) + "\n";
+    return line + " " + formatNumber(uv.x()) + " " + formatNumber(uv.y()) + "\n";
 }
 
 }  // namespace
@@ -183,7 +174,7 @@ int runEval(const std::vector<std::string>& args) {
         coords[p].s = static_cast<float>(points[p].u);
         coords[p].t = static_cast<float>(points[p].v);
     }
-    const std::vector<UV> uvs = fvar ? evaluateUVs(surface, coords) : std::vector<UV>();
+    const std::vector<Eigen::Vector2d> uvs = fvar ? evaluateUVs(surface, coords) : std::vector<Eigen::Vector2d>();
     const auto line = [&](const osd::LimitSample& sample, std::size_t p) {
         return fvar ? withUV(formatLine(sample), uvs[p]) : formatLine(sample);
     };
